@@ -36,3 +36,4 @@ pub mod report;
 pub mod runner;
 pub mod scalar;
 pub mod system;
+pub mod variability;

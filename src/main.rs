@@ -1,5 +1,7 @@
 //! The `reductio` command line: run experiments, validate input files.
 
+mod commands_variability;
+
 use clap::{Parser, Subcommand};
 use reductio::config::{self, experiment::load_experiment};
 use reductio::error::{Error, EXIT_CHECK_FAILED, EXIT_INVALID_INPUT, EXIT_OK};
@@ -112,6 +114,8 @@ enum Command {
         #[arg(long, default_value_t = 1e-6)]
         cost_rtol: f64,
     },
+    #[command(flatten)]
+    Study(commands_variability::StudyCommand),
     /// Check a robot, model or experiment file without running it.
     Validate {
         /// The YAML file.
@@ -126,6 +130,7 @@ fn main() -> ExitCode {
         Command::Calibrate { experiment, out } => calibrate(&experiment, out.as_deref()),
         Command::Report { experiment, out } => report(&experiment, &out),
         Command::Validate { file } => validate(&file),
+        Command::Study(c) => commands_variability::run(c),
         Command::Bench {
             experiment,
             out,

@@ -49,6 +49,9 @@ pub struct Series {
     pub x: Vec<f64>,
     /// Ordinates, same length as `x`.
     pub y: Vec<f64>,
+    /// Optional shaded band `(lower, upper)` around the curve, same length as `x`, drawn in the
+    /// series' colour under every line (e.g. the 5-95 % band of a Monte Carlo study).
+    pub band: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl Series {
@@ -58,6 +61,7 @@ impl Series {
             name: name.into(),
             x,
             y,
+            band: None,
         }
     }
 }
@@ -252,6 +256,14 @@ fn validate(spec: &ChartSpec) -> Result<(), PlotError> {
                     s.x.len(),
                     s.y.len()
                 ));
+            }
+            if let Some((lo, hi)) = &s.band {
+                if lo.len() != s.x.len() || hi.len() != s.x.len() {
+                    return invalid(format!("{}: band length differs from x", here()));
+                }
+                if lo.iter().chain(hi).any(|v| !v.is_finite()) {
+                    return invalid(format!("{}: non-finite band value", here()));
+                }
             }
             for (axis, values, scale) in [("x", &s.x, panel.x_scale), ("y", &s.y, panel.y_scale)] {
                 for (i, &v) in values.iter().enumerate() {
@@ -714,7 +726,10 @@ fn draw_panel<DB: DrawingBackend>(
     styles: &[(String, Style)],
 ) -> DrawResult {
     let xs = panel.series.iter().flat_map(|s| s.x.iter().copied());
-    let ys = panel.series.iter().flat_map(|s| s.y.iter().copied());
+    let ys = panel.series.iter().flat_map(|s| {
+        let band = s.band.iter().flat_map(|(lo, hi)| lo.iter().chain(hi));
+        s.y.iter().chain(band).copied()
+    });
     let x_range = axis_range(xs, panel.x_scale, 0.0);
     let y_range = axis_range(ys, panel.y_scale, 0.05);
     let x_fmt = TickFormat::for_axis(&x_range, panel.x_scale, X_LABELS);
@@ -807,6 +822,23 @@ impl Axes {
             .draw()
             .map_err(err)?;
 
+        for s in &panel.series {
+            if let Some((lo, hi)) = &s.band {
+                let style = style_of(styles, &s.name);
+                let outline: Vec<(f64, f64)> =
+                    s.x.iter()
+                        .copied()
+                        .zip(lo.iter().copied())
+                        .chain(s.x.iter().copied().zip(hi.iter().copied()).rev())
+                        .collect();
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        outline,
+                        style.colour.mix(0.18).filled(),
+                    )))
+                    .map_err(err)?;
+            }
+        }
         for s in &panel.series {
             let style = style_of(styles, &s.name);
             let line = style.colour.stroke_width(LINE_WIDTH);

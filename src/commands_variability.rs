@@ -1,0 +1,138 @@
+//! The study commands of the `reductio` binary: `montecarlo` and `merge` (Ctrl-C handling and
+//! the progress bar live here; the work is in [`reductio::variability`]).
+
+use clap::Subcommand;
+use reductio::variability::montecarlo::{self, Finished, Shard};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Exit code of a run stopped by Ctrl-C (128 + SIGINT).
+const EXIT_INTERRUPTED: i32 = 130;
+
+#[derive(Subcommand)]
+pub enum StudyCommand {
+    /// Monte Carlo population of a study file: N virtual patients over all cores; writes
+    /// samples.csv, summary.json (limit exceedance probabilities, check pass rates), bands.csv
+    /// and Figures 4-7 with 5-95 % bands. With --shard i/n, only a deterministic slice of the
+    /// samples (raw files, for `reductio merge`).
+    ///
+    /// Exit code 0: written; 2: invalid input; 3: the nominal run fails; 130: stopped by Ctrl-C
+    /// (nothing written).
+    Montecarlo {
+        /// The study YAML file (see docs/variability.md).
+        study: PathBuf,
+        /// Number of virtual patients of the whole study.
+        #[arg(long)]
+        samples: u64,
+        /// Output directory (created whole at the end; a previous study output is replaced).
+        #[arg(long)]
+        out: PathBuf,
+        /// Run only shard i of n (0-based), samples [N i / n, N (i + 1) / n).
+        #[arg(long)]
+        shard: Option<Shard>,
+    },
+    /// Merge the shard directories of one study into the result of the unsharded run.
+    Merge {
+        /// The shard directories (any order).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// A stop flag raised by SIGINT (Ctrl-C).
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    if let Err(e) = ctrlc::set_handler(move || f.store(true, Ordering::Relaxed)) {
+        eprintln!("warning: Ctrl-C will not stop cleanly: {e}");
+    }
+    flag
+}
+
+pub fn run(command: StudyCommand) -> i32 {
+    let stop = stop_flag();
+    let result = match command {
+        StudyCommand::Montecarlo {
+            study,
+            samples,
+            out,
+            shard,
+        } => {
+            let bar = indicatif::ProgressBar::new(0);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] {pos}/{len} patients, {per_sec}, ETA {eta}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            let started = std::time::Instant::now();
+            let r = montecarlo::run_montecarlo(&study, samples, shard, &out, &stop, &|_, total| {
+                if bar.length() != Some(total) {
+                    bar.set_length(total);
+                }
+                bar.inc(1);
+            });
+            bar.finish_and_clear();
+            if let Ok(Finished::Written { samples, .. }) = &r {
+                let s = started.elapsed().as_secs_f64();
+                eprintln!(
+                    "{samples} patients in {s:.2} s ({:.0} patients/s, {} threads)",
+                    *samples as f64 / s,
+                    rayon::current_num_threads()
+                );
+            }
+            r
+        }
+        StudyCommand::Merge { dirs, out } => montecarlo::merge(&dirs, &out, &stop),
+    };
+    match result {
+        Ok(Finished::Written {
+            dir,
+            samples,
+            failed,
+        }) => {
+            println!("wrote {} ({samples} samples)", dir.display());
+            print_summary(&dir);
+            if failed > 0 {
+                eprintln!(
+                    "warning: {failed} of {samples} samples failed numerically (listed in \
+                     summary.json and samples.csv); the statistics are over the others"
+                );
+            }
+            reductio::error::EXIT_OK
+        }
+        Ok(Finished::Interrupted) => {
+            eprintln!("interrupted: nothing written");
+            EXIT_INTERRUPTED
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+/// The limit probabilities of a finished study, if it has a summary.
+fn print_summary(dir: &Path) {
+    let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else {
+        return;
+    };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return;
+    };
+    if let Some(limits) = v["limits"].as_array() {
+        for l in limits {
+            println!(
+                "  P(crossing {}) = {} (95 % CI {} - {})",
+                l["name"].as_str().unwrap_or(""),
+                l["probability"],
+                l["probability_95"][0],
+                l["probability_95"][1]
+            );
+        }
+    }
+}

@@ -1,0 +1,928 @@
+//! The study file: which experiment, which parameters vary and how, which limits to count.
+//!
+//! ```yaml
+//! name: paper-table1-population
+//! experiment: paper-table1.yaml          # relative to this file; analysis: inverse
+//! seed: 2015
+//! parameters:
+//!   - name: lts                          # label, unique
+//!     parameter: tendon_slack_length     # see the catalogue below
+//!     muscles: all                       # or a list of names (muscle parameters only; default all)
+//!     draw: per-muscle                   # one draw per muscle, or `shared` (default): one for all
+//!     factor: {normal: {mean: 1.0, sd: 0.02, min: 0.9, max: 1.1}}   # multiplies the model value
+//!   - name: fixation-y
+//!     parameter: fixation_y
+//!     offset: {uniform: {min: -5, max: 5}}  # adds, in the parameter's unit (mm here)
+//! correlations:                          # optional Gaussian copulas
+//!   - {parameters: [lts, l0], matrix: [[1, 0.5], [0.5, 1]]}
+//! limits:                                # besides the robot's own limits
+//!   - leg-force: {name: "rod force above 300 N", max_n: 300}
+//!   - muscle-force: {name: "bifemsh_r above 250 N", max_n: 250, muscle: bifemsh_r}
+//! ```
+//!
+//! Distributions: `normal: {mean, sd, min?, max?}`, `log-normal: {median, sigma, min?, max?}`
+//! (`sigma` of `ln x`), `uniform: {min, max}`; `min`/`max` truncate.
+//!
+//! | parameter | what | unit of an offset | factor |
+//! |---|---|---|---|
+//! | `max_isometric_force` | `F0` per muscle | N | yes |
+//! | `optimal_fibre_length` | `L0` per muscle | mm | yes |
+//! | `tendon_slack_length` | `L_ts` per muscle | mm | yes |
+//! | `pennation_angle` | `α0` per muscle | deg | yes |
+//! | `fixed_path_length` | path length outside the fracture gap | mm | yes |
+//! | `proximal_x`, `_y`, `_z` | proximal load point, in B | mm | no |
+//! | `distal_x`, `_y`, `_z` | distal load point, in A | mm | no |
+//! | `fixation_x`, `_y`, `_z` | where the fragment is fixed on the platform: every distal point moves by it, in A | mm | no |
+//! | `body_mass` | moving-body mass | kg | yes |
+//! | `body_com_x`, `_y`, `_z` | moving-body centre of mass, in A | mm | no |
+//!
+//! Several parameters on the same quantity apply in declaration order. Robot joint positions
+//! are not in the catalogue (the leg kinematics are precomputed once per study).
+
+use crate::config::experiment::{load_experiment, Analysis, Check, Experiment};
+use crate::config::model::Model;
+use crate::config::{read_yaml, relative_to, Checker};
+use crate::error::InputError;
+use crate::mechanics::rigid_body::MassProperties;
+use serde::{Deserialize, Serialize};
+use serde_saphyr::Spanned;
+use std::path::{Path, PathBuf};
+
+use super::distribution::{Distribution, Marginal, Stream};
+
+/// The study file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// Name (default: the file stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The experiment, relative to the study file.
+    pub experiment: Spanned<String>,
+    /// Seed of every draw.
+    pub seed: Spanned<u64>,
+    /// The varied parameters (at least one).
+    pub parameters: Spanned<Vec<ParameterSpec>>,
+    /// Correlated groups.
+    #[serde(default)]
+    pub correlations: Vec<CorrelationSpec>,
+    /// Extra limits.
+    #[serde(default)]
+    pub limits: Vec<LimitSpec>,
+}
+
+/// One varied parameter as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterSpec {
+    /// Label.
+    pub name: Spanned<String>,
+    /// Catalogue name.
+    pub parameter: Spanned<String>,
+    /// `all` or a list of muscle names.
+    #[serde(default)]
+    pub muscles: Option<Spanned<MusclesSpec>>,
+    /// `shared` or `per-muscle`.
+    #[serde(default)]
+    pub draw: Option<Spanned<DrawMode>>,
+    /// A multiplicative factor's distribution (dimensionless).
+    #[serde(default)]
+    pub factor: Option<Spanned<DistributionSpec>>,
+    /// An additive offset's distribution (the parameter's unit).
+    #[serde(default)]
+    pub offset: Option<Spanned<DistributionSpec>>,
+}
+
+/// `all` or names.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum MusclesSpec {
+    /// `all`.
+    Word(String),
+    /// Names.
+    List(Vec<String>),
+}
+
+/// Whether the listed muscles share one draw.
+#[derive(Debug, Deserialize, Serialize, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DrawMode {
+    /// One draw applied to every listed muscle (a group factor, e.g. "every L_ts").
+    #[default]
+    Shared,
+    /// An independent draw per listed muscle.
+    PerMuscle,
+}
+
+/// A distribution as written.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DistributionSpec {
+    /// `{mean, sd, min?, max?}`.
+    Normal(NormalSpec),
+    /// `{median, sigma, min?, max?}`.
+    LogNormal(LogNormalSpec),
+    /// `{min, max}`.
+    Uniform(UniformSpec),
+}
+
+/// Normal.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalSpec {
+    /// Mean.
+    pub mean: Spanned<f64>,
+    /// Standard deviation, >= 0.
+    pub sd: Spanned<f64>,
+    /// Truncation lower bound.
+    #[serde(default)]
+    pub min: Option<Spanned<f64>>,
+    /// Truncation upper bound.
+    #[serde(default)]
+    pub max: Option<Spanned<f64>>,
+}
+
+/// Log-normal.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LogNormalSpec {
+    /// Median, > 0.
+    pub median: Spanned<f64>,
+    /// Standard deviation of `ln x`, >= 0.
+    pub sigma: Spanned<f64>,
+    /// Truncation lower bound.
+    #[serde(default)]
+    pub min: Option<Spanned<f64>>,
+    /// Truncation upper bound.
+    #[serde(default)]
+    pub max: Option<Spanned<f64>>,
+}
+
+/// Uniform.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformSpec {
+    /// Lower end.
+    pub min: Spanned<f64>,
+    /// Upper end, >= min.
+    pub max: Spanned<f64>,
+}
+
+/// A correlated group as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CorrelationSpec {
+    /// Parameter labels (at least two).
+    pub parameters: Spanned<Vec<String>>,
+    /// Correlation matrix of their normal scores: symmetric, unit diagonal, positive definite.
+    pub matrix: Spanned<Vec<Vec<f64>>>,
+}
+
+/// A limit as written.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LimitSpec {
+    /// Any leg force magnitude above `max_n`.
+    LegForce(ForceLimitSpec),
+    /// A muscle force (the named one, or any) above `max_n`.
+    MuscleForce(ForceLimitSpec),
+}
+
+/// A force limit as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceLimitSpec {
+    /// Name.
+    pub name: String,
+    /// Threshold (N), > 0.
+    pub max_n: Spanned<f64>,
+    /// Muscle (muscle-force only; default any).
+    #[serde(default)]
+    pub muscle: Option<Spanned<String>>,
+}
+
+/// What a parameter changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Target {
+    /// `F0` (N).
+    MaxIsometricForce,
+    /// `L0` (m).
+    OptimalFibreLength,
+    /// `L_ts` (m).
+    TendonSlackLength,
+    /// `α0` (rad).
+    PennationAngle,
+    /// Fixed path length (m).
+    FixedPathLength,
+    /// Proximal point coordinate (m), axis 0..3.
+    Proximal(usize),
+    /// Distal point coordinate (m), axis 0..3.
+    Distal(usize),
+    /// Fixation offset of every distal point (m), axis 0..3.
+    Fixation(usize),
+    /// Moving-body mass (kg).
+    BodyMass,
+    /// Moving-body centre of mass (m), axis 0..3.
+    BodyCom(usize),
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+impl Target {
+    /// From the catalogue name.
+    fn parse(name: &str) -> Option<Self> {
+        let axis = |prefix: &str| {
+            name.strip_prefix(prefix)
+                .and_then(|a| AXES.iter().position(|x| *x == a))
+        };
+        Some(match name {
+            "max_isometric_force" => Target::MaxIsometricForce,
+            "optimal_fibre_length" => Target::OptimalFibreLength,
+            "tendon_slack_length" => Target::TendonSlackLength,
+            "pennation_angle" => Target::PennationAngle,
+            "fixed_path_length" => Target::FixedPathLength,
+            "body_mass" => Target::BodyMass,
+            _ => {
+                if let Some(a) = axis("proximal_") {
+                    Target::Proximal(a)
+                } else if let Some(a) = axis("distal_") {
+                    Target::Distal(a)
+                } else if let Some(a) = axis("fixation_") {
+                    Target::Fixation(a)
+                } else if let Some(a) = axis("body_com_") {
+                    Target::BodyCom(a)
+                } else {
+                    return None;
+                }
+            }
+        })
+    }
+
+    /// Every catalogue name, for messages.
+    fn catalogue() -> &'static str {
+        "max_isometric_force, optimal_fibre_length, tendon_slack_length, pennation_angle, \
+         fixed_path_length, proximal_x/_y/_z, distal_x/_y/_z, fixation_x/_y/_z, body_mass, \
+         body_com_x/_y/_z"
+    }
+
+    /// Whether it is a per-muscle quantity.
+    pub fn is_muscle(self) -> bool {
+        !matches!(
+            self,
+            Target::Fixation(_) | Target::BodyMass | Target::BodyCom(_)
+        )
+    }
+
+    /// Whether a factor makes sense (a positive magnitude, not a coordinate).
+    fn takes_factor(self) -> bool {
+        !matches!(
+            self,
+            Target::Proximal(_) | Target::Distal(_) | Target::Fixation(_) | Target::BodyCom(_)
+        )
+    }
+
+    /// SI per unit of a written offset.
+    fn offset_scale(self) -> f64 {
+        match self {
+            Target::MaxIsometricForce | Target::BodyMass => 1.0,
+            Target::PennationAngle => 1f64.to_radians(),
+            _ => 1e-3,
+        }
+    }
+}
+
+/// Factor or offset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// `x · v`.
+    Factor,
+    /// `x + v · unit`.
+    Offset,
+}
+
+/// A resolved parameter.
+#[derive(Debug, Clone, Serialize)]
+pub struct Parameter {
+    /// Label.
+    pub name: String,
+    /// What it changes.
+    pub target: Target,
+    /// How.
+    pub mode: Mode,
+    /// Muscles (indices into the model) it applies to; empty for robot and fixation targets.
+    pub muscles: Vec<usize>,
+    /// Shared or per muscle.
+    pub draw: DrawMode,
+    /// Distribution of the factor or offset.
+    pub distribution: Distribution,
+}
+
+/// One scalar draw: a parameter, or one muscle's share of a per-muscle parameter.
+#[derive(Debug, Clone, Serialize)]
+pub struct Scalar {
+    /// `name` or `name[muscle]`.
+    pub label: String,
+    /// Index into [`Study::parameters`].
+    pub parameter: usize,
+    /// Muscles this draw applies to.
+    pub muscles: Vec<usize>,
+}
+
+/// A correlated set of scalars and the Cholesky factor of their correlation.
+#[derive(Debug, Clone)]
+pub struct Copula {
+    /// Scalar indices.
+    pub members: Vec<usize>,
+    /// Lower-triangular `L`, `L Lᵀ = ρ`, row-major.
+    pub cholesky: Vec<Vec<f64>>,
+}
+
+/// A counted limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LimitKind {
+    /// Some |leg force| above (N).
+    LegForce(f64),
+    /// A muscle force above (N); `None`: any muscle.
+    MuscleForce(f64, Option<usize>),
+    /// A leg outside `[min, max]` (m).
+    LegStroke(f64, f64),
+    /// Jacobian condition number above.
+    JacobianCondition(f64),
+}
+
+/// A named limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Limit {
+    /// Name.
+    pub name: String,
+    /// What crosses it.
+    pub kind: LimitKind,
+}
+
+/// A resolved study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The study file.
+    pub file: PathBuf,
+    /// Name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The nominal experiment.
+    pub experiment: Experiment,
+    /// Seed.
+    pub seed: u64,
+    /// Declared parameters.
+    pub parameters: Vec<Parameter>,
+    /// Scalar draws, in stream order.
+    pub scalars: Vec<Scalar>,
+    /// Correlated groups.
+    pub copulas: Vec<Copula>,
+    /// Limits: the robot's, then the declared ones.
+    pub limits: Vec<Limit>,
+}
+
+/// Load and check a study file.
+pub fn load_study(path: &Path) -> Result<Study, InputError> {
+    let file: StudyFile = read_yaml(path)?;
+    let c = Checker { file: path };
+    let exp_file = relative_to(path, &file.experiment.value);
+    if !exp_file.is_file() {
+        return Err(c.error_at(
+            "experiment",
+            &file.experiment,
+            format!("experiment file {} not found", exp_file.display()),
+        ));
+    }
+    let experiment = load_experiment(&exp_file)?;
+    if experiment.analysis != Analysis::Inverse {
+        return Err(c.error_at(
+            "experiment",
+            &file.experiment,
+            "a study runs inverse dynamics: the experiment must have `analysis: inverse`",
+        ));
+    }
+    if experiment.model.muscles.iter().any(|m| {
+        crate::config::model::build_law(&m.law, m.parameters)
+            .states()
+            .iter()
+            .any(|s| s.kind == crate::muscle::StateKind::Differential)
+    }) {
+        return Err(c.error_at(
+            "experiment",
+            &file.experiment,
+            "the model has laws with differential states, which inverse analysis cannot integrate",
+        ));
+    }
+    let model = &experiment.model;
+
+    if file.parameters.value.is_empty() {
+        return Err(c.error_at(
+            "parameters",
+            &file.parameters,
+            "expected at least one parameter",
+        ));
+    }
+    let mut parameters: Vec<Parameter> = Vec::new();
+    for (i, p) in file.parameters.value.iter().enumerate() {
+        let f = |key: &str| format!("parameters[{i}].{key}");
+        if p.name.value.trim().is_empty() {
+            return Err(c.error_at(&f("name"), &p.name, "expected a non-empty name"));
+        }
+        if parameters.iter().any(|o| o.name == p.name.value) {
+            return Err(c.error_at(
+                &f("name"),
+                &p.name,
+                format!("duplicate parameter name '{}'", p.name.value),
+            ));
+        }
+        let target = Target::parse(&p.parameter.value).ok_or_else(|| {
+            c.error_at(
+                &f("parameter"),
+                &p.parameter,
+                format!(
+                    "no parameter named '{}' (expected one of: {})",
+                    p.parameter.value,
+                    Target::catalogue()
+                ),
+            )
+        })?;
+        let muscles = match (&p.muscles, target.is_muscle()) {
+            (None, true) => (0..model.muscles.len()).collect(),
+            (None, false) => Vec::new(),
+            (Some(m), false) => {
+                return Err(c.error_at(
+                    &f("muscles"),
+                    m,
+                    format!("'{}' is not a muscle parameter", p.parameter.value),
+                ))
+            }
+            (Some(m), true) => match &m.value {
+                MusclesSpec::Word(w) if w == "all" => (0..model.muscles.len()).collect(),
+                MusclesSpec::Word(w) => {
+                    return Err(c.error_at(
+                        &f("muscles"),
+                        m,
+                        format!("expected `all` or a list of muscle names, got '{w}'"),
+                    ))
+                }
+                MusclesSpec::List(names) => {
+                    if names.is_empty() {
+                        return Err(c.error_at(&f("muscles"), m, "expected at least one muscle"));
+                    }
+                    let mut out: Vec<usize> = Vec::new();
+                    for n in names {
+                        let k = model.muscle_index(n).ok_or_else(|| {
+                            c.error_at(
+                                &f("muscles"),
+                                m,
+                                format!("no muscle named '{n}' in the model {}", model.name),
+                            )
+                        })?;
+                        if out.contains(&k) {
+                            return Err(c.error_at(
+                                &f("muscles"),
+                                m,
+                                format!("muscle '{n}' listed twice"),
+                            ));
+                        }
+                        out.push(k);
+                    }
+                    out
+                }
+            },
+        };
+        let draw = match &p.draw {
+            None => DrawMode::Shared,
+            Some(d) if d.value == DrawMode::PerMuscle && !target.is_muscle() => {
+                return Err(c.error_at(
+                    &f("draw"),
+                    d,
+                    "per-muscle draws apply to muscle parameters only",
+                ))
+            }
+            Some(d) => d.value,
+        };
+        let (mode, spec, key) = match (&p.factor, &p.offset) {
+            (Some(d), None) => (Mode::Factor, d, "factor"),
+            (None, Some(d)) => (Mode::Offset, d, "offset"),
+            (Some(_), Some(d)) => {
+                return Err(c.error_at(
+                    &f("offset"),
+                    d,
+                    "give either `factor` or `offset`, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(c.error_at(
+                    &f("name"),
+                    &p.name,
+                    "expected a `factor:` or an `offset:` distribution",
+                ))
+            }
+        };
+        if mode == Mode::Factor && !target.takes_factor() {
+            return Err(c.error_at(
+                &f("factor"),
+                spec,
+                format!(
+                    "'{}' is a coordinate: give an `offset` (mm)",
+                    p.parameter.value
+                ),
+            ));
+        }
+        let distribution = resolve_distribution(&c, &f(key), spec)?;
+        parameters.push(Parameter {
+            name: p.name.value.clone(),
+            target,
+            mode,
+            muscles,
+            draw,
+            distribution,
+        });
+    }
+
+    // Scalars in declaration order; a per-muscle parameter expands in its muscle order.
+    let mut scalars = Vec::new();
+    for (i, p) in parameters.iter().enumerate() {
+        match p.draw {
+            DrawMode::Shared => scalars.push(Scalar {
+                label: p.name.clone(),
+                parameter: i,
+                muscles: p.muscles.clone(),
+            }),
+            DrawMode::PerMuscle => {
+                for &k in &p.muscles {
+                    scalars.push(Scalar {
+                        label: format!("{}[{}]", p.name, model.muscles[k].name),
+                        parameter: i,
+                        muscles: vec![k],
+                    })
+                }
+            }
+        }
+    }
+
+    let mut copulas = Vec::new();
+    let mut grouped: Vec<usize> = Vec::new();
+    for (g, spec) in file.correlations.iter().enumerate() {
+        let f = |key: &str| format!("correlations[{g}].{key}");
+        let names = &spec.parameters.value;
+        if names.len() < 2 {
+            return Err(c.error_at(
+                &f("parameters"),
+                &spec.parameters,
+                "expected at least two parameters",
+            ));
+        }
+        let mut members = Vec::new();
+        for n in names {
+            let i = parameters
+                .iter()
+                .position(|p| p.name == *n)
+                .ok_or_else(|| {
+                    c.error_at(
+                        &f("parameters"),
+                        &spec.parameters,
+                        format!("no parameter named '{n}' in `parameters`"),
+                    )
+                })?;
+            if grouped.contains(&i) || members.contains(&i) {
+                return Err(c.error_at(
+                    &f("parameters"),
+                    &spec.parameters,
+                    format!("parameter '{n}' is already in a correlated group"),
+                ));
+            }
+            members.push(i);
+        }
+        let first = &parameters[members[0]];
+        if members.iter().any(|&i| {
+            parameters[i].draw != first.draw
+                || (first.draw == DrawMode::PerMuscle && parameters[i].muscles != first.muscles)
+        }) {
+            return Err(c.error_at(
+                &f("parameters"),
+                &spec.parameters,
+                "a correlated group's parameters must all be shared draws, or all per-muscle \
+                 draws over the same muscles",
+            ));
+        }
+        let n = members.len();
+        let rho = &spec.matrix.value;
+        let bad = |msg: String| c.error_at(&f("matrix"), &spec.matrix, msg);
+        if rho.len() != n || rho.iter().any(|r| r.len() != n) {
+            return Err(bad(format!("expected a {n} x {n} matrix")));
+        }
+        for a in 0..n {
+            if rho[a][a] != 1.0 {
+                return Err(bad(format!(
+                    "expected 1 on the diagonal, got {}",
+                    rho[a][a]
+                )));
+            }
+            for b in 0..n {
+                if rho[a][b] != rho[b][a] || !(-1.0..=1.0).contains(&rho[a][b]) {
+                    return Err(bad(
+                        "expected a symmetric matrix with entries in [-1, 1]".into()
+                    ));
+                }
+            }
+        }
+        let m = nalgebra::DMatrix::from_fn(n, n, |a, b| rho[a][b]);
+        let l = m
+            .cholesky()
+            .ok_or_else(|| bad("the matrix is not positive definite".into()))?
+            .l();
+        let cholesky: Vec<Vec<f64>> = (0..n)
+            .map(|a| (0..n).map(|b| l[(a, b)]).collect())
+            .collect();
+        grouped.extend(&members);
+        // One copula per muscle for per-muscle groups, else one.
+        let instances = if first.draw == DrawMode::PerMuscle {
+            first.muscles.len()
+        } else {
+            1
+        };
+        for j in 0..instances {
+            let members = members
+                .iter()
+                .map(|&i| {
+                    scalars
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, s)| s.parameter == i)
+                        .nth(j)
+                        .map_or(0, |(s, _)| s)
+                })
+                .collect();
+            copulas.push(Copula {
+                members,
+                cholesky: cholesky.clone(),
+            });
+        }
+    }
+
+    let r = &experiment.robot;
+    let mut limits = vec![
+        Limit {
+            name: format!("robot leg force limit ({} N)", r.max_leg_force_n),
+            kind: LimitKind::LegForce(r.max_leg_force_n),
+        },
+        Limit {
+            name: format!(
+                "robot leg stroke ([{}, {}] mm)",
+                r.min_leg_length_m * 1e3,
+                r.max_leg_length_m * 1e3
+            ),
+            kind: LimitKind::LegStroke(r.min_leg_length_m, r.max_leg_length_m),
+        },
+        Limit {
+            name: format!("Jacobian condition limit ({})", r.max_jacobian_condition),
+            kind: LimitKind::JacobianCondition(r.max_jacobian_condition),
+        },
+    ];
+    for (i, l) in file.limits.iter().enumerate() {
+        let (spec, muscle_limit) = match l {
+            LimitSpec::LegForce(s) => (s, false),
+            LimitSpec::MuscleForce(s) => (s, true),
+        };
+        let f = |key: &str| format!("limits[{i}].{key}");
+        let max = c.positive(&f("max_n"), &spec.max_n, 1.0)?;
+        if limits.iter().any(|o| o.name == spec.name) || spec.name.trim().is_empty() {
+            return Err(c.error_at(
+                &f("max_n"),
+                &spec.max_n,
+                format!("limit name '{}' is empty or used twice", spec.name),
+            ));
+        }
+        let kind = match (&spec.muscle, muscle_limit) {
+            (Some(m), false) => {
+                return Err(c.error_at(&f("muscle"), m, "a leg-force limit names no muscle"))
+            }
+            (None, false) => LimitKind::LegForce(max),
+            (None, true) => LimitKind::MuscleForce(max, None),
+            (Some(m), true) => LimitKind::MuscleForce(
+                max,
+                Some(model.muscle_index(&m.value).ok_or_else(|| {
+                    c.error_at(&f("muscle"), m, format!("no muscle named '{}'", m.value))
+                })?),
+            ),
+        };
+        limits.push(Limit {
+            name: spec.name.clone(),
+            kind,
+        });
+    }
+
+    let name = file.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map_or("study".into(), |s| s.to_string_lossy().into_owned())
+    });
+    Ok(Study {
+        file: path.to_path_buf(),
+        name,
+        description: file.description.clone(),
+        experiment,
+        seed: file.seed.value,
+        parameters,
+        scalars,
+        copulas,
+        limits,
+    })
+}
+
+fn resolve_distribution(
+    c: &Checker,
+    field: &str,
+    spec: &Spanned<DistributionSpec>,
+) -> Result<Distribution, InputError> {
+    let bound = |b: &Option<Spanned<f64>>, inf: f64| b.as_ref().map_or(inf, |v| v.value);
+    let empty = |at: &Spanned<DistributionSpec>| {
+        c.error_at(
+            field,
+            at,
+            "the truncation bounds exclude every value of the distribution",
+        )
+    };
+    let (marginal, lower, upper) = match &spec.value {
+        DistributionSpec::Normal(n) => {
+            let sd = c.non_negative(&format!("{field}.normal.sd"), &n.sd, 1.0)?;
+            (
+                Marginal::Normal {
+                    mean: n.mean.value,
+                    sd,
+                },
+                bound(&n.min, f64::NEG_INFINITY),
+                bound(&n.max, f64::INFINITY),
+            )
+        }
+        DistributionSpec::LogNormal(n) => {
+            let median = c.positive(&format!("{field}.log-normal.median"), &n.median, 1.0)?;
+            let sigma = c.non_negative(&format!("{field}.log-normal.sigma"), &n.sigma, 1.0)?;
+            (
+                Marginal::LogNormal { median, sigma },
+                bound(&n.min, f64::NEG_INFINITY),
+                bound(&n.max, f64::INFINITY),
+            )
+        }
+        DistributionSpec::Uniform(u) => {
+            if u.max.value < u.min.value {
+                return Err(c.error_at(
+                    &format!("{field}.uniform.max"),
+                    &u.max,
+                    format!("expected max >= min ({}), got {}", u.min.value, u.max.value),
+                ));
+            }
+            (
+                Marginal::Uniform {
+                    min: u.min.value,
+                    max: u.max.value,
+                },
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+            )
+        }
+    };
+    Distribution::new(marginal, lower, upper).map_err(|_| empty(spec))
+}
+
+/// One virtual patient: the model and moving body a draw gives.
+#[derive(Debug, Clone)]
+pub struct Patient {
+    /// The model with the drawn constants.
+    pub model: Model,
+    /// The moving body.
+    pub body: MassProperties,
+}
+
+impl Study {
+    /// The scalar values of Monte Carlo sample `index` (stream `index`).
+    pub fn draw(&self, index: u64) -> Vec<f64> {
+        let mut s = Stream::new(self.seed, index);
+        let u: Vec<f64> = self.scalars.iter().map(|_| s.uniform()).collect();
+        self.values_from_uniforms(u)
+    }
+
+    /// Values from independent uniforms (one per scalar), through the copulas and the
+    /// marginals' inverse CDFs.
+    pub fn values_from_uniforms(&self, mut u: Vec<f64>) -> Vec<f64> {
+        use super::distribution::{normal_cdf, normal_quantile};
+        for cop in &self.copulas {
+            let z: Vec<f64> = cop.members.iter().map(|&m| normal_quantile(u[m])).collect();
+            for (a, &m) in cop.members.iter().enumerate() {
+                let za: f64 = (0..=a).map(|b| cop.cholesky[a][b] * z[b]).sum();
+                u[m] = normal_cdf(za).clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON / 2.0);
+            }
+        }
+        self.scalars
+            .iter()
+            .zip(&u)
+            .map(|(s, &u)| self.parameters[s.parameter].distribution.quantile(u))
+            .collect()
+    }
+
+    /// The nominal values (a factor of 1, an offset of 0) of every scalar.
+    pub fn nominal_values(&self) -> Vec<f64> {
+        self.scalars
+            .iter()
+            .map(|s| match self.parameters[s.parameter].mode {
+                Mode::Factor => 1.0,
+                Mode::Offset => 0.0,
+            })
+            .collect()
+    }
+
+    /// The patient for scalar `values`, or why those values are not a valid model.
+    pub fn patient(&self, values: &[f64]) -> Result<Patient, String> {
+        let mut model = self.experiment.model.clone();
+        let mut body = self.experiment.robot.body.clone();
+        for (s, &v) in self.scalars.iter().zip(values) {
+            let p = &self.parameters[s.parameter];
+            let apply = |x: &mut f64, scale: f64| match p.mode {
+                Mode::Factor => *x *= v,
+                Mode::Offset => *x += v * scale,
+            };
+            let scale = p.target.offset_scale();
+            match p.target {
+                Target::BodyMass => apply(&mut body.mass, scale),
+                Target::BodyCom(a) => apply(&mut body.com[a], scale),
+                Target::Fixation(a) => {
+                    for m in &mut model.muscles {
+                        apply(&mut m.distal_in_a_m[a], scale);
+                    }
+                }
+                t => {
+                    for &k in &s.muscles {
+                        if let Some(x) = muscle_field(&mut model.muscles[k], t) {
+                            apply(x, scale);
+                        }
+                    }
+                }
+            }
+        }
+        if !(body.mass > 0.0) || body.com.iter().any(|x| !x.is_finite()) {
+            return Err(format!("invalid moving body: mass {} kg", body.mass));
+        }
+        for m in &model.muscles {
+            let p = &m.parameters;
+            let ok = p.max_isometric_force_n > 0.0
+                && p.optimal_fibre_length_m > 0.0
+                && p.tendon_slack_length_m >= 0.0
+                && (0.0..std::f64::consts::FRAC_PI_2).contains(&p.pennation_angle_rad)
+                && m.fixed_path_length_m >= 0.0
+                && m.proximal_in_b_m
+                    .iter()
+                    .chain(&m.distal_in_a_m)
+                    .all(|x| x.is_finite());
+            if !ok {
+                return Err(format!(
+                    "invalid constants of {}: F0 {} N, L0 {} mm, L_ts {} mm, pennation {} deg, fixed path {} mm",
+                    m.name,
+                    p.max_isometric_force_n,
+                    p.optimal_fibre_length_m * 1e3,
+                    p.tendon_slack_length_m * 1e3,
+                    p.pennation_angle_rad.to_degrees(),
+                    m.fixed_path_length_m * 1e3
+                ));
+            }
+        }
+        Ok(Patient { model, body })
+    }
+
+    /// The experiment's value checks and other checks, in order, with their names.
+    pub fn check_names(&self) -> Vec<&str> {
+        self.experiment
+            .checks
+            .iter()
+            .map(|c| match c {
+                Check::PeakLegForce { name, .. }
+                | Check::PeakMuscleForce { name, .. }
+                | Check::DominantMuscle { name, .. }
+                | Check::GrowthOrder { name, .. }
+                | Check::InverseConsistency { name, .. }
+                | Check::MaxTrackingError { name, .. } => name.as_str(),
+            })
+            .collect()
+    }
+}
+
+/// The quantity of muscle `m` a muscle target changes (`None` for robot and fixation targets).
+fn muscle_field(m: &mut crate::config::model::ResolvedMuscle, t: Target) -> Option<&mut f64> {
+    Some(match t {
+        Target::MaxIsometricForce => &mut m.parameters.max_isometric_force_n,
+        Target::OptimalFibreLength => &mut m.parameters.optimal_fibre_length_m,
+        Target::TendonSlackLength => &mut m.parameters.tendon_slack_length_m,
+        Target::PennationAngle => &mut m.parameters.pennation_angle_rad,
+        Target::FixedPathLength => &mut m.fixed_path_length_m,
+        Target::Proximal(a) => &mut m.proximal_in_b_m[a],
+        Target::Distal(a) => &mut m.distal_in_a_m[a],
+        Target::Fixation(_) | Target::BodyMass | Target::BodyCom(_) => return None,
+    })
+}

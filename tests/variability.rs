@@ -1,0 +1,370 @@
+//! Monte Carlo studies: zero variance reproduces the nominal run, shards merge bit for bit,
+//! failing samples are recorded, bad study files exit 2 with file and line, Ctrl-C leaves nothing.
+
+use reductio::config::experiment::load_experiment;
+use reductio::runner;
+use reductio::variability::engine::{evaluate_with, PathTable, Workspace};
+use reductio::variability::study::load_study;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn experiment() -> String {
+    root()
+        .join("experiments/paper-table1.yaml")
+        .display()
+        .to_string()
+}
+
+/// A study file in `dir` on the paper experiment, with `body` as its `parameters:` items.
+fn study(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let text = format!("experiment: {}\nseed: 7\nparameters:\n{body}", experiment());
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const ZERO_VARIANCE: &str = "\
+  - {name: lts, parameter: tendon_slack_length, draw: per-muscle, factor: {normal: {mean: 1, sd: 0}}}
+  - {name: f0, parameter: max_isometric_force, factor: {log-normal: {median: 1, sigma: 0}}}
+  - {name: fix, parameter: fixation_y, offset: {uniform: {min: 0, max: 0}}}
+  - {name: mass, parameter: body_mass, offset: {normal: {mean: 0, sd: 0}}}
+";
+
+const SPREAD: &str = "\
+  - {name: lts, parameter: tendon_slack_length, draw: per-muscle, factor: {normal: {mean: 1, sd: 0.02, min: 0.95, max: 1.05}}}
+  - {name: f0, parameter: max_isometric_force, factor: {log-normal: {median: 1, sigma: 0.2}}}
+  - {name: fix, parameter: fixation_y, offset: {uniform: {min: -3, max: 3}}}
+correlations:
+  - {parameters: [f0, fix], matrix: [[1, 0.6], [0.6, 1]]}
+limits:
+  - leg-force: {name: rod above 150 N, max_n: 150}
+";
+
+fn reductio() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_reductio"))
+}
+
+#[test]
+fn zero_variance_reproduces_the_nominal_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = load_study(&study(dir.path(), "zero.yaml", ZERO_VARIANCE)).unwrap();
+    let exp = load_experiment(Path::new(&experiment())).unwrap();
+    let run = runner::run_inverse(&exp, |_, _| {}).unwrap();
+    let table = PathTable::new(&s);
+    assert_eq!(table.len(), run.samples.len());
+    for index in [0, 1, 12345] {
+        let values = s.draw(index);
+        assert_eq!(values, s.nominal_values());
+        let patient = s.patient(&values).unwrap();
+        let mut mismatches = 0;
+        let outcome = evaluate_with(
+            &s,
+            &table,
+            &patient,
+            &mut Workspace::default(),
+            true,
+            &mut |j, legs, muscles| {
+                let r = &run.samples[j];
+                if *legs != r.leg_forces || muscles != r.muscle_forces.as_slice() {
+                    mismatches += 1;
+                }
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            mismatches, 0,
+            "leg or muscle forces differ from `reductio run`"
+        );
+        let actions = runner::summarize_actions(&exp, &run);
+        for (a, s) in actions.iter().enumerate() {
+            assert_eq!(outcome.action_leg[a], (s.peak_leg_force_n, s.peak_leg - 1));
+            assert_eq!(outcome.action_muscle[a].0, s.peak_muscle_force_n);
+            assert_eq!(outcome.action_leg_growth[a], s.leg_force_growth_n_per_s);
+        }
+        for (c, &j) in run.checkpoint_samples.iter().enumerate() {
+            let (f, leg) = run.samples[j].peak_leg();
+            assert_eq!(outcome.checkpoint_leg[c], (f, leg));
+            assert_eq!(outcome.checkpoint_muscle[c], run.samples[j].peak_muscle());
+        }
+        let checks: Vec<bool> = runner::evaluate_checks(&exp, &run, &actions)
+            .iter()
+            .map(|c| c.passed)
+            .collect();
+        assert_eq!(outcome.checks, checks);
+    }
+}
+
+#[test]
+fn bad_study_files_exit_2_with_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "  - {name: a, parameter: tendon_slack_length, factor: {normal: {mean: 1, sd: -0.1}}}\n",
+            "expected a number >= 0",
+        ),
+        (
+            "  - {name: a, parameter: tendon_slak_length, factor: {normal: {mean: 1, sd: 0.1}}}\n",
+            "no parameter named 'tendon_slak_length'",
+        ),
+        (
+            "  - {name: a, parameter: tendon_slack_length, factor: {normal: {mean: 1, sd: 0.01, min: 1.5, max: 2}}}\n",
+            "truncation bounds exclude every value",
+        ),
+    ];
+    for (i, (body, message)) in cases.iter().enumerate() {
+        let file = study(dir.path(), &format!("bad{i}.yaml"), body);
+        let out = reductio()
+            .args([
+                "montecarlo",
+                file.to_str().unwrap(),
+                "--samples",
+                "3",
+                "--out",
+            ])
+            .arg(dir.path().join(format!("out{i}")))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(message), "{err}");
+        assert!(
+            err.contains(&format!("bad{i}.yaml:4:")),
+            "no file:line in {err}"
+        );
+        assert!(!dir.path().join(format!("out{i}")).exists());
+    }
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_run_bitwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = study(dir.path(), "spread.yaml", SPREAD);
+    let run = |args: &[&str]| {
+        let out = reductio().args(args).output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let f = file.to_str().unwrap();
+    let whole = dir.path().join("whole");
+    run(&[
+        "montecarlo",
+        f,
+        "--samples",
+        "30",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    let mut shards = Vec::new();
+    for i in [2, 0, 1] {
+        let d = dir.path().join(format!("shard{i}"));
+        let shard = format!("{i}/3");
+        run(&[
+            "montecarlo",
+            f,
+            "--samples",
+            "30",
+            "--shard",
+            &shard,
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        shards.push(d.to_str().unwrap().to_string());
+    }
+    let merged = dir.path().join("merged");
+    let mut args = vec!["merge".to_string()];
+    args.extend(shards.iter().cloned());
+    args.extend(["--out".into(), merged.to_str().unwrap().into()]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    run(&args);
+    let (a, b) = (files(&whole), files(&merged));
+    let names: Vec<&str> = a.iter().map(|(n, _)| n.as_str()).collect();
+    for want in [
+        "samples.csv",
+        "bands.bin",
+        "bands.csv",
+        "summary.json",
+        "fig4.png",
+        "fig7.svg",
+    ] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
+    assert_eq!(a.len(), b.len());
+    for ((na, da), (nb, db)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(
+            da == db,
+            "{na} differs between the unsharded run and the merge"
+        );
+    }
+    // A missing shard is refused.
+    let out = reductio()
+        .args(["merge", &shards[0], &shards[1], "--out"])
+        .arg(dir.path().join("partial"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.path().join("partial").exists());
+
+    // The spread is real and the limit probability is counted from the rows.
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(whole.join("summary.json")).unwrap()).unwrap();
+    let out = summary["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["column"] == "stretch-20mm_peak_leg_force_n")
+        .unwrap()
+        .clone();
+    assert!(out["p5"].as_f64().unwrap() < out["p95"].as_f64().unwrap());
+    let rows = std::fs::read_to_string(whole.join("samples.csv")).unwrap();
+    let limit = summary["limits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|l| l["name"] == "rod above 150 N")
+        .unwrap();
+    let col = format!("limit{}_crossed", limit + 1);
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let c = header.iter().position(|h| *h == col).unwrap();
+    let crossed = rows
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(c) == Some("true"))
+        .count();
+    assert_eq!(
+        summary["limits"][limit]["probability"].as_f64().unwrap(),
+        crossed as f64 / 30.0
+    );
+}
+
+#[test]
+fn a_failing_sample_is_recorded_and_the_run_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    // F0 offsets with a spread of 2000 N: some patients get a negative F0 (an invalid model).
+    let file = study(
+        dir.path(),
+        "failing.yaml",
+        "  - {name: f0, parameter: max_isometric_force, draw: per-muscle, offset: {normal: {mean: 0, sd: 2000}}}\n",
+    );
+    let out_dir = dir.path().join("out");
+    let out = reductio()
+        .args([
+            "montecarlo",
+            file.to_str().unwrap(),
+            "--samples",
+            "12",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
+    let failed = summary["failed"].as_u64().unwrap();
+    assert!(failed > 0 && failed < 12, "failed = {failed}");
+    assert_eq!(summary["succeeded"].as_u64().unwrap() + failed, 12);
+    let rows = std::fs::read_to_string(out_dir.join("samples.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 13);
+    assert!(rows.contains(",failed: invalid constants of "));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("failed numerically"));
+}
+
+#[test]
+fn ctrl_c_leaves_no_output_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = study(dir.path(), "spread.yaml", SPREAD);
+    let out_dir = dir.path().join("out");
+    let mut child = reductio()
+        .args([
+            "montecarlo",
+            file.to_str().unwrap(),
+            "--samples",
+            "100000000",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        left,
+        vec!["spread.yaml".to_string()],
+        "left behind: {left:?}"
+    );
+}
+
+#[test]
+fn correlated_draws_follow_the_declared_matrix() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = load_study(&study(dir.path(), "spread.yaml", SPREAD)).unwrap();
+    // Scalars: 8 lts, then f0, then fix; f0 and fix are correlated with rho = 0.6 in their
+    // normal scores. Spearman's rank correlation of a Gaussian copula is (6/pi) asin(rho/2).
+    let n = 4000;
+    let (f0, fix) = (s.scalars.len() - 2, s.scalars.len() - 1);
+    let mut a: Vec<(f64, usize)> = Vec::new();
+    let mut b: Vec<(f64, usize)> = Vec::new();
+    for i in 0..n {
+        let v = s.draw(i as u64);
+        assert!((-3.0..=3.0).contains(&v[fix]));
+        a.push((v[f0], i));
+        b.push((v[fix], i));
+    }
+    let ranks = |v: &mut Vec<(f64, usize)>| {
+        v.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut r = vec![0.0; v.len()];
+        for (k, &(_, i)) in v.iter().enumerate() {
+            r[i] = k as f64;
+        }
+        r
+    };
+    let (ra, rb) = (ranks(&mut a), ranks(&mut b));
+    let mean = (n as f64 - 1.0) / 2.0;
+    let cov: f64 = ra
+        .iter()
+        .zip(&rb)
+        .map(|(x, y)| (x - mean) * (y - mean))
+        .sum();
+    let var: f64 = ra.iter().map(|x| (x - mean).powi(2)).sum();
+    let spearman = cov / var;
+    let expected = 6.0 / std::f64::consts::PI * (0.3f64).asin();
+    // Standard error of Spearman's rho at n = 4000 is about 0.013.
+    assert!(
+        (spearman - expected).abs() < 0.04,
+        "{spearman} vs {expected}"
+    );
+}
