@@ -196,8 +196,8 @@ impl Prepared {
             method,
             rtol,
             atol: rtol * self.atol_ratio,
-            max_steps: 2_000_000,
-            initial_step: None,
+            max_steps: Some(2_000_000),
+            ..SolverOptions::default()
         }
     }
 

@@ -89,25 +89,30 @@ impl Action {
         }
     }
 
-    /// Times within the action (s from its start) where the acceleration jumps, ends excluded.
-    pub fn inner_breakpoints(&self) -> Vec<f64> {
+    /// Start times (s from the action's start) of its smooth pieces: `[0]` for the constant
+    /// and quintic profiles, `[0, t_b, T - t_b]` for a trapezoid (`[0, t_b]` for a triangle).
+    /// Piece `j` runs from entry `j` to entry `j + 1` (or to the action's end).
+    fn piece_starts(&self) -> Vec<f64> {
         match self.profile {
             Profile::Trapezoidal { accel_time_s } => {
                 let (tb, _) = self.ramp(accel_time_s);
                 let t = self.duration();
                 if t - 2.0 * tb > 1e-12 {
-                    vec![tb, t - tb]
+                    vec![0.0, tb, t - tb]
                 } else {
-                    vec![tb]
+                    vec![0.0, tb]
                 }
             }
-            Profile::Constant | Profile::Quintic => Vec::new(),
+            Profile::Constant | Profile::Quintic => vec![0.0],
         }
     }
 
-    /// Progress at `tau` (s into the action). Right-continuous: at a ramp boundary the
-    /// acceleration is the one of the segment that starts there, as a restarted solver needs.
-    fn progress(&self, tau: f64) -> Progress {
+    /// Progress at `tau` (s into the action) on its smooth piece `piece` (see
+    /// [`Self::piece_starts`]): the piece's own polynomial, whatever side of the piece's ends
+    /// `tau` lies on, so that a solver restarted at a breakpoint meets the new piece's
+    /// acceleration from its first evaluation on, even when `tau` was rounded one ulp short.
+    /// `tau` is clamped to the action's interval.
+    fn progress_in(&self, piece: usize, tau: f64) -> Progress {
         let t_end = self.duration();
         let t = tau.clamp(0.0, t_end);
         match self.profile {
@@ -119,13 +124,14 @@ impl Action {
             Profile::Trapezoidal { accel_time_s } => {
                 let (tb, v) = self.ramp(accel_time_s);
                 let a = v / tb;
-                if t < tb {
+                let last = self.piece_starts().len() - 1;
+                if piece == 0 {
                     Progress {
                         s: 0.5 * a * t * t,
                         ds: a * t,
                         dds: a,
                     }
-                } else if t < t_end - tb {
+                } else if piece < last {
                     Progress {
                         s: 0.5 * a * tb * tb + v * (t - tb),
                         ds: v,
@@ -151,6 +157,21 @@ impl Action {
             }
         }
     }
+}
+
+/// One smooth piece of a path: within `[start, end]` the motion is a polynomial of time (a
+/// rotation: of the angle), so every derivative is continuous. Pieces are what a solver
+/// integrates between restarts; their start times are the path's breakpoints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    /// 0-based action.
+    pub action: usize,
+    /// 0-based piece within the action (for a trapezoid: 0 ramp up, 1 cruise, 2 ramp down).
+    pub index: usize,
+    /// Start time (s), exactly the breakpoint that [`PlannedPath::breakpoints`] reports.
+    pub start: f64,
+    /// End time (s), the next piece's start (or the path's end).
+    pub end: f64,
 }
 
 /// The motion at one instant of a path.
@@ -181,6 +202,8 @@ pub struct PlannedPath {
     action_starts: Vec<Pose>,
     /// Start time of each action, plus the end time (s).
     times: Vec<f64>,
+    /// The smooth pieces in time order (derived); their starts are the breakpoints.
+    pieces: Vec<Piece>,
 }
 
 /// One output sample: a time and the action it belongs to.
@@ -201,16 +224,59 @@ impl PlannedPath {
             actions,
             action_starts: Vec::new(),
             times: vec![0.0],
+            pieces: Vec::new(),
         };
         let mut pose = start;
         for k in 0..path.actions.len() {
             path.action_starts.push(pose);
             let duration = path.actions[k].duration();
-            pose = path.pose_in_action(k, duration).pose;
+            let last_piece = path.actions[k].piece_starts().len() - 1;
+            pose = path.pose_in_action(k, last_piece, duration).pose;
             let end = path.times[k] + duration;
             path.times.push(end);
+            let t0 = path.times[k];
+            let starts = path.actions[k].piece_starts();
+            for (j, &tau) in starts.iter().enumerate() {
+                // The same floats start a piece, end the one before, and are the breakpoints.
+                let start = if j == 0 { t0 } else { t0 + tau };
+                let stop = starts.get(j + 1).map_or(end, |&next| t0 + next);
+                path.pieces.push(Piece {
+                    action: k,
+                    index: j,
+                    start,
+                    end: stop,
+                });
+            }
         }
         path
+    }
+
+    /// The smooth pieces of the path, in time order.
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces
+    }
+
+    /// Index into [`Self::pieces`] of the piece that holds `t` (s): the last one that starts at
+    /// or before `t` (so at a breakpoint, the piece that starts there), or the first one.
+    /// Decided by comparing `t` with the very floats that [`Self::breakpoints`] returns.
+    pub fn piece_at(&self, t: f64) -> usize {
+        self.pieces.iter().rposition(|p| p.start <= t).unwrap_or(0)
+    }
+
+    /// Index into [`Self::pieces`] of the piece of action `k` that holds `t` (s): as
+    /// [`Self::piece_at`] within the action (its last piece at the action's end, its first one
+    /// before its start).
+    fn piece_in_action(&self, k: usize, t: f64) -> usize {
+        let first = self.pieces.iter().position(|p| p.action == k).unwrap_or(0);
+        let last = self
+            .pieces
+            .iter()
+            .rposition(|p| p.action == k)
+            .unwrap_or(first);
+        (first..=last)
+            .rev()
+            .find(|&i| self.pieces[i].start <= t)
+            .unwrap_or(first)
     }
 
     /// Total duration (s).
@@ -224,12 +290,11 @@ impl PlannedPath {
     }
 
     /// Every time where the motion is not smooth: action boundaries and ramp ends (s).
+    /// These are the start times of [`Self::pieces`], then the end: the same floats that
+    /// select a piece in [`Self::piece_at`], so a solver that stops at a breakpoint and
+    /// evaluates the path there is already in the next piece.
     pub fn breakpoints(&self) -> Vec<f64> {
-        let mut out = Vec::new();
-        for (k, action) in self.actions.iter().enumerate() {
-            out.push(self.times[k]);
-            out.extend(action.inner_breakpoints().iter().map(|t| t + self.times[k]));
-        }
+        let mut out: Vec<f64> = self.pieces.iter().map(|p| p.start).collect();
         out.push(self.duration());
         out
     }
@@ -272,7 +337,8 @@ impl PlannedPath {
         let (mut lo, mut hi) = (0.0, action.duration());
         for _ in 0..64 {
             let mid = 0.5 * (lo + hi);
-            if action.progress(mid).s < progress {
+            let piece = self.pieces[self.piece_in_action(k, self.times[k] + mid)].index;
+            if action.progress_in(piece, mid).s < progress {
                 lo = mid;
             } else {
                 hi = mid;
@@ -281,24 +347,31 @@ impl PlannedPath {
         self.times[k] + 0.5 * (lo + hi)
     }
 
-    /// The motion at time `t` (s) in action `k` (clamped to that action's interval).
+    /// The motion at time `t` (s) in action `k` (clamped to that action's interval; at an
+    /// inner breakpoint, the piece that starts there).
     pub fn state(&self, k: usize, t: f64) -> PathState {
-        self.pose_in_action(k, t - self.times[k])
+        self.state_in_piece(self.piece_in_action(k, t), t)
     }
 
-    /// The motion at time `t` (s), in the action that contains it (the later one at a boundary).
+    /// The motion at time `t` (s), in the piece that contains it (the later one at a
+    /// breakpoint, see [`Self::piece_at`]).
     pub fn state_at(&self, t: f64) -> PathState {
-        let k = (0..self.actions.len())
-            .rev()
-            .find(|&k| t >= self.times[k])
-            .unwrap_or(0);
-        self.state(k, t)
+        self.state_in_piece(self.piece_at(t), t)
     }
 
-    fn pose_in_action(&self, k: usize, tau: f64) -> PathState {
+    /// The motion at time `t` (s) on piece `piece` (an index into [`Self::pieces`]), by that
+    /// piece's own formula even a few ulps outside it.
+    pub fn state_in_piece(&self, piece: usize, t: f64) -> PathState {
+        let Piece {
+            action: k, index, ..
+        } = self.pieces[piece];
+        self.pose_in_action(k, index, t - self.times[k])
+    }
+
+    fn pose_in_action(&self, k: usize, piece: usize, tau: f64) -> PathState {
         let action = &self.actions[k];
         let start = self.action_starts.get(k).copied().unwrap_or(self.start);
-        let p = action.progress(tau);
+        let p = action.progress_in(piece, tau);
         match action.motion {
             Motion::Translate(d) => PathState {
                 action: k,

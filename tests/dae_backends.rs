@@ -459,7 +459,7 @@ fn nan_rhs_is_an_error_with_time() {
 fn step_limit_is_an_error_with_time() {
     for m in methods() {
         let o = SolverOptions {
-            max_steps: 20,
+            max_steps: Some(20),
             ..opts(m, 1e-6, 1e-8)
         };
         match solve(&ROBERTSON, &o, &[4e5]) {
@@ -496,7 +496,7 @@ fn invalid_inputs_are_rejected() {
             ..o.clone()
         },
         SolverOptions {
-            max_steps: 0,
+            max_steps: Some(0),
             ..o.clone()
         },
         SolverOptions {

@@ -127,7 +127,11 @@ pub struct SolverSpec {
     /// Absolute tolerance (m, rad, m/s; leg forces use 1000x), > 0.
     #[serde(default)]
     pub atol: Option<Spanned<f64>>,
-    /// Maximum number of steps over the run.
+    /// Step budget per second of simulated time (default 5000): the cap is
+    /// `1000 + ceil(max_steps_per_s * duration)` steps over the run.
+    #[serde(default)]
+    pub max_steps_per_s: Option<Spanned<f64>>,
+    /// An absolute cap on the steps over the run, replacing the per-second budget.
     #[serde(default)]
     pub max_steps: Option<Spanned<usize>>,
 }
@@ -869,11 +873,20 @@ fn resolve_forward(
         if let Some(v) = &s.atol {
             solver.atol = c.positive("forward.solver.atol", v, 1.0)?;
         }
+        if let Some(v) = &s.max_steps_per_s {
+            solver.max_steps_per_s = c.in_range(
+                "forward.solver.max_steps_per_s",
+                v,
+                f64::MIN_POSITIVE,
+                1e9,
+                1.0,
+            )?;
+        }
         if let Some(v) = &s.max_steps {
             if v.value == 0 {
                 return Err(c.error_at("forward.solver.max_steps", v, "expected at least 1"));
             }
-            solver.max_steps = v.value;
+            solver.max_steps = Some(v.value);
         }
     }
     Ok(ForwardSettings { drive, solver })

@@ -19,7 +19,7 @@ use diffsol::{
 };
 use nalgebra::DMatrix;
 
-use super::{BackendOutput, DaeProblem, Method, Plan, SolverError, SolverStats};
+use super::{BackendOutput, DaeProblem, Method, Plan, Segment, SolverError, SolverStats};
 
 type Mat = NalgebraMat<f64>;
 type Lu = NalgebraLU<f64>;
@@ -27,6 +27,8 @@ type Lu = NalgebraLU<f64>;
 /// Counts calls and caches the analytic Jacobian at the last `(t, y)`.
 struct Evaluator<'p, P: ?Sized> {
     problem: &'p P,
+    /// The segment being integrated, passed to [`DaeProblem::rhs_on`].
+    segment: Cell<Segment>,
     rhs_evals: Cell<usize>,
     jac_evals: Cell<usize>,
     /// First non-finite rhs value seen since the last reset: (time, component).
@@ -46,6 +48,10 @@ impl<'p, P: DaeProblem + ?Sized> Evaluator<'p, P> {
     fn new(problem: &'p P, n: usize) -> Self {
         Self {
             problem,
+            segment: Cell::new(Segment {
+                start: 0.0,
+                end: 0.0,
+            }),
             rhs_evals: Cell::new(0),
             jac_evals: Cell::new(0),
             non_finite: Cell::new(None),
@@ -60,7 +66,7 @@ impl<'p, P: DaeProblem + ?Sized> Evaluator<'p, P> {
 
     fn rhs(&self, t: f64, y: &[f64], f: &mut [f64]) {
         self.rhs_evals.set(self.rhs_evals.get() + 1);
-        self.problem.rhs(t, y, f);
+        self.problem.rhs_on(self.segment.get(), t, y, f);
         if self.non_finite.get().is_none() {
             if let Some(i) = f.iter().position(|v| !v.is_finite()) {
                 self.non_finite.set(Some((t, i)));
@@ -73,7 +79,7 @@ impl<'p, P: DaeProblem + ?Sized> Evaluator<'p, P> {
         let mut c = self.cache.borrow_mut();
         if !(c.valid && c.t == t && c.y.as_slice() == y) {
             let JacCache { jac, .. } = &mut *c;
-            self.problem.jacobian(t, y, jac);
+            self.problem.jacobian_on(self.segment.get(), t, y, jac);
             c.t = t;
             c.y.copy_from_slice(y);
             c.valid = true;
@@ -98,7 +104,7 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
     let n = plan.y0.len();
     let ev = Evaluator::new(problem, n);
     let mut out = Output {
-        times: plan.output_times,
+        times: &plan.output_times,
         states: Vec::with_capacity(plan.output_times.len()),
     };
     let mut stats = SolverStats::default();
@@ -157,6 +163,12 @@ fn run_segment<P: DaeProblem + ?Sized>(
 ) -> Result<(), SolverError> {
     let method = plan.options.method;
     let n = y.len();
+    // A new segment: its own piece of the problem, and no Jacobian from the previous one.
+    ev.segment.set(Segment {
+        start: t0,
+        end: end.map_or(t0, |(t_end, _)| t_end),
+    });
+    ev.cache.borrow_mut().valid = false;
     let start: &[f64] = y;
     let mass = &plan.mass;
     let ic_error = |e: DiffsolError| SolverError::InitialConditions {
@@ -190,12 +202,12 @@ fn run_segment<P: DaeProblem + ?Sized>(
         .map_err(|e| SolverError::InvalidOptions {
             reason: format!("diffsol rejected the problem: {e}"),
         })?;
-    problem.ode_options.max_number_timesteps = plan.options.max_steps.saturating_sub(stats.steps);
+    problem.ode_options.max_number_timesteps = plan.max_steps.saturating_sub(stats.steps);
     let h0 = plan.options.initial_step;
     ev.non_finite.set(None);
-    let seg = Segment {
+    let seg = SegmentRun {
         method,
-        max_steps: plan.options.max_steps,
+        max_steps: plan.max_steps,
         end,
         ev_non_finite: &ev.non_finite,
     };
@@ -240,7 +252,7 @@ fn run_segment<P: DaeProblem + ?Sized>(
 }
 
 /// One segment's settings.
-struct Segment<'a> {
+struct SegmentRun<'a> {
     method: Method,
     max_steps: usize,
     /// End time and whether this is the last segment; `None`: no integration.
@@ -248,7 +260,7 @@ struct Segment<'a> {
     ev_non_finite: &'a Cell<Option<(f64, usize)>>,
 }
 
-impl Segment<'_> {
+impl SegmentRun<'_> {
     /// Maps a diffsol error raised at `time` to a [`SolverError`].
     fn error(&self, e: DiffsolError, time: f64) -> SolverError {
         let method = self.method;

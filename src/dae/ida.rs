@@ -15,12 +15,14 @@ use std::ptr;
 use nalgebra::DMatrix;
 use sundials_sys as sun;
 
-use super::{BackendOutput, DaeProblem, Method, Plan, SolverError, SolverStats};
+use super::{BackendOutput, DaeProblem, Method, Plan, Segment, SolverError, SolverStats};
 
 /// Data the C callbacks see through IDA's `user_data` pointer. Only shared references are
 /// ever made to it; mutation goes through cells.
 struct UserData<'p, P: ?Sized> {
     problem: &'p P,
+    /// The segment being integrated, passed to [`DaeProblem::rhs_on`].
+    segment: Cell<Segment>,
     mass: Vec<f64>,
     jac: RefCell<DMatrix<f64>>,
     rhs_evals: Cell<usize>,
@@ -34,7 +36,7 @@ struct UserData<'p, P: ?Sized> {
 impl<P: DaeProblem + ?Sized> UserData<'_, P> {
     fn residual(&self, t: f64, y: &[f64], yp: &[f64], r: &mut [f64]) -> c_int {
         self.rhs_evals.set(self.rhs_evals.get() + 1);
-        self.problem.rhs(t, y, r);
+        self.problem.rhs_on(self.segment.get(), t, y, r);
         if let Some(i) = r.iter().position(|v| !v.is_finite()) {
             if self.non_finite.get().is_none() {
                 self.non_finite.set(Some((t, i)));
@@ -51,7 +53,7 @@ impl<P: DaeProblem + ?Sized> UserData<'_, P> {
     fn iteration_matrix(&self, t: f64, cj: f64, y: &[f64], column: impl Fn(usize) -> *mut f64) {
         self.jac_evals.set(self.jac_evals.get() + 1);
         let mut jac = self.jac.borrow_mut();
-        self.problem.jacobian(t, y, &mut jac);
+        self.problem.jacobian_on(self.segment.get(), t, y, &mut jac);
         let n = self.mass.len();
         for j in 0..n {
             // SAFETY: `column(j)` points at column j (n contiguous entries) of the n x n
@@ -330,7 +332,7 @@ fn initial_yp_guess<P: DaeProblem + ?Sized>(
     yp: &mut [f64],
 ) {
     ud.rhs_evals.set(ud.rhs_evals.get() + 1);
-    ud.problem.rhs(t, y, yp);
+    ud.problem.rhs_on(ud.segment.get(), t, y, yp);
     for (v, &m) in yp.iter_mut().zip(&ud.mass) {
         *v = if m != 0.0 && v.is_finite() { *v } else { 0.0 };
     }
@@ -343,8 +345,13 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
 ) -> Result<BackendOutput, SolverError> {
     let method = Method::Ida;
     let n = plan.y0.len();
+    let first_end = plan.segment_ends.first().copied().unwrap_or(plan.t0);
     let ud = UserData {
         problem,
+        segment: Cell::new(Segment {
+            start: plan.t0,
+            end: first_end,
+        }),
         mass: plan.mass.clone(),
         jac: RefCell::new(DMatrix::zeros(n, n)),
         rhs_evals: Cell::new(0),
@@ -367,10 +374,13 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
     let mut stats = SolverStats::default();
     let mut t_start = plan.t0;
     let n_seg = plan.segment_ends.len();
-    // With no segment (only output at t0) IDACalcIC still needs a direction and scale.
-    let first_end = plan.segment_ends.first().copied().unwrap_or(plan.t0 + 1.0);
     for k in 0..n_seg.max(1) {
-        let t_end = plan.segment_ends.get(k).copied().unwrap_or(first_end);
+        // With no segment (only output at t0) IDACalcIC still needs a direction and scale.
+        let t_end = plan.segment_ends.get(k).copied().unwrap_or(plan.t0 + 1.0);
+        ud.segment.set(Segment {
+            start: t_start,
+            end: plan.segment_ends.get(k).copied().unwrap_or(plan.t0),
+        });
         let last = k + 1 >= n_seg;
         if k > 0 {
             stats.accumulate(&ida.counters());
@@ -426,7 +436,6 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
                 _ => (t_end, false),
             };
             let remaining = plan
-                .options
                 .max_steps
                 .saturating_sub(stats.steps + ida.counters().steps);
             let time_now = ida.current_time(t_start);
@@ -434,7 +443,7 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
                 return Err(SolverError::TooManySteps {
                     method,
                     time: time_now,
-                    max_steps: plan.options.max_steps,
+                    max_steps: plan.max_steps,
                 });
             }
             let mut tret = time_now;
@@ -459,7 +468,7 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
                     SolverError::TooManySteps {
                         method,
                         time,
-                        max_steps: plan.options.max_steps,
+                        max_steps: plan.max_steps,
                     }
                 } else {
                     SolverError::StepFailed {

@@ -51,6 +51,23 @@ pub trait DaeProblem {
         Vec::new()
     }
 
+    /// f(t, y) as [`Self::rhs`], on the smooth piece that covers `segment`: back-ends call
+    /// this (never `rhs`) while they integrate `segment`, so a problem can take the piece
+    /// from the segment (for example the one that contains [`Segment::midpoint`]) instead
+    /// of from `t`, which at a restart may lie an ulp on the wrong side of the breakpoint.
+    /// Default: [`Self::rhs`].
+    fn rhs_on(&self, segment: Segment, t: f64, y: &[f64], f: &mut [f64]) {
+        let _ = segment;
+        self.rhs(t, y, f);
+    }
+
+    /// df/dy as [`Self::jacobian`], on the piece of `segment` (see [`Self::rhs_on`]).
+    /// Default: [`Self::jacobian`].
+    fn jacobian_on(&self, segment: Segment, t: f64, y: &[f64], jac: &mut DMatrix<f64>) {
+        let _ = segment;
+        self.jacobian(t, y, jac);
+    }
+
     /// Typical magnitude of each component (in the component's own unit), length n.
     ///
     /// The absolute tolerance of component i is `SolverOptions::atol * scale[i]`, and
@@ -58,6 +75,24 @@ pub trait DaeProblem {
     /// entries must be finite and positive. Default: all 1.0.
     fn abs_tolerance_scale(&self) -> Vec<f64> {
         vec![1.0; self.size()]
+    }
+}
+
+/// One integration segment: the interval between two consecutive breakpoints (or the ends
+/// of the integration), exactly as the back-end stops and restarts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// Start time (s): t0 or a breakpoint.
+    pub start: f64,
+    /// End time (s): a breakpoint or the last output time.
+    pub end: f64,
+}
+
+impl Segment {
+    /// The middle of the segment (s): strictly inside it, far from round-off of its ends,
+    /// so the problem's piece that contains it is the one the whole segment lies in.
+    pub fn midpoint(&self) -> f64 {
+        0.5 * (self.start + self.end)
     }
 }
 
@@ -133,8 +168,14 @@ pub struct SolverOptions {
     /// Absolute tolerance (units of each component, times
     /// [`DaeProblem::abs_tolerance_scale`]), > 0.
     pub atol: f64,
-    /// Maximum number of accepted steps over the whole integration (all segments), > 0.
-    pub max_steps: usize,
+    /// Step budget per second of simulated time (1/s), > 0: the integration may take at most
+    /// `1000 + ceil(max_steps_per_s * (t_end - t0))` accepted steps over all segments, so the
+    /// cap grows with the path instead of failing a long path that a short one passes.
+    /// Default 5000 per second, 50x what the servo drive needs on the Table 1 path.
+    pub max_steps_per_s: f64,
+    /// An absolute cap on the accepted steps over the whole integration, > 0, replacing the
+    /// per-second budget when set.
+    pub max_steps: Option<usize>,
     /// First step size (s) of every segment; `None` lets the back-end estimate it.
     pub initial_step: Option<f64>,
 }
@@ -145,13 +186,27 @@ impl Default for SolverOptions {
             method: Method::Bdf,
             rtol: 1e-6,
             atol: 1e-8,
-            max_steps: 100_000,
+            max_steps_per_s: 5000.0,
+            max_steps: None,
             initial_step: None,
         }
     }
 }
 
 impl SolverOptions {
+    /// The step cap (accepted steps over all segments) for an integration from `t0` to
+    /// `t_end` (s): [`Self::max_steps`] if set, else `1000 + ceil(max_steps_per_s * (t_end - t0))`.
+    pub fn step_cap(&self, t0: f64, t_end: f64) -> usize {
+        match self.max_steps {
+            Some(n) => n,
+            None => {
+                let budget = (self.max_steps_per_s * (t_end - t0).max(0.0)).ceil();
+                // Saturating float-to-int conversion: a huge budget becomes usize::MAX.
+                1000usize.saturating_add(budget as usize)
+            }
+        }
+    }
+
     /// Default options with the given method.
     pub fn with_method(method: Method) -> Self {
         Self {
@@ -306,8 +361,11 @@ pub(crate) struct Plan<'a> {
     pub mass: Vec<f64>,
     /// Absolute tolerance per component (`atol * scale`).
     pub atol: Vec<f64>,
-    /// Output times, strictly increasing, first >= t0.
-    pub output_times: &'a [f64],
+    /// Output times, non-decreasing, first >= t0: the requested ones, except that a time
+    /// within round-off of a breakpoint is moved onto it ([`snap_to_breakpoints`]).
+    pub output_times: Vec<f64>,
+    /// The step cap over all segments ([`SolverOptions::step_cap`]).
+    pub max_steps: usize,
     /// End times of the segments: breakpoints strictly inside (t0, t_end), then t_end.
     /// Empty when the only output time is t0.
     pub segment_ends: Vec<f64>,
@@ -394,8 +452,14 @@ fn make_plan<'a, P: DaeProblem + ?Sized>(
     if !(options.atol.is_finite() && options.atol > 0.0) {
         return invalid(format!("atol must be finite and > 0, got {}", options.atol));
     }
-    if options.max_steps == 0 {
+    if options.max_steps == Some(0) {
         return invalid("max_steps must be > 0".into());
+    }
+    if !(options.max_steps_per_s.is_finite() && options.max_steps_per_s > 0.0) {
+        return invalid(format!(
+            "max_steps_per_s must be finite and > 0, got {}",
+            options.max_steps_per_s
+        ));
     }
     if let Some(h) = options.initial_step {
         if !(h.is_finite() && h > 0.0) {
@@ -448,9 +512,39 @@ fn make_plan<'a, P: DaeProblem + ?Sized>(
         y0,
         mass: is_diff.iter().map(|&d| if d { 1.0 } else { 0.0 }).collect(),
         atol: scale.iter().map(|s| options.atol * s).collect(),
-        output_times,
+        output_times: snap_to_breakpoints(output_times, &segment_ends),
+        max_steps: options.step_cap(t0, last),
         segment_ends,
     })
+}
+
+/// How close (s) an output time must be to a breakpoint `b` to be moved onto it: 64 ulps of
+/// `max(|b|, 1)`. Round-off in a sum of durations is a few ulps; a real output time that
+/// close to a breakpoint is indistinguishable from it.
+fn snap_distance(b: f64) -> f64 {
+    64.0 * f64::EPSILON * b.abs().max(1.0)
+}
+
+/// The output times, with each one within [`snap_distance`] of a segment end moved onto it.
+///
+/// Without this, an output time 4.0 s one ulp after the breakpoint 3.9999999999999996 s
+/// makes IDA refuse the restarted segment (`IDA_ILL_INPUT`: the output lies too close to the
+/// new start), and an output one ulp before a breakpoint gets an interpolated state instead
+/// of the one at the breakpoint. The result is non-decreasing (two requested times may meet
+/// on one breakpoint).
+fn snap_to_breakpoints(times: &[f64], ends: &[f64]) -> Vec<f64> {
+    times
+        .iter()
+        .map(|&t| {
+            let k = ends.partition_point(|&b| b < t);
+            [k.checked_sub(1), Some(k)]
+                .into_iter()
+                .flatten()
+                .filter_map(|i| ends.get(i).copied())
+                .find(|&b| (t - b).abs() <= snap_distance(b))
+                .unwrap_or(t)
+        })
+        .collect()
 }
 
 /// Breakpoints strictly inside (t0, t_end) (farther than a few ulps from both ends), sorted
@@ -521,6 +615,26 @@ mod tests {
         let ends = segment_ends(0.0, 3.0, vec![2.0, f64::NAN, 1.0, 1.0, 0.0, 3.0, 5.0, -1.0]);
         assert_eq!(ends, vec![1.0, 2.0, 3.0]);
         assert_eq!(segment_ends(0.0, 1.0, Vec::new()), vec![1.0]);
+    }
+
+    #[test]
+    fn dae_output_times_snap_onto_breakpoints() {
+        let b = 3.9999999999999996;
+        let ends = segment_ends(0.0, 5.0, vec![b, 1.0]);
+        let snapped = snap_to_breakpoints(&[0.5, 1.0 - 1e-16, b, 4.0, 4.0 + 1e-9, 5.0], &ends);
+        assert_eq!(snapped, vec![0.5, 1.0, b, b, 4.0 + 1e-9, 5.0]);
+    }
+
+    #[test]
+    fn dae_step_cap_grows_with_the_span() {
+        let o = SolverOptions::default();
+        assert_eq!(o.step_cap(0.0, 21.5), 1000 + 107_500);
+        assert_eq!(o.step_cap(0.0, 215.0), 1000 + 1_075_000);
+        let fixed = SolverOptions {
+            max_steps: Some(20),
+            ..SolverOptions::default()
+        };
+        assert_eq!(fixed.step_cap(0.0, 1e6), 20);
     }
 
     #[test]

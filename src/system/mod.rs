@@ -31,7 +31,7 @@
 
 pub mod leg_forces;
 
-use crate::dae::DaeProblem;
+use crate::dae::{DaeProblem, Segment};
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Pose, Twist};
 use crate::muscle::{MuscleInput, StateKind, MAX_STATES};
@@ -120,6 +120,18 @@ pub struct ForwardSystem<'a> {
     pub initial_leg_forces: Vector6<f64>,
 }
 
+/// Which smooth piece of the planned path the drive's reference is taken on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PieceChoice {
+    /// The piece that contains t ([`PlannedPath::state_at`]: the later one at a breakpoint).
+    At,
+    /// The piece of this action that contains t ([`PlannedPath::state`]: at the action's
+    /// end, its last piece, the left limit).
+    InAction(usize),
+    /// This piece (an index into [`PlannedPath::pieces`]), whatever t.
+    Piece(usize),
+}
+
 /// The reference motion of the legs at one time.
 #[derive(Debug, Clone, Copy)]
 struct LegReference {
@@ -199,12 +211,12 @@ pub fn encode_with_states(
 }
 
 impl ForwardSystem<'_> {
-    /// The planned leg motion at `t`; in `action` if given (a left limit at the action's end),
-    /// else in the action that contains `t` (the right limit at a boundary).
-    fn reference(&self, t: f64, action: Option<usize>) -> LegReference {
-        let s = match action {
-            Some(k) => self.path.state(k, t),
-            None => self.path.state_at(t),
+    /// The planned leg motion at `t` on the piece `choice`.
+    fn reference(&self, t: f64, choice: PieceChoice) -> LegReference {
+        let s = match choice {
+            PieceChoice::At => self.path.state_at(t),
+            PieceChoice::InAction(k) => self.path.state(k, t),
+            PieceChoice::Piece(p) => self.path.state_in_piece(p, t),
         };
         let legs = self.mechanism.geometry.kinematics(&s.pose);
         LegReference {
@@ -220,7 +232,7 @@ impl ForwardSystem<'_> {
             Drive::Servo { kp, kd, .. } => {
                 let s = decode(y);
                 let legs = self.mechanism.geometry.kinematics(&s.pose);
-                let r = self.reference(t, None);
+                let r = self.reference(t, PieceChoice::At);
                 let rate = legs.jacobian * s.twist.as_vector();
                 Some((r.length - legs.lengths) * kp + (r.rate - rate) * kd)
             }
@@ -255,11 +267,26 @@ impl ForwardSystem<'_> {
 
     /// The residual f(t, y) in any scalar (f64 for values, dual numbers for the Jacobian).
     fn residual<T: Scalar>(&self, t: f64, y: &[T], f: &mut [T]) {
-        self.residual_in(t, None, y, f);
+        self.residual_in(t, PieceChoice::At, y, f);
     }
 
-    /// The residual with the reference taken in `action` (see [`Self::reference`]).
-    fn residual_in<T: Scalar>(&self, t: f64, action: Option<usize>, y: &[T], f: &mut [T]) {
+    /// The exact Jacobian of [`Self::residual_in`], one dual-number column at a time.
+    fn jacobian_in(&self, t: f64, choice: PieceChoice, y: &[f64], jac: &mut DMatrix<f64>) {
+        let mut yd: Vec<Dual64> = y.iter().map(|&v| Dual64::from_re(v)).collect();
+        let n = y.len();
+        let mut fd = vec![Dual64::from_re(0.0); n];
+        for j in 0..n {
+            yd[j].eps = 1.0;
+            self.residual_in(t, choice, &yd, &mut fd);
+            for (i, v) in fd.iter().enumerate() {
+                jac[(i, j)] = v.eps;
+            }
+            yd[j].eps = 0.0;
+        }
+    }
+
+    /// The residual with the reference taken on the piece `choice` (see [`Self::reference`]).
+    fn residual_in<T: Scalar>(&self, t: f64, choice: PieceChoice, y: &[T], f: &mut [T]) {
         let s = decode(y);
         let half = T::cst(0.5);
         let (w, qv) = (
@@ -292,7 +319,7 @@ impl ForwardSystem<'_> {
 
         let drive: Vector6<T> = match &self.drive {
             Drive::PrescribedLegs { baumgarte_rate } => {
-                let r = self.reference(t, action);
+                let r = self.reference(t, choice);
                 let omega_b = T::cst(*baumgarte_rate);
                 let rate = legs.jacobian * s.twist.as_vector();
                 let accel = legs.length_accelerations(&s.twist, &s.accel);
@@ -301,7 +328,7 @@ impl ForwardSystem<'_> {
                     + (legs.lengths - r.length.map(T::cst)) * (omega_b * omega_b)
             }
             Drive::Servo { kp, kd, max_force } => {
-                let r = self.reference(t, action);
+                let r = self.reference(t, choice);
                 let rate = legs.jacobian * s.twist.as_vector();
                 let command = (r.length.map(T::cst) - legs.lengths) * T::cst(*kp)
                     + (r.rate.map(T::cst) - rate) * T::cst(*kd);
@@ -361,7 +388,7 @@ impl ForwardSystem<'_> {
         let n_alg = unknowns.len();
         let mut f = vec![0.0; y.len()];
         for _ in 0..8 {
-            self.residual_in(t, Some(action), &y, &mut f);
+            self.residual_in(t, PieceChoice::InAction(action), &y, &mut f);
             let g = nalgebra::DVector::from_iterator(n_alg, unknowns.iter().map(|&i| f[i]));
             let size = g.amax();
             if size < 1e-12 || size.is_nan() {
@@ -373,7 +400,7 @@ impl ForwardSystem<'_> {
             let mut fd = vec![Dual64::from_re(0.0); y.len()];
             for (j, &col) in unknowns.iter().enumerate() {
                 yd[col].eps = 1.0;
-                self.residual_in(t, Some(action), &yd, &mut fd);
+                self.residual_in(t, PieceChoice::InAction(action), &yd, &mut fd);
                 for (i, &row) in unknowns.iter().enumerate() {
                     jac[(i, j)] = fd[row].eps;
                 }
@@ -432,17 +459,21 @@ impl DaeProblem for ForwardSystem<'_> {
     }
 
     fn jacobian(&self, t: f64, y: &[f64], jac: &mut DMatrix<f64>) {
-        let mut yd: Vec<Dual64> = y.iter().map(|&v| Dual64::from_re(v)).collect();
-        let n = y.len();
-        let mut fd = vec![Dual64::from_re(0.0); n];
-        for j in 0..n {
-            yd[j].eps = 1.0;
-            self.residual(t, &yd, &mut fd);
-            for (i, v) in fd.iter().enumerate() {
-                jac[(i, j)] = v.eps;
-            }
-            yd[j].eps = 0.0;
-        }
+        self.jacobian_in(t, PieceChoice::At, y, jac);
+    }
+
+    /// The reference is taken on the path piece that holds the segment's midpoint: the
+    /// segments are the path's pieces (split further by excitation corners), so this is the
+    /// piece the segment lies in, decided away from the round-off of its ends. A restart at a
+    /// ramp end therefore sees the new piece's acceleration even when `t` is an ulp short.
+    fn rhs_on(&self, segment: Segment, t: f64, y: &[f64], f: &mut [f64]) {
+        let piece = self.path.piece_at(segment.midpoint());
+        self.residual_in(t, PieceChoice::Piece(piece), y, f);
+    }
+
+    fn jacobian_on(&self, segment: Segment, t: f64, y: &[f64], jac: &mut DMatrix<f64>) {
+        let piece = self.path.piece_at(segment.midpoint());
+        self.jacobian_in(t, PieceChoice::Piece(piece), y, jac);
     }
 
     /// Path segment boundaries and the corners of the excitation series.
