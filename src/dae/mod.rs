@@ -171,7 +171,8 @@ pub struct SolverOptions {
     /// Step budget per second of simulated time (1/s), > 0: the integration may take at most
     /// `1000 + ceil(max_steps_per_s * (t_end - t0))` accepted steps over all segments, so the
     /// cap grows with the path instead of failing a long path that a short one passes.
-    /// Default 5000 per second, 50x what the servo drive needs on the Table 1 path.
+    /// Default 5000 per second, about 19x the 260 per second that the shipped servo drive
+    /// takes on the Table 1 path (`experiments/forward-servo.yaml`, 5580 steps over 21.5 s).
     pub max_steps_per_s: f64,
     /// An absolute cap on the accepted steps over the whole integration, > 0, replacing the
     /// per-second budget when set.
