@@ -136,6 +136,9 @@ pub struct Workspace {
     peaks: Vec<(f64, usize, f64, usize)>,
 }
 
+/// Receives each sample's index, leg forces (N) and muscle forces (N).
+pub type Sink<'a> = dyn FnMut(usize, &Vector6<f64>, &[f64]) + 'a;
+
 /// A value and which leg (0-based) or muscle carries it.
 pub type Peak = (f64, usize);
 
@@ -181,7 +184,7 @@ pub fn evaluate_with(
     patient: &Patient,
     ws: &mut Workspace,
     keys: bool,
-    sink: &mut dyn FnMut(usize, &Vector6<f64>, &[f64]),
+    sink: &mut Sink<'_>,
 ) -> Result<Outcome, String> {
     let exp = &study.experiment;
     let muscles: Vec<Muscle> = patient.model.build_muscles();
@@ -249,7 +252,7 @@ pub fn evaluate_with(
                 LimitKind::LegStroke(lo, hi) => {
                     leg.lengths.iter().any(|&x| !(lo..=hi).contains(&x))
                 }
-                LimitKind::JacobianCondition(max) => !(leg.condition <= max),
+                LimitKind::JacobianCondition(max) => leg.condition.is_nan() || leg.condition > max,
             };
             if over && !crossed[l] {
                 crossed[l] = true;

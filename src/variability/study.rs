@@ -620,15 +620,12 @@ pub fn load_study(path: &Path) -> Result<Study, InputError> {
         if rho.len() != n || rho.iter().any(|r| r.len() != n) {
             return Err(bad(format!("expected a {n} x {n} matrix")));
         }
-        for a in 0..n {
-            if rho[a][a] != 1.0 {
-                return Err(bad(format!(
-                    "expected 1 on the diagonal, got {}",
-                    rho[a][a]
-                )));
+        for (a, row) in rho.iter().enumerate() {
+            if row[a] != 1.0 {
+                return Err(bad(format!("expected 1 on the diagonal, got {}", row[a])));
             }
-            for b in 0..n {
-                if rho[a][b] != rho[b][a] || !(-1.0..=1.0).contains(&rho[a][b]) {
+            for (b, &v) in row.iter().enumerate() {
+                if v != rho[b][a] || !(-1.0..=1.0).contains(&v) {
                     return Err(bad(
                         "expected a symmetric matrix with entries in [-1, 1]".into()
                     ));
@@ -867,7 +864,7 @@ impl Study {
                 }
             }
         }
-        if !(body.mass > 0.0) || body.com.iter().any(|x| !x.is_finite()) {
+        if body.mass.is_nan() || body.mass <= 0.0 || body.com.iter().any(|x| !x.is_finite()) {
             return Err(format!("invalid moving body: mass {} kg", body.mass));
         }
         for m in &model.muscles {
