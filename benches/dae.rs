@@ -2,9 +2,9 @@
 //! and one forward solve of the Table 1 path per back-end at rtol 1e-6.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use reductio::bench::Prepared;
 use reductio::config::experiment::load_experiment;
 use reductio::dae::{self, DaeProblem, Method};
+use reductio::forward::ForwardProblem;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -14,11 +14,11 @@ fn benches(c: &mut Criterion) {
         Ok(e) => e,
         Err(e) => panic!("cannot load the benchmark experiment: {e}"),
     };
-    let prepared = match Prepared::new(&exp) {
+    let prepared = match ForwardProblem::from_experiment(&exp) {
         Ok(p) => p,
         Err(e) => panic!("cannot build the forward DAE: {e}"),
     };
-    let system = prepared.system(&exp.path);
+    let system = prepared.system();
     let y0 = system.initial_state();
     let n = system.size();
     let mut f = vec![0.0; n];

@@ -37,14 +37,13 @@
 //! by up to ±2 mm, forces divided by `k`, so the total muscle load stays the same) and repeats
 //! the path out and back (`factor` times as long); [`cost_growth`] times one solve per size.
 
-use crate::config::experiment::{Experiment, ResolvedDrive};
+use crate::config::experiment::Experiment;
 use crate::dae::{self, DaeProblem, Method, SolverOptions, SolverStats};
-use crate::error::{Error, NumericalError};
-use crate::mechanics::inverse::Mechanism;
+use crate::error::Error;
+use crate::forward::ForwardProblem;
 use crate::path::{Action, Motion, PlannedPath};
 use crate::plots::{line_chart, ChartSpec, Markers, Panel, Scale, Series};
-use crate::runner;
-use crate::system::{decode, Drive, ForwardSystem};
+use crate::system::decode;
 use nalgebra::{DMatrix, Unit, Vector3, Vector6};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -61,6 +60,31 @@ pub struct BenchOptions {
     pub methods: Vec<Method>,
     /// Relative tolerance of the two references; `None`: min(1e-11, tightest / 10).
     pub reference_rtol: Option<f64>,
+}
+
+impl BenchOptions {
+    /// Refuse options no study can use: zero repeats, a tolerance or reference tolerance that
+    /// is not finite and in (0, 1).
+    ///
+    /// # Errors
+    /// [`Error::Usage`] naming the option.
+    pub fn validate(&self) -> Result<(), Error> {
+        let in_unit = |t: f64| t.is_finite() && t > 0.0 && t < 1.0;
+        if self.repeats == 0 {
+            return Err(Error::Usage("--repeats must be at least 1".into()));
+        }
+        if let Some(t) = self.tolerances.iter().find(|t| !in_unit(**t)) {
+            return Err(Error::Usage(format!(
+                "--tolerances: {t} is not a relative tolerance in (0, 1)"
+            )));
+        }
+        if let Some(t) = self.reference_rtol.filter(|t| !in_unit(*t)) {
+            return Err(Error::Usage(format!(
+                "--reference-rtol: {t} is not a relative tolerance in (0, 1)"
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl Default for BenchOptions {
@@ -110,124 +134,27 @@ impl Trajectory {
     }
 }
 
-/// The forward DAE of an experiment, with everything it borrows.
-#[derive(Debug)]
-pub struct Prepared {
-    /// The mechanism (borrowed by [`Prepared::system`]).
-    pub mechanism: Mechanism,
-    /// The drive.
-    pub drive: Drive,
-    /// Inverse-dynamics leg forces at t = 0 (N).
-    pub initial_leg_forces: Vector6<f64>,
-    /// Output sample times (s), strictly increasing.
-    pub times: Vec<f64>,
-    /// Output samples (time and action), possibly with repeated times at action boundaries.
-    pub samples: Vec<crate::path::Sample>,
-    /// The experiment's ratio atol / rtol.
-    pub atol_ratio: f64,
-}
-
-impl Prepared {
-    /// Builds the DAE of a forward experiment (as [`runner::run_forward`] does).
-    ///
-    /// # Errors
-    /// A non-forward experiment, or inverse dynamics failing at t = 0.
-    pub fn new(exp: &Experiment) -> Result<Self, Error> {
-        let settings = exp.forward.as_ref().ok_or_else(|| {
-            Error::Numerical(NumericalError::Other {
-                time: 0.0,
-                reason: format!(
-                    "experiment '{}' is not a forward experiment (`analysis: forward` with a \
-                     `forward:` section)",
-                    exp.name
-                ),
-            })
-        })?;
-        let mechanism = runner::mechanism(exp);
-        let (samples, _) = runner::sample_plan(exp);
-        let first = samples.first().copied().ok_or_else(|| {
-            Error::Numerical(NumericalError::Other {
-                time: 0.0,
-                reason: "the path has no samples".into(),
-            })
-        })?;
-        let initial_leg_forces = runner::solve_sample(exp, &mechanism, &first)?.leg_forces;
-        let drive = match &settings.drive {
-            ResolvedDrive::PrescribedLegs {
-                baumgarte_rate_rad_s,
-            } => Drive::PrescribedLegs {
-                baumgarte_rate: *baumgarte_rate_rad_s,
-            },
-            ResolvedDrive::Servo {
-                kp_n_per_m,
-                kd_n_s_per_m,
-            } => Drive::Servo {
-                kp: *kp_n_per_m,
-                kd: *kd_n_s_per_m,
-                max_force: exp.robot.max_leg_force_n,
-            },
-            ResolvedDrive::LegForces { table, .. } => Drive::LegForces(table.clone()),
-        };
-        let mut times: Vec<f64> = samples.iter().map(|s| s.time).collect();
-        times.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        Ok(Self {
-            mechanism,
-            drive,
-            initial_leg_forces,
-            times,
-            samples,
-            atol_ratio: settings.solver.atol / settings.solver.rtol,
-        })
+/// One solve of `problem` with `options`; the trajectory at the samples (consistent left limits
+/// applied, see [`ForwardSolution::samples`](crate::forward::ForwardSolution::samples)) and the
+/// solver's statistics.
+///
+/// # Errors
+/// The solver's failure.
+pub fn simulate(
+    problem: &ForwardProblem,
+    options: &SolverOptions,
+) -> Result<(Trajectory, SolverStats), Error> {
+    let solution = problem.solve(options)?;
+    let mut traj = Trajectory {
+        leg_forces: Vec::with_capacity(problem.samples.len()),
+        positions: Vec::with_capacity(problem.samples.len()),
+    };
+    for (_, y) in solution.samples() {
+        let state = decode(&y);
+        traj.leg_forces.push(state.leg_forces);
+        traj.positions.push(state.pose.position);
     }
-
-    /// The DAE on `path` (the experiment's path).
-    pub fn system<'a>(&'a self, path: &'a PlannedPath) -> ForwardSystem<'a> {
-        ForwardSystem {
-            mechanism: &self.mechanism,
-            path,
-            drive: self.drive.clone(),
-            initial_leg_forces: self.initial_leg_forces,
-        }
-    }
-
-    /// Solver options for `method` at `rtol` (atol from the experiment's ratio).
-    pub fn options(&self, method: Method, rtol: f64) -> SolverOptions {
-        SolverOptions {
-            method,
-            rtol,
-            atol: rtol * self.atol_ratio,
-            max_steps: 2_000_000,
-            initial_step: None,
-        }
-    }
-
-    /// One solve; returns the trajectory at the samples and the solver's statistics.
-    ///
-    /// # Errors
-    /// The solver's failure.
-    pub fn simulate(
-        &self,
-        path: &PlannedPath,
-        options: &SolverOptions,
-    ) -> Result<(Trajectory, SolverStats), Error> {
-        let system = self.system(path);
-        let solution = dae::solve(&system, options, &self.times).map_err(NumericalError::from)?;
-        let mut traj = Trajectory {
-            leg_forces: Vec::with_capacity(self.samples.len()),
-            positions: Vec::with_capacity(self.samples.len()),
-        };
-        let mut k = 0;
-        for s in &self.samples {
-            while k + 1 < solution.times.len() && solution.times[k] < s.time - 1e-12 {
-                k += 1;
-            }
-            let y = system.algebraic_in_action(s.action, s.time, &solution.states[k]);
-            let state = decode(&y);
-            traj.leg_forces.push(state.leg_forces);
-            traj.positions.push(state.pose.position);
-        }
-        Ok((traj, solution.stats))
-    }
+    Ok((traj, solution.stats().clone()))
 }
 
 /// Time scales of the DAE linearised at t = 0 (see the module documentation).
@@ -455,20 +382,13 @@ pub fn work_precision(
     opts: &BenchOptions,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<WorkPrecision, Error> {
-    let invalid = |reason: String| Error::Numerical(NumericalError::Other { time: 0.0, reason });
-    if opts.tolerances.is_empty() || opts.repeats == 0 {
-        return Err(invalid(
-            "bench needs at least one tolerance and one repeat".into(),
+    if opts.tolerances.is_empty() {
+        return Err(Error::Usage(
+            "bench needs at least one tolerance (--tolerances)".into(),
         ));
     }
-    if let Some(t) = opts
-        .tolerances
-        .iter()
-        .find(|t| !(t.is_finite() && **t > 0.0))
-    {
-        return Err(invalid(format!("tolerance {t} must be finite and > 0")));
-    }
-    let prepared = Prepared::new(exp)?;
+    opts.validate()?;
+    let prepared = ForwardProblem::from_experiment(exp)?;
     let path = &exp.path;
     let tightest = opts.tolerances.iter().fold(f64::INFINITY, |m, &t| m.min(t));
     let reference_rtol = opts.reference_rtol.unwrap_or((tightest / 10.0).min(1e-11));
@@ -479,7 +399,7 @@ pub fn work_precision(
     progress(done, total);
 
     let mut reference = |method: Method| -> Result<(Trajectory, f64), Error> {
-        let (traj, stats) = prepared.simulate(path, &prepared.options(method, reference_rtol))?;
+        let (traj, stats) = simulate(&prepared, &prepared.options(method, reference_rtol))?;
         done += 1;
         progress(done, total);
         Ok((traj, stats.wall_time_s))
@@ -501,7 +421,7 @@ pub fn work_precision(
             let mut last = None;
             let mut status = "ok".to_string();
             for _ in 0..opts.repeats {
-                match prepared.simulate(path, &options) {
+                match simulate(&prepared, &options) {
                     Ok((traj, stats)) => {
                         times.push(stats.wall_time_s);
                         last = Some((traj, stats));
@@ -546,7 +466,7 @@ pub fn work_precision(
             });
         }
     }
-    let system = prepared.system(path);
+    let system = prepared.system();
     Ok(WorkPrecision {
         problem: exp.name.clone(),
         stiffness: stiffness(&system, path.duration()),
@@ -629,8 +549,7 @@ pub fn write_work_precision(wp: &WorkPrecision, out: &Path) -> Result<Vec<PathBu
         height: 700,
         markers: Markers::All,
     };
-    files
-        .extend(line_chart(&spec, &out.join("work-precision")).map_err(|e| Error::output(out, e))?);
+    files.extend(line_chart(&spec, &out.join("work-precision"))?);
     Ok(files)
 }
 
@@ -777,8 +696,8 @@ pub fn cost_growth(
     for &n in muscle_counts {
         for &factor in factors {
             let synthetic = synthetic_experiment(exp, n, factor);
-            let prepared = Prepared::new(&synthetic)?;
-            let system = prepared.system(&synthetic.path);
+            let prepared = ForwardProblem::from_experiment(&synthetic)?;
+            let system = prepared.system();
             let y0 = system.initial_state();
             let size = system.size();
             let mut f = vec![0.0; size];
@@ -901,7 +820,7 @@ pub fn write_cost_growth(rows: &[CostRow], out: &Path) -> Result<Vec<PathBuf>, E
         height: 800,
         markers: Markers::All,
     };
-    files.extend(line_chart(&spec, &out.join("cost-growth")).map_err(|e| Error::output(out, e))?);
+    files.extend(line_chart(&spec, &out.join("cost-growth"))?);
     Ok(files)
 }
 
@@ -985,7 +904,20 @@ pub fn run_bench(
     opts: &BenchOptions,
     growth: &CostGrowthOptions,
 ) -> Result<BenchReport, Error> {
-    let exp = crate::config::experiment::load_experiment(path)?;
+    let exp = Experiment::load(path)?;
+    opts.validate()?;
+    if !(growth.rtol.is_finite() && growth.rtol > 0.0 && growth.rtol < 1.0) {
+        return Err(Error::Usage(format!(
+            "--cost-rtol: {} is not a relative tolerance in (0, 1)",
+            growth.rtol
+        )));
+    }
+    if exp.forward.is_none() {
+        return Err(Error::Usage(format!(
+            "{}: bench needs a forward experiment (`analysis: forward` with a `forward:` section)",
+            path.display()
+        )));
+    }
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("out").join(&exp.name).join("bench"));
@@ -993,7 +925,7 @@ pub fn run_bench(
     let mut files = Vec::new();
     let mut work_precision_result = None;
     if !opts.tolerances.is_empty() {
-        let bar = crate::cli::progress_bar(0, &format!("{}: work precision", exp.name));
+        let bar = crate::progress::progress_bar(0, &format!("{}: work precision", exp.name));
         let wp = work_precision(&exp, opts, |done, total| {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
@@ -1006,7 +938,7 @@ pub fn run_bench(
     }
     let mut rows = Vec::new();
     if !growth.muscles.is_empty() {
-        let bar = crate::cli::progress_bar(0, &format!("{}: cost growth", exp.name));
+        let bar = crate::progress::progress_bar(0, &format!("{}: cost growth", exp.name));
         let r = cost_growth(
             &exp,
             &growth.muscles,

@@ -2,6 +2,16 @@
 //!
 //! Every error a user can cause names what they must fix: the file, the field (as a path such as
 //! `muscles[2].max_isometric_force_n`), and the line and column in the YAML file where known.
+//!
+//! One error type, [`Error`], and one mapping to exit codes ([`Error::exit_code`]):
+//!
+//! | code | meaning | variants |
+//! |---|---|---|
+//! | 0 ([`EXIT_OK`]) | success | - |
+//! | 1 ([`EXIT_CHECK_FAILED`]) | the run finished, a declared check (or calibration target) failed | (not an error) |
+//! | 2 ([`EXIT_INVALID_INPUT`]) | invalid input or usage | [`Error::Input`], [`Error::Usage`] |
+//! | 3 ([`EXIT_NUMERICAL`]) | numerical failure | [`Error::Numerical`] |
+//! | 4 ([`EXIT_IO`]) | reading or writing a file failed | [`Error::Output`], [`Error::Plot`] |
 
 use std::path::PathBuf;
 use thiserror::Error;
@@ -14,6 +24,8 @@ pub const EXIT_CHECK_FAILED: i32 = 1;
 pub const EXIT_INVALID_INPUT: i32 = 2;
 /// Exit code: numerical failure (singular Jacobian, leg out of stroke, solver failure).
 pub const EXIT_NUMERICAL: i32 = 3;
+/// Exit code: an output could not be written (or a saved result read back).
+pub const EXIT_IO: i32 = 4;
 
 /// A place in an input file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -76,16 +88,15 @@ pub enum NumericalError {
         /// Muscle name.
         muscle: String,
     },
-    /// A muscle law cannot provide its states (no equilibrium, or states the analysis cannot
-    /// integrate).
-    #[error("muscle '{muscle}' at t = {time:.4} s: {reason}")]
+    /// A muscle law failed (input outside its domain, no fibre equilibrium).
+    #[error("muscle '{muscle}' at t = {time:.4} s: {source}")]
     MuscleLaw {
         /// Time (s).
         time: f64,
         /// Muscle name.
         muscle: String,
-        /// What went wrong.
-        reason: String,
+        /// The law's error.
+        source: crate::muscle::LawError,
     },
     /// A non-finite value appeared.
     #[error("non-finite {what} at t = {time:.4} s")]
@@ -98,6 +109,9 @@ pub enum NumericalError {
     /// The DAE solver failed (the error carries the time and the cause).
     #[error("solver failure: {0}")]
     Solver(#[from] crate::dae::SolverError),
+    /// The calibration's optimiser failed.
+    #[error("optimizer failure: {0}")]
+    Optimizer(String),
     /// Anything else, with its time.
     #[error("{reason} at t = {time:.4} s")]
     Other {
@@ -115,34 +129,44 @@ pub enum Error {
     /// Invalid input.
     #[error(transparent)]
     Input(#[from] InputError),
+    /// A valid file used in a way the command or analysis does not support (a benchmark of an
+    /// inverse experiment, zero repeats, a law with differential states under inverse analysis).
+    #[error("{0}")]
+    Usage(String),
     /// Numerical failure.
     #[error(transparent)]
     Numerical(#[from] NumericalError),
     /// Writing outputs failed.
-    #[error("cannot write {path}: {message}", path = .path.display())]
+    #[error("cannot write {path}: {source}", path = .path.display())]
     Output {
         /// The file or directory.
         path: PathBuf,
-        /// Why.
-        message: String,
+        /// Why (the I/O or serialisation error).
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// A figure could not be drawn from saved results.
+    #[error(transparent)]
+    Plot(#[from] crate::plots::PlotError),
 }
 
 impl Error {
     /// The process exit code for this error.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Input(_) => EXIT_INVALID_INPUT,
+            Error::Input(_) | Error::Usage(_) => EXIT_INVALID_INPUT,
             Error::Numerical(_) => EXIT_NUMERICAL,
-            Error::Output { .. } => EXIT_INVALID_INPUT,
+            Error::Output { .. } | Error::Plot(_) => EXIT_IO,
         }
     }
 
-    /// Wrap an I/O error on `path`.
-    pub fn output(path: impl Into<PathBuf>, err: impl std::fmt::Display) -> Self {
+    /// Wrap an I/O or serialisation error on `path`.
+    pub fn output(
+        path: impl Into<PathBuf>,
+        err: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> Self {
         Error::Output {
             path: path.into(),
-            message: err.to_string(),
+            source: err.into(),
         }
     }
 }

@@ -236,7 +236,7 @@ fn run(path: &Path, out: Option<&Path>) -> i32 {
 }
 
 fn calibrate(path: &Path, out: Option<&Path>) -> i32 {
-    match reductio::cli::calibrate_experiment(path, out) {
+    match reductio::calibration::calibrate_experiment(path, out) {
         Ok(report) => {
             print!("{}", report.text);
             if report.fit.reached {

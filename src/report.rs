@@ -1,17 +1,20 @@
 //! `reductio report EXPERIMENT --out paper`: the reproduction report `README.md`.
 //!
-//! Runs the experiment (its outputs go to `<out>/run/`), then writes `<out>/README.md`: the model
-//! and its assumptions, the departures from the paper, reported against reproduced values, the
-//! declared checks, the measured literature loads against the model, a one-at-a-time sensitivity
-//! table, and Figures 4-7 (copied from the run directory by [`collect_figures`] when the plotting
-//! module has written them there).
+//! Runs the experiment once, with its own analysis (its outputs go to `<out>/run/`), then writes
+//! `<out>/README.md`: the model and its assumptions, the departures from the paper, the
+//! experiment's declared targets against reproduced values, the declared checks, the measured
+//! literature loads against the model, a one-at-a-time sensitivity table, and Figures 4-7 (copied
+//! from the run directory by [`collect_figures`] when the run has written them there).
+//!
+//! The literature comparison and the sensitivity table are taken at the experiment's last
+//! declared checkpoint (the end of the stretch in `experiments/paper-table1.yaml`); the
+//! sensitivity runs are inverse dynamics at the checkpoints ([`runner::run_checkpoints`]).
 
-use crate::cli;
-use crate::config::experiment::{load_experiment, Experiment};
+use crate::config::experiment::{Check, Experiment};
 use crate::config::model::Model;
 use crate::error::{Error, NumericalError};
 use crate::output::{ensure_dir, write_atomic};
-use crate::runner::{self, RunResults};
+use crate::runner::{self, SampleSeries};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -65,7 +68,7 @@ pub fn collect_figures(
     Ok((copied, missing))
 }
 
-/// Values at the 20 mm checkpoint used by the sensitivity table.
+/// Values at the key checkpoint used by the sensitivity table.
 #[derive(Debug, Clone, Copy)]
 struct Peaks {
     rod_n: f64,
@@ -146,20 +149,17 @@ fn short(name: &str) -> &str {
 
 /// Write the report for the experiment at `path` into `out_dir`.
 pub fn write_report(path: &Path, out_dir: &Path) -> Result<ReportOutcome, Error> {
-    let exp = load_experiment(path)?;
+    let exp = Experiment::load(path)?;
     let run_dir = out_dir.join("run");
-    let run = cli::run_experiment(path, Some(&run_dir))?;
-    let results = runner::run_inverse(&exp, |_, _| {})?;
-    let actions = runner::summarize_actions(&exp, &results);
-    let checks = runner::evaluate_checks(&exp, &results, &actions);
+    let run = exp.run()?;
+    let run_files = run.write(&run_dir)?;
+    let results = &run.series;
+    let actions = &run.summary.actions;
+    let checks = &run.summary.checks;
     ensure_dir(out_dir)?;
     let (figures, missing_figures) = collect_figures(&run_dir, out_dir)?;
 
-    let cp20 = exp
-        .checkpoints
-        .iter()
-        .position(|c| c.name == "stretch-20mm")
-        .unwrap_or(exp.checkpoints.len().saturating_sub(1));
+    let key_checkpoint = exp.checkpoints.len().checked_sub(1);
     let mut md = String::new();
     let cmd = format!(
         "cargo run --release -- report {} --out {}",
@@ -180,9 +180,11 @@ pub fn write_report(path: &Path, out_dir: &Path) -> Result<ReportOutcome, Error>
     );
     write_model_section(&mut md, &exp);
     write_departures(&mut md, &exp);
-    write_comparison(&mut md, &exp, &results, &actions, &checks);
-    write_literature(&mut md, &exp, &results, cp20);
-    write_sensitivity(&mut md, &exp, cp20)?;
+    write_comparison(&mut md, &exp, results, actions, checks);
+    if let Some(cp) = key_checkpoint {
+        write_literature(&mut md, &exp, results, cp);
+        write_sensitivity(&mut md, &exp, cp)?;
+    }
     let _ = writeln!(md, "\n## Figures 4-7\n");
     let paper_says = [
         ("fig4", "Fig. 4 (rod forces, translations): stretch raises the rod forces fastest, to about 200 N at 10 mm and 600 N at 20 mm; translation normal to the axis changes them slowly."),
@@ -205,7 +207,7 @@ pub fn write_report(path: &Path, out_dir: &Path) -> Result<ReportOutcome, Error>
     write_atomic(&readme, md.as_bytes())?;
     let mut files = vec![readme];
     files.extend(figures);
-    files.extend(run.files);
+    files.extend(run_files);
     Ok(ReportOutcome {
         files,
         missing_figures,
@@ -350,7 +352,7 @@ fn write_departures(md: &mut String, exp: &Experiment) {
 fn write_comparison(
     md: &mut String,
     exp: &Experiment,
-    results: &RunResults,
+    results: &SampleSeries,
     actions: &[runner::ActionSummary],
     checks: &[runner::CheckOutcome],
 ) {
@@ -359,29 +361,51 @@ fn write_comparison(
         "\n## Reported against reproduced\n\n\
          | quantity | paper | reproduced | relative error |\n|---|---|---|---|"
     );
-    let paper = [
-        ("stretch-10mm", 200.0, 80.0),
-        ("stretch-20mm", 600.0, 230.0),
-    ];
-    for (name, rod, muscle) in paper {
-        let Some(i) = exp.checkpoints.iter().position(|c| c.name == name) else {
-            continue;
-        };
+    // The experiment's declared targets, checkpoint by checkpoint: rod, then muscle.
+    for (i, cp) in exp.checkpoints.iter().enumerate() {
+        let name = &cp.name;
         let s = &results.samples[results.checkpoint_samples[i]];
         let (fl, leg) = s.peak_leg();
         let (fm, k) = s.peak_muscle();
-        let _ = writeln!(
-            md,
-            "| peak rod force at {name} | about {rod:.0} N | {fl:.1} N (leg {}) | {} |",
-            leg + 1,
-            pct(rel(fl, rod))
-        );
-        let _ = writeln!(
-            md,
-            "| peak muscle force at {name} | about {muscle:.0} N (bifemsh) | {fm:.1} N ({}) | {} |",
-            short(&exp.model.muscles[k].name),
-            pct(rel(fm, muscle))
-        );
+        for check in &exp.checks {
+            if let Check::PeakLegForce {
+                checkpoint,
+                target_n: rod,
+                ..
+            } = check
+            {
+                if *checkpoint == i {
+                    let _ = writeln!(
+                        md,
+                        "| peak rod force at {name} | about {rod:.0} N | {fl:.1} N (leg {}) | {} |",
+                        leg + 1,
+                        pct(rel(fl, *rod))
+                    );
+                }
+            }
+        }
+        for check in &exp.checks {
+            if let Check::PeakMuscleForce {
+                checkpoint,
+                target_n: muscle,
+                muscle: carrier,
+                ..
+            } = check
+            {
+                if *checkpoint == i {
+                    let carrier = carrier
+                        .as_deref()
+                        .map(|m| format!(" ({})", short(m)))
+                        .unwrap_or_default();
+                    let _ = writeln!(
+                        md,
+                        "| peak muscle force at {name} | about {muscle:.0} N{carrier} | {fm:.1} N ({}) | {} |",
+                        short(&exp.model.muscles[k].name),
+                        pct(rel(fm, *muscle))
+                    );
+                }
+            }
+        }
     }
     let growth = actions
         .iter()
@@ -436,8 +460,8 @@ fn write_comparison(
     }
 }
 
-fn write_literature(md: &mut String, exp: &Experiment, results: &RunResults, cp20: usize) {
-    let Some(&i) = results.checkpoint_samples.get(cp20) else {
+fn write_literature(md: &mut String, exp: &Experiment, results: &SampleSeries, cp: usize) {
+    let Some(&i) = results.checkpoint_samples.get(cp) else {
         return;
     };
     let s = &results.samples[i];
@@ -445,7 +469,7 @@ fn write_literature(md: &mut String, exp: &Experiment, results: &RunResults, cp2
     // Stretch moves the distal fragment along -X; the muscles resist along +X.
     let axial = force[0];
     let resultant = force.norm();
-    let stretch_mm = exp.checkpoints[cp20].progress * 1e3;
+    let stretch_mm = exp.checkpoints[cp].progress * 1e3;
     let stiffness = if stretch_mm > 0.0 {
         axial / stretch_mm
     } else {
@@ -466,15 +490,15 @@ fn write_literature(md: &mut String, exp: &Experiment, results: &RunResults, cp2
     );
 }
 
-fn write_sensitivity(md: &mut String, exp: &Experiment, cp20: usize) -> Result<(), Error> {
-    let nominal = peaks_at(exp, cp20)?;
+fn write_sensitivity(md: &mut String, exp: &Experiment, cp: usize) -> Result<(), Error> {
+    let nominal = peaks_at(exp, cp)?;
     let _ = writeln!(
         md,
         "\n## Sensitivity (one at a time, ±10%)\n\n\
          Change of the peak rod and peak muscle force at `{}` (nominal {:.1} N and {:.1} N) when one\n\
          parameter group is scaled by 0.9 or 1.1, the rest held at the calibrated values.\n\n\
          | group | what is scaled | rod -10% | rod +10% | muscle -10% | muscle +10% |\n|---|---|---|---|---|---|",
-        exp.checkpoints.get(cp20).map(|c| c.name.as_str()).unwrap_or("-"),
+        exp.checkpoints[cp].name,
         nominal.rod_n,
         nominal.muscle_n
     );
@@ -486,7 +510,7 @@ fn write_sensitivity(md: &mut String, exp: &Experiment, cp20: usize) -> Result<(
         for s in [0.9, 1.1] {
             let mut e = exp.clone();
             perturb(&mut e, s);
-            match peaks_at(&e, cp20) {
+            match peaks_at(&e, cp) {
                 Ok(p) => {
                     rods.push(pct(rel(p.rod_n, nominal.rod_n)));
                     mus.push(pct(rel(p.muscle_n, nominal.muscle_n)));
@@ -507,7 +531,8 @@ fn write_sensitivity(md: &mut String, exp: &Experiment, cp20: usize) -> Result<(
     }
     let _ = writeln!(
         md,
-        "\nThe group that moves the 20 mm rod peak most: **{}** ({}).",
+        "\nThe group that moves the rod peak at `{}` most: **{}** ({}).",
+        exp.checkpoints[cp].name,
         largest.0,
         pct(largest.1)
     );

@@ -2,7 +2,8 @@
 //! robot limits, and evaluates the declared checks. Writes nothing: see [`crate::output`].
 
 use crate::config::experiment::{Check, Experiment};
-use crate::error::NumericalError;
+use crate::error::{Error, NumericalError};
+use crate::forward::ForwardProblem;
 use crate::mechanics::inverse::{Mechanism, PoseFault};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
@@ -60,9 +61,10 @@ impl SampleRecord {
     }
 }
 
-/// The samples of a run, in time order.
+/// The samples of a run, in time order (the study-level result with the summary is
+/// [`crate::study::RunResults`]).
 #[derive(Debug, Clone)]
-pub struct RunResults {
+pub struct SampleSeries {
     /// One record per sample.
     pub samples: Vec<SampleRecord>,
     /// Index into `samples` of each checkpoint, in declaration order.
@@ -206,7 +208,7 @@ pub fn pose_fault(exp: &Experiment, time: f64, fault: PoseFault) -> NumericalErr
         PoseFault::MuscleLaw(k, e) => NumericalError::MuscleLaw {
             time,
             muscle: exp.model.muscles[k].name.clone(),
-            reason: e.to_string(),
+            source: e,
         },
     }
 }
@@ -267,12 +269,12 @@ pub fn solve_sample_with_states(
 ///
 /// Laws whose states are all algebraic (`elastic-tendon`) are put in equilibrium at every
 /// sample. Differential muscle states (damped fibres, activation) must be integrated along the
-/// path, which inverse analysis does not do: such a model is refused with a clear error.
+/// path, which inverse analysis does not do: such a model is refused with [`Error::Usage`].
 /// `progress` is called with (done, total) samples.
 pub fn run_inverse(
     exp: &Experiment,
     mut progress: impl FnMut(usize, usize),
-) -> Result<RunResults, NumericalError> {
+) -> Result<SampleSeries, Error> {
     let mech = mechanism(exp);
     if let Some(m) = mech.muscles.iter().find(|m| {
         m.law
@@ -280,14 +282,12 @@ pub fn run_inverse(
             .iter()
             .any(|s| s.kind == crate::muscle::StateKind::Differential)
     }) {
-        return Err(NumericalError::MuscleLaw {
-            time: 0.0,
-            muscle: m.name.clone(),
-            reason: format!(
-                "law '{}' has differential states, which inverse analysis cannot integrate",
-                m.law.kind()
-            ),
-        });
+        return Err(Error::Usage(format!(
+            "muscle '{}': law '{}' has differential states, which inverse analysis cannot \
+             integrate (use `analysis: forward`)",
+            m.name,
+            m.law.kind()
+        )));
     }
     let (plan, checkpoint_samples) = sample_plan(exp);
     let mut samples = Vec::with_capacity(plan.len());
@@ -295,93 +295,49 @@ pub fn run_inverse(
         samples.push(solve_sample(exp, &mech, s)?);
         progress(n + 1, plan.len());
     }
-    Ok(RunResults {
+    Ok(SampleSeries {
         samples,
         checkpoint_samples,
         forward: None,
     })
 }
 
+/// Tracking and consistency of a forward run, accumulated sample by sample.
+#[derive(Debug, Default)]
+struct ForwardErrors {
+    /// Largest distance of A's origin from the plan (m).
+    position: f64,
+    /// Largest rotation from the planned orientation (rad).
+    rotation: f64,
+    /// Largest leg-length error (m).
+    leg_length: f64,
+    /// Largest leg-force difference from inverse dynamics (N).
+    force_diff: f64,
+    /// Largest inverse-dynamics leg force (N).
+    force_scale: f64,
+    /// Samples with the servo command in the saturation.
+    saturated_samples: usize,
+    /// First saturated time (s).
+    first_saturation_s: Option<f64>,
+}
+
 /// Forward dynamics of the full Kane equation along the experiment's drive (`analysis: forward`).
 ///
-/// The DAE is solved at the sample times; its leg forces are compared with inverse dynamics on
-/// the planned path at the same times, and its pose with the planned pose. The muscle-law
-/// states are part of the DAE (initially in equilibrium at the start pose); the inverse
-/// reference at a sample uses the forward solution's muscle states at that time, so laws with
-/// differential states (which inverse analysis alone refuses) can be run forward.
-pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
-    use crate::config::experiment::ResolvedDrive;
-    use crate::system::{decode, muscle_states, Drive, ForwardSystem};
-    let settings = exp.forward.as_ref().ok_or_else(|| NumericalError::Other {
-        time: 0.0,
-        reason: "forward analysis without forward settings".into(),
-    })?;
-    let mech = mechanism(exp);
-    let (plan, checkpoint_samples) = sample_plan(exp);
-    // Muscle states in equilibrium at the start, and the initial leg forces from inverse dynamics.
-    let start = exp.path.state(0, 0.0);
-    let initial_muscle_states = mech
-        .initial_muscle_states(0.0, &start.pose, &start.twist)
-        .map_err(|f| pose_fault(exp, 0.0, f))?;
-    let first = solve_sample_with_states(
-        exp,
-        &mech,
-        &Sample {
-            time: 0.0,
-            action: 0,
-        },
-        Some(&initial_muscle_states),
-    )?;
-    let (drive, drive_name) = match &settings.drive {
-        ResolvedDrive::PrescribedLegs {
-            baumgarte_rate_rad_s,
-        } => (
-            Drive::PrescribedLegs {
-                baumgarte_rate: *baumgarte_rate_rad_s,
-            },
-            "prescribed-legs",
-        ),
-        ResolvedDrive::Servo {
-            kp_n_per_m,
-            kd_n_s_per_m,
-        } => (
-            Drive::Servo {
-                kp: *kp_n_per_m,
-                kd: *kd_n_s_per_m,
-                max_force: exp.robot.max_leg_force_n,
-            },
-            "servo",
-        ),
-        ResolvedDrive::LegForces { table, .. } => (Drive::LegForces(table.clone()), "leg-forces"),
-    };
-    let system = ForwardSystem {
-        mechanism: &mech,
-        path: &exp.path,
-        drive,
-        initial_leg_forces: first.leg_forces,
-    };
-    // Strictly increasing output times: action boundaries appear once.
-    let mut times: Vec<f64> = plan.iter().map(|s| s.time).collect();
-    times.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-    let solution = crate::dae::solve(&system, &settings.solver, &times)?;
-
-    let mut samples = Vec::with_capacity(plan.len());
-    let (mut pos_err, mut rot_err, mut len_err, mut force_diff, mut force_scale) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let (mut saturated_samples, mut first_saturation_s) = (0usize, None);
-    let mut k = 0;
-    for s in &plan {
-        while k + 1 < solution.times.len() && solution.times[k] < s.time - 1e-12 {
-            k += 1;
-        }
-        // The algebraic unknowns (accelerations, leg forces) are re-solved from the solver's
-        // differential state at every output: diffsol's SDIRK interpolants are only ~3e-4
-        // accurate in algebraic components just after a restart, and at the end of an action
-        // the sample needs the left limit (the solver holds the right limit there).
-        let consistent = system.algebraic_in_action(s.action, s.time, &solution.states[k]);
-        let y: &[f64] = &consistent;
-        let state = decode(y);
-        let x = muscle_states(y);
+/// The DAE ([`ForwardProblem`]) is solved at the sample times; its leg forces are compared with
+/// inverse dynamics on the planned path at the same times, and its pose with the planned pose.
+/// The muscle-law states are part of the DAE (initially in equilibrium at the start pose); the
+/// inverse reference at a sample uses the forward solution's muscle states at that time, so laws
+/// with differential states (which inverse analysis alone refuses) can be run forward.
+pub fn run_forward(exp: &Experiment) -> Result<SampleSeries, Error> {
+    use crate::system::{decode, muscle_states};
+    let problem = ForwardProblem::from_experiment(exp)?;
+    let mech = &problem.mechanism;
+    let solution = problem.solve(&problem.solver)?;
+    let mut samples = Vec::with_capacity(problem.samples.len());
+    let mut e = ForwardErrors::default();
+    for (s, y) in solution.samples() {
+        let state = decode(&y);
+        let x = muscle_states(&y);
         let legs = exp.robot.geometry.kinematics(&state.pose);
         let condition = condition_number(&legs.jacobian);
         check_robot_limits(exp, s.time, &legs.lengths, condition)?;
@@ -389,16 +345,24 @@ pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
             .muscle_loads(s.time, &state.pose, &state.twist, x)
             .map_err(|f| pose_fault(exp, s.time, f))?;
         let reference = exp.path.state(s.action, s.time);
-        let planned = &solve_sample_with_states(exp, &mech, s, Some(x))?;
-        pos_err = pos_err.max((state.pose.position - reference.pose.position).norm());
-        rot_err = rot_err.max(state.pose.rotation.angle_to(&reference.pose.rotation));
-        len_err = len_err.max((legs.lengths - planned.leg_lengths).amax());
-        force_diff = force_diff.max((state.leg_forces - planned.leg_forces).amax());
-        force_scale = force_scale.max(planned.leg_forces.amax());
-        if let Some(command) = system.servo_command(s.time, y) {
+        let planned = &solve_sample_with_states(exp, mech, &s, Some(x))?;
+        e.position = e
+            .position
+            .max((state.pose.position - reference.pose.position).norm());
+        e.rotation = e
+            .rotation
+            .max(state.pose.rotation.angle_to(&reference.pose.rotation));
+        e.leg_length = e
+            .leg_length
+            .max((legs.lengths - planned.leg_lengths).amax());
+        e.force_diff = e
+            .force_diff
+            .max((state.leg_forces - planned.leg_forces).amax());
+        e.force_scale = e.force_scale.max(planned.leg_forces.amax());
+        if let Some(command) = solution.system().servo_command(s.time, &y) {
             if command.amax() > crate::system::SATURATION_KNEE * exp.robot.max_leg_force_n {
-                saturated_samples += 1;
-                first_saturation_s.get_or_insert(s.time);
+                e.saturated_samples += 1;
+                e.first_saturation_s.get_or_insert(s.time);
             }
         }
         samples.push(SampleRecord {
@@ -415,31 +379,31 @@ pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
             muscle_wrench: loads.wrench,
         });
     }
-    Ok(RunResults {
+    Ok(SampleSeries {
         samples,
-        checkpoint_samples,
+        checkpoint_samples: problem.checkpoint_samples.clone(),
         forward: Some(ForwardReport {
-            drive: drive_name,
-            method: solution.method.to_string(),
-            solver: settings.solver.clone(),
-            stats: solution.stats,
-            max_position_error_mm: pos_err * 1e3,
-            max_orientation_error_deg: rot_err.to_degrees(),
-            max_leg_length_error_mm: len_err * 1e3,
-            inverse_consistency_rel: if force_scale > 0.0 {
-                force_diff / force_scale
+            drive: problem.drive_name,
+            method: solution.method().to_string(),
+            solver: problem.solver.clone(),
+            stats: solution.stats().clone(),
+            max_position_error_mm: e.position * 1e3,
+            max_orientation_error_deg: e.rotation.to_degrees(),
+            max_leg_length_error_mm: e.leg_length * 1e3,
+            inverse_consistency_rel: if e.force_scale > 0.0 {
+                e.force_diff / e.force_scale
             } else {
-                force_diff
+                e.force_diff
             },
-            saturated_samples,
-            first_saturation_s,
+            saturated_samples: e.saturated_samples,
+            first_saturation_s: e.first_saturation_s,
         }),
     })
 }
 
 /// Inverse dynamics at the checkpoints only (one sample each, in declaration order): enough for
 /// the checkpoint value checks, and what each calibration evaluation runs.
-pub fn run_checkpoints(exp: &Experiment) -> Result<RunResults, NumericalError> {
+pub fn run_checkpoints(exp: &Experiment) -> Result<SampleSeries, NumericalError> {
     let mech = mechanism(exp);
     let samples = exp
         .checkpoints
@@ -455,7 +419,7 @@ pub fn run_checkpoints(exp: &Experiment) -> Result<RunResults, NumericalError> {
             )
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(RunResults {
+    Ok(SampleSeries {
         checkpoint_samples: (0..samples.len()).collect(),
         samples,
         forward: None,
@@ -466,7 +430,7 @@ pub fn run_checkpoints(exp: &Experiment) -> Result<RunResults, NumericalError> {
 /// (1-based, as text) or muscle that carries it; `None` for the other kinds.
 pub fn measure_value_check(
     exp: &Experiment,
-    results: &RunResults,
+    results: &SampleSeries,
     check: &Check,
 ) -> Option<(f64, String)> {
     match check {
@@ -528,7 +492,7 @@ pub fn progress_unit(motion: &Motion) -> (&'static str, &'static str, f64) {
 }
 
 /// Statistics per action.
-pub fn summarize_actions(exp: &Experiment, results: &RunResults) -> Vec<ActionSummary> {
+pub fn summarize_actions(exp: &Experiment, results: &SampleSeries) -> Vec<ActionSummary> {
     exp.path
         .actions
         .iter()
@@ -607,7 +571,7 @@ fn value_outcome(
 /// Evaluate every declared check.
 pub fn evaluate_checks(
     exp: &Experiment,
-    results: &RunResults,
+    results: &SampleSeries,
     actions: &[ActionSummary],
 ) -> Vec<CheckOutcome> {
     let muscle_name = |k: usize| exp.model.muscles[k].name.clone();

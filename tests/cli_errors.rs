@@ -177,3 +177,69 @@ fn validate_reports_ok_and_errors() {
         "{text}"
     );
 }
+
+/// Run the binary with `args`; return (exit code, stderr).
+fn reductio(args: &[&std::ffi::OsStr]) -> (i32, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .args(args)
+        .output()
+        .expect("run reductio");
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    (output.status.code().unwrap_or(-1), stderr)
+}
+
+#[test]
+fn a_law_with_differential_states_under_inverse_analysis_is_a_usage_error() {
+    // Exit 2 (usage), not 3 "at t = 0": the model is valid, the analysis cannot run it.
+    Case::new(
+        "model",
+        "default_law: zajac-passive",
+        "default_law: {elastic-tendon-damped: {}}",
+    )
+    .assert_fails(2, &["differential states", "analysis: forward"]);
+}
+
+#[test]
+fn bench_usage_errors_exit_2_and_write_nothing() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("bench");
+    let forward = root.join("experiments/forward-prescribed.yaml");
+    let inverse = root.join("experiments/stretch-inverse.yaml");
+    let cases: [(&Path, &[&str], &str); 5] = [
+        (&inverse, &[], "forward experiment"),
+        (&forward, &["--repeats", "0"], "--repeats"),
+        (&forward, &["--tolerances", "0"], "--tolerances"),
+        (&forward, &["--reference-rtol", "0"], "--reference-rtol"),
+        (
+            &forward,
+            &[
+                "--tolerances",
+                "1e-4",
+                "--cost-muscles",
+                "8",
+                "--cost-rtol",
+                "0",
+            ],
+            "--cost-rtol",
+        ),
+    ];
+    for (experiment, extra, needle) in cases {
+        let mut args: Vec<&std::ffi::OsStr> = vec![
+            "bench".as_ref(),
+            experiment.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ];
+        args.extend(extra.iter().map(|a| std::ffi::OsStr::new(*a)));
+        let (code, stderr) = reductio(&args);
+        assert_eq!(code, 2, "{extra:?}: {stderr}");
+        assert!(
+            stderr.contains(needle),
+            "{extra:?}: stderr lacks {needle:?}: {stderr}"
+        );
+        assert!(!stderr.contains("t = 0"), "{extra:?}: {stderr}");
+        assert!(!out.exists(), "{extra:?}: output written");
+    }
+}

@@ -3,7 +3,7 @@
 
 use reductio::config::experiment::{load_experiment, Experiment};
 use reductio::dae::{jacobian_fd_error, DaeProblem};
-use reductio::runner::{self, RunResults};
+use reductio::runner::{self, SampleSeries};
 use reductio::system::{encode_with_states, Drive, ForwardSystem, MUSCLE_STATE};
 use std::path::{Path, PathBuf};
 
@@ -65,14 +65,14 @@ forward:
 
 const BDF: &str = "{kind: bdf, rtol: 1.0e-8, atol: 1.0e-10}";
 
-fn run(model: &str, solver: &str) -> RunResults {
+fn run(model: &str, solver: &str) -> SampleSeries {
     let dir = tempfile::tempdir().expect("temp dir");
     let exp = experiment(dir.path(), model, solver);
     runner::run_forward(&exp).expect("forward run")
 }
 
 /// max over samples of |ΔF_a|∞, over max |F_a|∞ of `b`.
-fn leg_force_difference(a: &RunResults, b: &RunResults) -> f64 {
+fn leg_force_difference(a: &SampleSeries, b: &SampleSeries) -> f64 {
     assert_eq!(a.samples.len(), b.samples.len());
     let (mut diff, mut scale) = (0.0f64, 0.0f64);
     for (x, y) in a.samples.iter().zip(&b.samples) {

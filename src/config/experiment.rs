@@ -163,7 +163,7 @@ pub enum ResolvedDrive {
         csv: PathBuf,
         /// The table.
         #[serde(skip)]
-        table: crate::system::LegForceTable,
+        table: crate::input::LegForceTable,
     },
 }
 
@@ -834,7 +834,7 @@ fn resolve_forward(
                     format!("leg force file {} not found", file.display()),
                 ));
             }
-            let table = crate::system::LegForceTable::from_csv(&file)?;
+            let table = crate::input::LegForceTable::from_csv(&file)?;
             ResolvedDrive::LegForces { csv: file, table }
         }
     };

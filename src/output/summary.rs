@@ -2,7 +2,7 @@
 
 use crate::config::experiment::Experiment;
 use crate::path::{Motion, Profile};
-use crate::runner::{progress_unit, ActionSummary, CheckOutcome, RunResults};
+use crate::runner::{progress_unit, ActionSummary, CheckOutcome, SampleSeries};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -77,7 +77,7 @@ pub struct Summary {
 /// Build the summary of a run.
 pub fn summarize(
     exp: &Experiment,
-    results: &RunResults,
+    results: &SampleSeries,
     actions: Vec<ActionSummary>,
     checks: Vec<CheckOutcome>,
 ) -> Summary {

@@ -10,7 +10,7 @@
 use crate::config::experiment::Experiment;
 use crate::error::Error;
 use crate::path::Motion;
-use crate::runner::RunResults;
+use crate::runner::SampleSeries;
 
 /// Column names, in order.
 pub fn header(exp: &Experiment) -> Vec<String> {
@@ -42,7 +42,7 @@ pub fn header(exp: &Experiment) -> Vec<String> {
 }
 
 /// The whole CSV as bytes.
-pub fn render(exp: &Experiment, results: &RunResults) -> Result<Vec<u8>, Error> {
+pub fn render(exp: &Experiment, results: &SampleSeries) -> Result<Vec<u8>, Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let err = |e: csv::Error| Error::output("timeseries.csv", e);
     w.write_record(header(exp)).map_err(err)?;

@@ -29,8 +29,6 @@
 //! The Jacobian is exact: the residual is generic over the scalar and evaluated in forward-mode
 //! dual numbers, one column at a time (see [`crate::scalar`]).
 
-pub mod leg_forces;
-
 use crate::dae::DaeProblem;
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Pose, Twist};
@@ -40,7 +38,7 @@ use crate::scalar::Scalar;
 use nalgebra::{DMatrix, Quaternion, UnitQuaternion, Vector3, Vector6};
 use num_dual::Dual64;
 
-pub use leg_forces::LegForceTable;
+pub use crate::input::LegForceTable;
 
 /// Index of `c` in y.
 pub const POSITION: usize = 0;

@@ -1,0 +1,249 @@
+//! The study layer: the library's entry point. Load an experiment, run it (inverse or forward
+//! dynamics, as it declares), and write its outputs:
+//!
+//! ```no_run
+//! use reductio::prelude::*;
+//!
+//! let results = Experiment::load("experiments/paper-table1.yaml")?.run()?;
+//! println!("{}", results.text());
+//! results.write("out/paper-table1")?;
+//! # Ok::<(), reductio::Error>(())
+//! ```
+//!
+//! [`RunResults`] holds the samples, the per-action summary and the checks; it writes
+//! `timeseries.csv`, `summary.json`, `resolved.json` and (unless the experiment turns them off)
+//! Figures 4-7, drawn from the written CSV. The command line (`reductio run`), the report and
+//! the examples call this and nothing below it.
+
+use crate::config::experiment::{self, Analysis, Experiment};
+use crate::error::Error;
+use crate::output::summary::{self, Summary};
+use crate::output::{self, timeseries, write_atomic};
+use crate::runner::{self, CheckOutcome, SampleSeries};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+impl Experiment {
+    /// Read an experiment file and the robot and model files it names; check and resolve all
+    /// three (SI units).
+    ///
+    /// ```
+    /// let exp = reductio::Experiment::load("experiments/stretch-inverse.yaml")?;
+    /// assert_eq!(exp.name, "stretch-inverse");
+    /// # Ok::<(), reductio::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Input`], naming the file, the field and the line.
+    pub fn load(path: impl AsRef<Path>) -> Result<Experiment, Error> {
+        Ok(experiment::load_experiment(path.as_ref())?)
+    }
+
+    /// Run the experiment's analysis (inverse or forward dynamics), summarise it and evaluate
+    /// its checks.
+    ///
+    /// ```
+    /// use reductio::prelude::*;
+    ///
+    /// let results = Experiment::load("experiments/stretch-inverse.yaml")?.run()?;
+    /// assert_eq!(results.summary.samples, results.series.samples.len());
+    /// assert!(results.all_checks_passed());
+    /// # Ok::<(), reductio::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for an analysis the model cannot run (differential muscle states under
+    /// inverse analysis), [`Error::Numerical`] for a failure along the path.
+    pub fn run(&self) -> Result<RunResults, Error> {
+        self.run_with_progress(|_, _| {})
+    }
+
+    /// [`Experiment::run`], calling `progress` with (done, total) samples along an inverse
+    /// run (a forward run is one solve and reports nothing until it ends).
+    ///
+    /// # Errors
+    /// As [`Experiment::run`].
+    pub fn run_with_progress(
+        &self,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<RunResults, Error> {
+        let series = match self.analysis {
+            Analysis::Inverse => runner::run_inverse(self, progress)?,
+            Analysis::Forward => runner::run_forward(self)?,
+        };
+        RunResults::new(self, series)
+    }
+}
+
+/// What a run computed: the samples, the summary (per action, per checkpoint, the checks, the
+/// robot limits) and the experiment that produced them (for the outputs' column names and
+/// `resolved.json`).
+#[derive(Debug, Clone)]
+pub struct RunResults {
+    /// The experiment that was run.
+    pub experiment: Experiment,
+    /// The samples in time order.
+    pub series: SampleSeries,
+    /// The contents of `summary.json`.
+    pub summary: Summary,
+}
+
+impl RunResults {
+    /// Summarise `series`, a run of `exp`, and evaluate the experiment's checks.
+    ///
+    /// # Errors
+    /// [`Error::Output`] if the forward report cannot be serialised.
+    pub fn new(exp: &Experiment, series: SampleSeries) -> Result<Self, Error> {
+        let actions = runner::summarize_actions(exp, &series);
+        let checks = runner::evaluate_checks(exp, &series, &actions);
+        let mut summary = summary::summarize(exp, &series, actions, checks);
+        if let Some(f) = &series.forward {
+            summary.forward =
+                Some(serde_json::to_value(f).map_err(|e| Error::output("summary.json", e))?);
+        }
+        Ok(Self {
+            experiment: exp.clone(),
+            series,
+            summary,
+        })
+    }
+
+    /// The declared checks, evaluated.
+    pub fn checks(&self) -> &[CheckOutcome] {
+        &self.summary.checks
+    }
+
+    /// Whether every declared check passed (`reductio run` exits 1 when not).
+    pub fn all_checks_passed(&self) -> bool {
+        self.summary.all_checks_passed
+    }
+
+    /// Write `timeseries.csv`, `summary.json`, `resolved.json` and, when the experiment asks
+    /// for them, Figures 4-7 (from the written CSV) into `dir` (created if missing). Every file
+    /// is rendered before the first is written, and each is written atomically.
+    ///
+    /// ```
+    /// use reductio::prelude::*;
+    ///
+    /// let dir = tempfile::tempdir()?;
+    /// let files = Experiment::load("experiments/stretch-inverse.yaml")?.run()?.write(dir.path())?;
+    /// assert!(files.iter().any(|f| f.ends_with("summary.json")));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Output`] when a file cannot be written, [`Error::Plot`] when a figure fails.
+    pub fn write(&self, dir: impl AsRef<Path>) -> Result<Vec<PathBuf>, Error> {
+        let dir = dir.as_ref();
+        let exp = &self.experiment;
+        let csv = timeseries::render(exp, &self.series)?;
+        let summary_json = serde_json::to_vec_pretty(&self.summary)
+            .map_err(|e| Error::output("summary.json", e))?;
+        let resolved_json = serde_json::to_vec_pretty(&summary::resolved(exp))
+            .map_err(|e| Error::output("resolved.json", e))?;
+        output::ensure_dir(dir)?;
+        let mut files = Vec::new();
+        for (name, bytes) in [
+            ("timeseries.csv", &csv),
+            ("summary.json", &summary_json),
+            ("resolved.json", &resolved_json),
+        ] {
+            let p = dir.join(name);
+            write_atomic(&p, bytes)?;
+            files.push(p);
+        }
+        if exp.figures {
+            files.extend(crate::plots::write_paper_figures(
+                &dir.join("timeseries.csv"),
+                dir,
+                &figure_options(exp),
+            )?);
+        }
+        Ok(files)
+    }
+
+    /// The terminal report of `reductio run`: peaks per action and checkpoint, robot limits,
+    /// checks and (forward) solver statistics, one line each.
+    pub fn text(&self) -> String {
+        let summary = &self.summary;
+        let mut text = String::new();
+        let _ = writeln!(
+            text,
+            "{}: {} samples",
+            self.experiment.name, summary.samples
+        );
+        for a in &summary.actions {
+            let _ = writeln!(
+                text,
+                "  action {} ({}, {:.1} {}): peak leg force {:.1} N (leg {}), peak muscle force {:.1} N ({})",
+                a.action, a.label, a.amount, a.unit, a.peak_leg_force_n, a.peak_leg, a.peak_muscle_force_n, a.peak_muscle
+            );
+        }
+        for c in &summary.checkpoints {
+            let _ = writeln!(
+                text,
+                "  at {} (action {}, {:.1} {}): peak leg force {:.1} N (leg {}), peak muscle force {:.1} N ({})",
+                c.name, c.action, c.progress, c.unit, c.peak_leg_force_n, c.peak_leg, c.peak_muscle_force_n, c.peak_muscle
+            );
+        }
+        let l = &summary.limits;
+        let _ = writeln!(
+            text,
+            "  limits: max leg force {:.1} N of {:.0} N{}; legs {:.1}-{:.1} mm in stroke {:.0}-{:.0} mm; max Jacobian condition {:.1}",
+            l.max_leg_force_n,
+            l.leg_force_limit_n,
+            if l.leg_force_limit_exceeded { " (EXCEEDED)" } else { "" },
+            l.leg_length_range_mm[0],
+            l.leg_length_range_mm[1],
+            l.stroke_mm[0],
+            l.stroke_mm[1],
+            l.max_jacobian_condition
+        );
+        for c in &summary.checks {
+            let _ = writeln!(
+                text,
+                "  check {}: {}: expected {}; got {}",
+                if c.passed { "PASS" } else { "FAIL" },
+                c.name,
+                c.expected,
+                c.measured
+            );
+        }
+        if let Some(f) = &self.series.forward {
+            let _ = writeln!(
+                text,
+                "  forward ({}, {}): {} steps, {} rhs, {} Jacobians, {} LU, {:.1} ms; tracking {:.4} mm / {:.4} deg / legs {:.4} mm; forward vs inverse leg forces {:.2e}{}",
+                f.drive,
+                f.method,
+                f.stats.steps,
+                f.stats.rhs_evals,
+                f.stats.jacobian_evals,
+                f.stats.lu_factorizations,
+                f.stats.wall_time_s * 1e3,
+                f.max_position_error_mm,
+                f.max_orientation_error_deg,
+                f.max_leg_length_error_mm,
+                f.inverse_consistency_rel,
+                match f.first_saturation_s {
+                    Some(t) => format!("; servo SATURATED from t = {t:.3} s ({} samples)", f.saturated_samples),
+                    None => String::new(),
+                }
+            );
+        }
+        text
+    }
+}
+
+/// The paper figures' labels from the experiment: action labels and muscles' full names.
+fn figure_options(exp: &Experiment) -> crate::plots::FigureOptions {
+    crate::plots::FigureOptions {
+        action_labels: exp.path.actions.iter().map(|a| a.label.clone()).collect(),
+        muscle_names: exp
+            .model
+            .muscles
+            .iter()
+            .filter_map(|m| m.full_name.clone().map(|f| (m.name.clone(), f)))
+            .collect(),
+        title_prefix: String::new(),
+    }
+}
