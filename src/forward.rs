@@ -122,8 +122,8 @@ impl<'e> ForwardProblem<'e> {
             method,
             rtol,
             atol: rtol * self.solver.atol / self.solver.rtol,
-            max_steps: 2_000_000,
-            initial_step: None,
+            max_steps: Some(2_000_000),
+            ..SolverOptions::default()
         }
     }
 
