@@ -138,7 +138,7 @@ pub fn percentile(sorted: &[f64], p: u64) -> f64 {
 }
 
 fn bad(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::output(path, e)
+    Error::output(path, e.to_string())
 }
 
 /// Write `summary.json`, `bands.csv` and the band figures into `dir`, from its raw files.

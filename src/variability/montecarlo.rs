@@ -517,7 +517,7 @@ impl OutputTarget {
 }
 
 /// The nominal patient's outcome and the reference run (for bands and the zero-variance check).
-pub fn nominal(study: &Study) -> Result<(Outcome, runner::RunResults), Error> {
+pub fn nominal(study: &Study) -> Result<(Outcome, runner::SampleSeries), Error> {
     let table = PathTable::new(study);
     let patient = study
         .patient(&study.nominal_values())
