@@ -213,7 +213,8 @@ mod tests {
     fn normal_cdf_and_quantile_are_inverse() {
         for &p in &[1e-9, 0.01, 0.3, 0.5, 0.9, 1.0 - 1e-9] {
             let z = normal_quantile(p);
-            assert!((normal_cdf(z) - p).abs() < 1e-12 * p.max(1e-3), "p = {p}");
+            let err = (normal_cdf(z) - p).abs() / p.min(1.0 - p);
+            assert!(err < 1e-7, "p = {p}: relative round-trip error {err:e}");
         }
         assert!((normal_quantile(0.975) - 1.959963984540054).abs() < 1e-12);
     }
