@@ -1,5 +1,6 @@
-//! Inverse dynamics of one pose for the 8-muscle model (target: <= 1 µs, release build), and a
-//! whole `paper-table1` run without writing files.
+//! Inverse dynamics of one pose for the 8-muscle model (target: <= 1 µs, release build), the
+//! same pose with the 13-muscle Rajagopal 2016 model (10 muscles over wrap cylinders; target
+//! <= 2 µs), and a whole `paper-table1` run without writing files.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use reductio::config::experiment::load_experiment;
@@ -26,6 +27,28 @@ fn benches(c: &mut Criterion) {
             )
         })
     });
+    let mut wrapped = exp.clone();
+    let model =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/femur-lower-middle-rajagopal.yaml");
+    wrapped.model = match reductio::config::model::load_model(&model) {
+        Ok(m) => m,
+        Err(e) => panic!("cannot load the wrapped model: {e}"),
+    };
+    let wrapped_mech = runner::mechanism(&wrapped);
+    c.bench_function(
+        "inverse_dynamics_one_pose_13_muscles_rajagopal_wrapping",
+        |b| {
+            b.iter(|| {
+                wrapped_mech.inverse_dynamics(
+                    3.0,
+                    black_box(&state.pose),
+                    black_box(&state.twist),
+                    black_box(&state.accel),
+                    &[],
+                )
+            })
+        },
+    );
     c.bench_function("leg_kinematics_and_jacobian", |b| {
         b.iter(|| exp.robot.geometry.kinematics(black_box(&state.pose)))
     });

@@ -662,6 +662,13 @@ pub fn synthetic_experiment(exp: &Experiment, muscles: usize, factor: usize) -> 
                         *p += 2e-3 * perturbation(j, c);
                         *d += 2e-3 * perturbation(j, c + 3);
                     }
+                    // A wrapped path moves fragment by fragment with the same offsets.
+                    if let Some(w) = &mut m.wrapped_path {
+                        w.shift_fragments(
+                            std::array::from_fn(|c| 2e-3 * perturbation(j, c)),
+                            std::array::from_fn(|c| 2e-3 * perturbation(j, c + 3)),
+                        );
+                    }
                 }
                 m.parameters.max_isometric_force_n *= scale;
                 m

@@ -107,10 +107,10 @@ fn perturbations() -> Vec<(&'static str, &'static str, Perturb)> {
             "the transverse (Y, Z) coordinates of every load point, i.e. the moment arms about the bone axis",
             |e, s| {
                 muscles(e, |m| {
-                    for p in [&mut m.proximal_in_b_m, &mut m.distal_in_a_m] {
+                    m.map_points(|p| {
                         p[1] *= s;
                         p[2] *= s;
-                    }
+                    })
                 })
             },
         ),

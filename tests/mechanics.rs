@@ -124,8 +124,9 @@ fn static_equilibrium_holds_about_an_independent_point() {
             scale = scale.max(f.norm());
         }
         for (k, muscle) in m.muscles.iter().enumerate() {
-            let at = pose.transform_point(&muscle.path.distal);
-            let f = -id.muscles.outputs[k].tension * (at - muscle.path.proximal).normalize();
+            let at = pose.transform_point(&muscle.path.points()[1].location);
+            let f = -id.muscles.outputs[k].tension
+                * (at - muscle.path.points()[0].location).normalize();
             force += f;
             moment += at.cross(&f);
             scale = scale.max(f.norm());
@@ -163,11 +164,7 @@ fn one_muscle_along_the_axis_loads_every_leg_equally() {
         gravity: Vector3::zeros(),
         muscles: vec![Muscle {
             name: "axial".into(),
-            path: MusclePath {
-                proximal: Vector3::new(0.3, 0.0, 0.0),
-                distal: Vector3::zeros(),
-                fixed_length: 0.0,
-            },
+            path: MusclePath::straight(Vector3::new(0.3, 0.0, 0.0), Vector3::zeros(), 0.0),
             law: Box::new(ZajacPassive { params: prm }),
             excitation: Default::default(),
         }],

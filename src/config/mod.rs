@@ -14,6 +14,7 @@ pub mod calibration;
 pub mod experiment;
 pub mod model;
 pub mod robot;
+pub mod wrap;
 
 use crate::error::{InputError, SourceLocation};
 use serde::de::DeserializeOwned;

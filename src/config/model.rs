@@ -359,10 +359,19 @@ pub struct MuscleSpec {
     pub tendon_slack_length_mm: Spanned<f64>,
     /// `α0` (deg), in [0, 90).
     pub pennation_angle_deg: Spanned<f64>,
-    /// Proximal load point, in B (mm).
-    pub proximal_mm: Spanned<[f64; 3]>,
+    /// Proximal load point, in B (mm); with `distal_mm`, a straight path (omit with `path`).
+    #[serde(default)]
+    pub proximal_mm: Option<Spanned<[f64; 3]>>,
     /// Distal load point, in A (mm).
-    pub distal_mm: Spanned<[f64; 3]>,
+    #[serde(default)]
+    pub distal_mm: Option<Spanned<[f64; 3]>>,
+    /// The whole path, points in B or A (instead of `proximal_mm`/`distal_mm`); see
+    /// [`super::wrap`].
+    #[serde(default)]
+    pub path: Option<Spanned<Vec<super::wrap::PathPointSpec>>>,
+    /// A wrap surface over `path` (see [`super::wrap`]).
+    #[serde(default)]
+    pub wrap: Option<super::wrap::WrapSpec>,
     /// Constant path length within the fragments (mm), >= 0.
     #[serde(default)]
     pub fixed_path_length_mm: Option<Spanned<f64>>,
@@ -393,8 +402,41 @@ pub struct ResolvedMuscle {
     pub distal_in_a_m: [f64; 3],
     /// Constant part of the path (m).
     pub fixed_path_length_m: f64,
+    /// The whole path and its wrap surface, when given as `path` (then `proximal_in_b_m` and
+    /// `distal_in_a_m` are the ends of its first segment that spans the fracture).
+    pub wrapped_path: Option<super::wrap::WrappedPath>,
     /// Source.
     pub source: Option<String>,
+}
+
+impl ResolvedMuscle {
+    /// The mechanics-layer path. A wrapped path was checked on load (a perturbed copy whose
+    /// check fails falls back to the straight segment between the load points).
+    pub fn path(&self) -> MusclePath {
+        let straight = || {
+            MusclePath::straight(
+                self.proximal_in_b_m.into(),
+                self.distal_in_a_m.into(),
+                self.fixed_path_length_m,
+            )
+        };
+        match &self.wrapped_path {
+            Some(w) => w
+                .build(self.fixed_path_length_m)
+                .unwrap_or_else(|_| straight()),
+            None => straight(),
+        }
+    }
+
+    /// Applies `f` to every point of the path (the load points, and the whole wrapped path with
+    /// its cylinder centre), m.
+    pub fn map_points(&mut self, mut f: impl FnMut(&mut [f64; 3])) {
+        f(&mut self.proximal_in_b_m);
+        f(&mut self.distal_in_a_m);
+        if let Some(w) = &mut self.wrapped_path {
+            w.map_locations(f);
+        }
+    }
 }
 
 /// The resolved model.
@@ -423,11 +465,7 @@ impl Model {
             .iter()
             .map(|m| Muscle {
                 name: m.name.clone(),
-                path: MusclePath {
-                    proximal: m.proximal_in_b_m.into(),
-                    distal: m.distal_in_a_m.into(),
-                    fixed_length: m.fixed_path_length_m,
-                },
+                path: m.path(),
                 law: build_law(&m.law, m.parameters),
                 excitation: m.excitation.clone(),
             })
@@ -460,8 +498,16 @@ impl Model {
                         optimal_fibre_length_mm: round(p.optimal_fibre_length_m / MM, 1e-4),
                         tendon_slack_length_mm: round(p.tendon_slack_length_m / MM, 1e-4),
                         pennation_angle_deg: round(p.pennation_angle_rad.to_degrees(), 1e-6),
-                        proximal_mm: m.proximal_in_b_m.map(|x| round(x / MM, 1e-4)),
-                        distal_mm: m.distal_in_a_m.map(|x| round(x / MM, 1e-4)),
+                        proximal_mm: m
+                            .wrapped_path
+                            .is_none()
+                            .then(|| m.proximal_in_b_m.map(|x| round(x / MM, 1e-4))),
+                        distal_mm: m
+                            .wrapped_path
+                            .is_none()
+                            .then(|| m.distal_in_a_m.map(|x| round(x / MM, 1e-4))),
+                        path: m.wrapped_path.as_ref().map(|w| w.path_out()),
+                        wrap: m.wrapped_path.as_ref().and_then(|w| w.wrap_out()),
                         fixed_path_length_mm: round(m.fixed_path_length_m / MM, 1e-4),
                         law: LawOut::new(&m.law, &m.excitation),
                         source: m.source.as_deref(),
@@ -506,8 +552,14 @@ struct MuscleOut<'a> {
     optimal_fibre_length_mm: f64,
     tendon_slack_length_mm: f64,
     pennation_angle_deg: f64,
-    proximal_mm: [f64; 3],
-    distal_mm: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    proximal_mm: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    distal_mm: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    path: Option<Vec<super::wrap::PathPointOut>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    wrap: Option<super::wrap::WrapOut>,
     fixed_path_length_mm: f64,
     law: LawOut<'a>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -624,8 +676,52 @@ pub fn resolve_model(path: &Path, file: ModelFile) -> Result<Model, InputError> 
                 1f64.to_radians(),
             )?,
         };
-        let proximal = c.vector(&m.proximal_mm, MM);
-        let distal = c.vector(&m.distal_mm, MM);
+        let (proximal, distal, wrapped_path) = match (&m.path, &m.proximal_mm, &m.distal_mm) {
+            (Some(path), None, None) => {
+                let w = super::wrap::resolve(
+                    &c,
+                    &format!("muscles[{i}]"),
+                    &m.name.value,
+                    path,
+                    m.wrap.as_ref(),
+                )?;
+                let (p, d) = w.spanning_points();
+                (p, d, Some(w))
+            }
+            (None, Some(p), Some(d)) if m.wrap.is_none() => {
+                (c.vector(p, MM), c.vector(d, MM), None)
+            }
+            (None, Some(_), Some(_)) => {
+                return Err(c.error_at(
+                    &f("wrap"),
+                    &m.name,
+                    format!(
+                        "muscle {}: a wrap surface needs the whole path (`path`)",
+                        m.name.value
+                    ),
+                ))
+            }
+            (Some(_), _, _) => {
+                return Err(c.error_at(
+                    &f("path"),
+                    &m.name,
+                    format!(
+                        "muscle {}: give either `path` or `proximal_mm` and `distal_mm`, not both",
+                        m.name.value
+                    ),
+                ))
+            }
+            (None, _, _) => {
+                return Err(c.error_at(
+                    &f("proximal_mm"),
+                    &m.name,
+                    format!(
+                        "muscle {}: expected `proximal_mm` and `distal_mm` (or a `path`)",
+                        m.name.value
+                    ),
+                ))
+            }
+        };
         let fixed_path_length_m = match &m.fixed_path_length_mm {
             Some(v) => c.non_negative(&f("fixed_path_length_mm"), v, MM)?,
             None => 0.0,
@@ -650,6 +746,7 @@ pub fn resolve_model(path: &Path, file: ModelFile) -> Result<Model, InputError> 
             proximal_in_b_m: proximal.into(),
             distal_in_a_m: distal.into(),
             fixed_path_length_m,
+            wrapped_path,
             source: m.source.clone(),
         });
     }

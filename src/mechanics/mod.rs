@@ -6,7 +6,9 @@
 //!
 //! - [`pose`]: poses, twists and the orientation convention.
 //! - [`stewart`]: leg inverse kinematics and the Jacobian of Eq. 9.
-//! - [`muscle_path`]: straight-line muscle paths and the screw-theory muscle wrench (Eqs. 10-14).
+//! - [`muscle_path`]: muscle paths (straight or wrapped) and the screw-theory muscle wrench
+//!   (Eqs. 10-14) with pose-dependent load points.
+//! - [`wrap`]: finite wrap cylinders (OpenSim `WrapCylinder`), the exact shortest path over one.
 //! - [`rigid_body`]: Kane's mass, velocity and gravity terms (Eqs. 5-8), general centre of mass.
 //! - [`inverse`]: inverse dynamics `F_a = J^-T (M du/dt + C u - G - F_m)` (Eq. 3 solved for F_a).
 
@@ -15,6 +17,7 @@ pub mod muscle_path;
 pub mod pose;
 pub mod rigid_body;
 pub mod stewart;
+pub mod wrap;
 
 /// The skew-symmetric cross-product matrix `[v]x`, so that `[v]x w = v x w`.
 pub fn skew<T: crate::scalar::Scalar>(v: &nalgebra::Vector3<T>) -> nalgebra::Matrix3<T> {

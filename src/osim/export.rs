@@ -10,7 +10,8 @@ use std::fmt::Write;
 
 use nalgebra::Vector3;
 
-use super::ImportedModel;
+use super::{ImportedModel, ImportedWrapping};
+use crate::mechanics::wrap::Fragment;
 
 /// A double-quoted YAML scalar.
 fn quoted(s: &str) -> String {
@@ -65,6 +66,74 @@ fn point_mm(p: &Vector3<f64>) -> String {
     format!("[{}, {}, {}]", mm(p.x), mm(p.y), mm(p.z))
 }
 
+fn frame_of(f: Fragment) -> &'static str {
+    match f {
+        Fragment::Proximal => "B",
+        Fragment::Distal => "A",
+    }
+}
+
+/// A unit vector with 12 decimals.
+fn unit(v: &Vector3<f64>) -> String {
+    format!(
+        "[{}, {}, {}]",
+        fixed(v.x, 12),
+        fixed(v.y, 12),
+        fixed(v.z, 12)
+    )
+}
+
+/// `path:` and `wrap:` of a wrapped muscle (schema of `config::wrap`).
+fn write_wrapping(y: &mut String, model: &ImportedModel, w: &ImportedWrapping) {
+    let _ = writeln!(y, "    path:");
+    for (name, fragment, p) in &w.points {
+        let _ = writeln!(
+            y,
+            "      - {{name: {}, frame: {}, mm: {}}}",
+            quoted(name),
+            frame_of(*fragment),
+            point_mm(p)
+        );
+    }
+    let _ = writeln!(y, "    fixed_path_length_mm: 0.0000");
+    let c = &w.cylinder;
+    let _ = writeln!(y, "    wrap:");
+    let _ = writeln!(y, "      name: {}", quoted(&c.name));
+    let _ = writeln!(y, "      type: cylinder");
+    let _ = writeln!(y, "      frame: {}", frame_of(c.fragment));
+    let _ = writeln!(y, "      centre_mm: {}", point_mm(&c.centre));
+    let _ = writeln!(y, "      x_axis: {}", unit(&c.axes.column(0).into_owned()));
+    let _ = writeln!(y, "      z_axis: {}", unit(&c.axes.column(2).into_owned()));
+    let _ = writeln!(y, "      radius_mm: {}", mm(c.radius));
+    let _ = writeln!(y, "      length_mm: {}", mm(c.length));
+    let _ = writeln!(y, "      quadrant: {}", quoted(c.quadrant.as_str()));
+    let _ = writeln!(y, "      active: {}", c.active);
+    let _ = writeln!(y, "      range: [{}, {}]", c.range.0 + 1, c.range.1 + 1);
+    let t = &w.translation_body_m;
+    let r = &w.xyz_body_rotation_rad;
+    let source = format!(
+        "{} (file {}): WrapCylinder {} on body {}, translation [{}, {}, {}] m, \
+         xyz_body_rotation [{}, {}, {}] rad, radius {} m, length {} m, quadrant {}, PathWrap \
+         range {} {}; centre and axes moved to the fragment's frame",
+        model.osim_model_name,
+        model.file_name,
+        c.name,
+        w.body,
+        exact(t.x),
+        exact(t.y),
+        exact(t.z),
+        exact(r.x),
+        exact(r.y),
+        exact(r.z),
+        exact(c.radius),
+        exact(c.length),
+        c.quadrant.as_str(),
+        w.osim_range[0],
+        w.osim_range[1],
+    );
+    let _ = writeln!(y, "      source: {}", quoted(&source));
+}
+
 fn list_or_none(names: &[String]) -> String {
     if names.is_empty() {
         "none".into()
@@ -100,6 +169,17 @@ impl ImportedModel {
             selected = list_or_none(&selected),
             excluded = list_or_none(&self.crossing_not_selected),
         );
+        let description = if self.muscles.iter().any(|m| m.wrapping.is_some()) {
+            format!(
+                "{description} Muscles with a wrap object carry their whole active path (`path`, \
+                 points in B or A) and the WrapCylinder (`wrap`, in the frame of the fragment \
+                 carrying it) instead, so their length is OpenSim's wrapped path length at every \
+                 pose; their load point on A is the first point where the path touches A (a \
+                 tangent point when it wraps)."
+            )
+        } else {
+            description
+        };
         let source = format!(
             "OpenSim model {}, file {}; credits and licence as stated in the file: {}",
             self.osim_model_name,
@@ -179,6 +259,23 @@ impl ImportedModel {
                 mm(m.tendon_slack_length_m)
             );
             let _ = writeln!(y, "    pennation_angle_deg: {}", deg(m.pennation_angle_rad));
+            if let Some(w) = &m.wrapping {
+                write_wrapping(&mut y, self, w);
+                let c = &w.cylinder;
+                let source = format!(
+                    "{} {} {} (file {}): the {} active path points (B: proximal fragment, A: \
+                     distal) and the WrapCylinder {} on {}",
+                    self.osim_model_name,
+                    m.element,
+                    m.name,
+                    self.file_name,
+                    w.points.len(),
+                    c.name,
+                    w.body,
+                );
+                let _ = writeln!(y, "    source: {}", quoted(&source));
+                continue;
+            }
             let _ = writeln!(y, "    proximal_mm: {}", point_mm(&m.proximal_b_m));
             let _ = writeln!(y, "    distal_mm: {}", point_mm(&m.distal_a_m));
             let _ = writeln!(y, "    fixed_path_length_mm: {}", mm(m.fixed_path_length_m));

@@ -103,6 +103,15 @@ pub enum OsimError {
     /// An import option is out of range.
     #[error("invalid import option: {0}")]
     InvalidOption(String),
+    /// A wrap object of a selected muscle cannot be used (bad radius, quadrant, range, type, or a
+    /// body on neither fragment).
+    #[error("{}: muscle {muscle}, wrap object {object}: {reason}", file.display())]
+    Wrap {
+        file: PathBuf,
+        muscle: String,
+        object: String,
+        reason: String,
+    },
 }
 
 impl OsimError {
@@ -211,12 +220,57 @@ pub struct ImportedMuscle {
     pub span_points: (String, String),
     /// Number of active path points at the import posture.
     pub active_points: usize,
+    /// For a muscle with a wrap object: the whole active path and the cylinder, in B and A.
+    pub wrapping: Option<ImportedWrapping>,
+}
+
+/// A wrapped muscle's active path (at the import posture) and its wrap cylinder, in B and A.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportedWrapping {
+    /// Active path points in order: name, fragment, location in B (proximal) or A (distal), m.
+    pub points: Vec<(String, crate::mechanics::wrap::Fragment, Vector3<f64>)>,
+    /// The cylinder; `range` holds 0-based indices into `points`.
+    pub cylinder: crate::mechanics::wrap::WrapCylinder,
+    /// The body carrying it in the .osim.
+    pub body: String,
+    /// The .osim `translation` (m) and `xyz_body_rotation` (rad) in that body.
+    pub translation_body_m: Vector3<f64>,
+    pub xyz_body_rotation_rad: Vector3<f64>,
+    /// The .osim `range` of the PathWrap.
+    pub osim_range: [i64; 2],
+}
+
+impl ImportedWrapping {
+    /// The mechanics-layer path.
+    pub fn path(&self) -> crate::mechanics::muscle_path::MusclePath {
+        let points = self
+            .points
+            .iter()
+            .map(
+                |(_, fragment, location)| crate::mechanics::muscle_path::PathPoint {
+                    fragment: *fragment,
+                    location: *location,
+                },
+            )
+            .collect();
+        crate::mechanics::muscle_path::MusclePath::new(points, Some(self.cylinder.clone()), 0.0)
+            .unwrap_or_else(|e| unreachable!("checked on import: {e}"))
+    }
 }
 
 impl ImportedMuscle {
-    /// Musculotendon path length at the reduced pose, m (`fixed + |span|`).
+    /// Musculotendon path length at the reduced pose, m (`fixed + |span|`, or the wrapped path).
     pub fn path_length_m(&self) -> f64 {
-        self.fixed_path_length_m + (self.distal_a_m - self.proximal_b_m).norm()
+        match &self.wrapping {
+            Some(w) => w
+                .path()
+                .evaluate(
+                    &crate::mechanics::pose::Pose::identity(),
+                    &crate::mechanics::pose::Twist::zero(),
+                )
+                .map_or(f64::NAN, |s| s.length),
+            None => self.fixed_path_length_m + (self.distal_a_m - self.proximal_b_m).norm(),
+        }
     }
 }
 
@@ -257,6 +311,8 @@ impl ImportedModel {
 
 /// A muscle's active path at the import posture, classified by fragment.
 struct ActivePath {
+    /// 0-based indices of the active points in the muscle's `PathPointSet`.
+    indices: Vec<usize>,
     names: Vec<String>,
     femur: Vec<Vector3<f64>>,
     sides: Vec<Fragment>,
@@ -278,14 +334,16 @@ fn active_path(
 ) -> Result<ActivePath, OsimError> {
     let q = |c: &str| posture.coordinate(c);
     let mut path = ActivePath {
+        indices: Vec::new(),
         names: Vec::new(),
         femur: Vec::new(),
         sides: Vec::new(),
     };
-    for point in &muscle.points {
+    for (index, point) in muscle.points.iter().enumerate() {
         let Some(local) = point.active_location(&q) else {
             continue;
         };
+        path.indices.push(index);
         let context = format!("path point {} of muscle {}", point.name, muscle.name);
         let p = posture.point_in_femur(&point.body, &local, &context)?;
         let side = match posture.fragment(&point.body) {
@@ -298,6 +356,145 @@ fn active_path(
         path.sides.push(side);
     }
     Ok(path)
+}
+
+fn to_mechanics(side: Fragment) -> crate::mechanics::wrap::Fragment {
+    match side {
+        Fragment::Proximal => crate::mechanics::wrap::Fragment::Proximal,
+        Fragment::Distal => crate::mechanics::wrap::Fragment::Distal,
+    }
+}
+
+/// The wrap cylinder of a selected muscle, in B or A, with the whole active path (see
+/// [`crate::mechanics::wrap`] for OpenSim's semantics). `None` for a muscle without wrap
+/// objects. Only `WrapCylinder` is implemented; `WrapSphere`, `WrapEllipsoid`, `WrapTorus` (and
+/// any other type) are rejected naming the muscle and the object, as is a second wrap object on
+/// one path.
+fn wrapping(
+    file: &Path,
+    model: &Model,
+    muscle: &model::Muscle,
+    path: &ActivePath,
+    posture: &Posture,
+    frame: &FractureFrame,
+) -> Result<Option<ImportedWrapping>, OsimError> {
+    let Some(first) = muscle.wraps.first() else {
+        return Ok(None);
+    };
+    let err = |object: &str, reason: String| OsimError::Wrap {
+        file: file.to_path_buf(),
+        muscle: muscle.name.clone(),
+        object: object.to_string(),
+        reason,
+    };
+    if let Some(second) = muscle.wraps.get(1) {
+        return Err(err(
+            &second.object,
+            format!(
+                "more than one wrap object on one path ({} wrap objects) is not supported",
+                muscle.wraps.len()
+            ),
+        ));
+    }
+    let object = first.object.as_str();
+    let w = model
+        .wrap_objects
+        .iter()
+        .find(|w| w.name == object)
+        .ok_or_else(|| err(object, "no wrap object of that name on any body".into()))?;
+    if w.kind != "WrapCylinder" {
+        return Err(err(
+            object,
+            format!(
+                "wrap object type <{}> is not supported (only WrapCylinder is implemented;                  WrapSphere, WrapEllipsoid and WrapTorus are rejected)",
+                w.kind
+            ),
+        ));
+    }
+    let dimension = |what: &str, v: Option<f64>| match v {
+        Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+        Some(x) => Err(err(object, format!("{what} must be > 0, got {x} m"))),
+        None => Err(err(object, format!("missing <{what}>"))),
+    };
+    let radius = dimension("radius", w.radius)?;
+    let length = dimension("length", w.length)?;
+    let quadrant =
+        crate::mechanics::wrap::Quadrant::parse(&w.quadrant).map_err(|m| err(object, m))?;
+    // Range: 1-based PathPointSet indices, < 1 for the first / last point (OpenSim).
+    let n = muscle.points.len() as i64;
+    let [a, b] = first.range;
+    let start = if a < 1 { 0 } else { a - 1 };
+    let end = if b < 1 { n - 1 } else { b - 1 };
+    if start >= n || end >= n || start > end {
+        return Err(err(
+            object,
+            format!("range {a} {b} is outside the path of {n} path points"),
+        ));
+    }
+    // The active points OpenSim scans: the first active at or after `start`, the last at or
+    // before `end`.
+    let inside: Vec<usize> = (0..path.indices.len())
+        .filter(|&k| (start..=end).contains(&(path.indices[k] as i64)))
+        .collect();
+    let (Some(&lo), Some(&hi)) = (inside.first(), inside.last()) else {
+        return Err(err(
+            object,
+            format!("range {a} {b} holds no active path point"),
+        ));
+    };
+    if hi == lo {
+        return Err(err(
+            object,
+            format!("range {a} {b} holds one active path point: no segment to wrap"),
+        ));
+    }
+    let context = format!("wrap object {object} of muscle {}", muscle.name);
+    let body_pose = posture
+        .body_in_femur(&w.body, &context)
+        .map_err(|e| match e {
+            OsimError::UnknownBody { body, .. } => err(
+                object,
+                format!("its body {body} is on neither fragment (not connected to the femur)"),
+            ),
+            other => other,
+        })?;
+    let centre_femur = (body_pose * nalgebra::Point3::from(w.translation)).coords;
+    let side = match posture.fragment(&w.body) {
+        Some(side) => side,
+        None if centre_femur.y >= frame.origin_femur_m.y => Fragment::Proximal,
+        None => Fragment::Distal,
+    };
+    let axes_femur = (body_pose.rotation * w.rotation())
+        .to_rotation_matrix()
+        .into_inner();
+    let cylinder = crate::mechanics::wrap::WrapCylinder {
+        name: w.name.clone(),
+        fragment: to_mechanics(side),
+        centre: frame.from_femur(&centre_femur),
+        axes: FractureFrame::rotation() * axes_femur,
+        radius,
+        length,
+        quadrant,
+        active: w.active,
+        range: (lo, hi),
+    };
+    let points = (0..path.femur.len())
+        .map(|k| {
+            (
+                path.names[k].clone(),
+                to_mechanics(path.sides[k]),
+                frame.from_femur(&path.femur[k]),
+            )
+        })
+        .collect();
+    Ok(Some(ImportedWrapping {
+        points,
+        cylinder,
+        body: w.body.clone(),
+        translation_body_m: w.translation,
+        xyz_body_rotation_rad: w.xyz_body_rotation,
+        osim_range: first.range,
+    }))
 }
 
 fn read_model(path: &Path) -> Result<Model, OsimError> {
@@ -384,6 +581,7 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
             list.clone()
         }
     };
+    let file = path;
     let mut muscles = Vec::with_capacity(selected.len());
     for name in &selected {
         let (m, path, spans) = analysed
@@ -400,13 +598,7 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
                 }
             });
         };
-        if m.has_wrapping {
-            return Err(OsimError::Unsupported {
-                what: "wrap object (straight-line path only)",
-                kind: "PathWrapSet".into(),
-                context: format!("muscle {name}"),
-            });
-        }
+        let wrapping = wrapping(file, &model, m, path, &posture, &frame)?;
         let fixed: f64 = (0..path.femur.len() - 1)
             .filter(|&i| i != span)
             .map(|i| (path.femur[i + 1] - path.femur[i]).norm())
@@ -430,6 +622,7 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
             fixed_path_length_m: fixed,
             span_points: (path.names[a].clone(), path.names[b].clone()),
             active_points: path.femur.len(),
+            wrapping,
         });
     }
     let crossing_not_selected = crossing

@@ -140,8 +140,45 @@ pub(crate) struct Muscle {
     pub tendon_slack_length: f64,
     pub pennation_angle_at_optimal: f64,
     pub points: Vec<PathPoint>,
-    /// True if the path's `PathWrapSet` holds wrap objects (not modelled here).
-    pub has_wrapping: bool,
+    /// The path's `PathWrapSet`, in order.
+    pub wraps: Vec<PathWrap>,
+}
+
+/// One `PathWrap` of a muscle's `PathWrapSet`.
+#[derive(Debug, Clone)]
+pub(crate) struct PathWrap {
+    /// Name of the wrap object.
+    pub object: String,
+    /// OpenSim `range`: 1-based `PathPointSet` indices, `< 1` meaning the first / last point.
+    pub range: [i64; 2],
+}
+
+/// A wrap object of a body's `WrapObjectSet`.
+#[derive(Debug, Clone)]
+pub(crate) struct WrapObject {
+    pub name: String,
+    /// The body carrying it.
+    pub body: String,
+    /// Element name: `WrapCylinder`, `WrapSphere`, `WrapEllipsoid`, `WrapTorus`, ...
+    pub kind: String,
+    /// `translation` in the body frame (m).
+    pub translation: Vector3<f64>,
+    /// `xyz_body_rotation` (rad, body-fixed X-Y-Z).
+    pub xyz_body_rotation: Vector3<f64>,
+    /// `radius` and `length` (m) of a `WrapCylinder`, as written (checked by the importer).
+    pub radius: Option<f64>,
+    pub length: Option<f64>,
+    /// `quadrant` (default `all`).
+    pub quadrant: String,
+    /// `active` (default true).
+    pub active: bool,
+}
+
+impl WrapObject {
+    /// Rotation of the wrap frame in its body frame (body-fixed X-Y-Z, as OpenSim).
+    pub fn rotation(&self) -> UnitQuaternion<f64> {
+        xyz_body_fixed(self.xyz_body_rotation)
+    }
 }
 
 /// The parsed model.
@@ -151,6 +188,8 @@ pub(crate) struct Model {
     pub credits: Option<String>,
     pub joints: Vec<Joint>,
     pub muscles: Vec<Muscle>,
+    /// Every body's wrap objects.
+    pub wrap_objects: Vec<WrapObject>,
 }
 
 fn elements<'a, 'i>(n: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>> {
@@ -481,6 +520,39 @@ fn path_point(n: Node, muscle: &str) -> Result<PathPoint, OsimError> {
     Ok(PathPoint { name, body, kind })
 }
 
+fn wrap_object(n: Node, body: &str) -> Result<WrapObject, OsimError> {
+    let name = name_attr(n);
+    let kind = n.tag_name().name().to_string();
+    let context = format!("{kind} {name} on body {body}");
+    let optional = |tag: &str| -> Result<Option<f64>, OsimError> {
+        child(n, tag).map(|_| number(n, tag, &context)).transpose()
+    };
+    let (radius, length) = if kind == "WrapCylinder" {
+        (optional("radius")?, optional("length")?)
+    } else {
+        (None, None)
+    };
+    Ok(WrapObject {
+        translation: match child(n, "translation") {
+            Some(_) => vec3(n, "translation", &context)?,
+            None => Vector3::zeros(),
+        },
+        xyz_body_rotation: match child(n, "xyz_body_rotation") {
+            Some(_) => vec3(n, "xyz_body_rotation", &context)?,
+            None => Vector3::zeros(),
+        },
+        radius,
+        length,
+        quadrant: child(n, "quadrant")
+            .map(text)
+            .unwrap_or_else(|| "all".into()),
+        active: child(n, "active").map(text).is_none_or(|t| t != "false"),
+        body: body.to_string(),
+        kind,
+        name,
+    })
+}
+
 fn muscle(n: Node) -> Result<Muscle, OsimError> {
     let name = name_attr(n);
     let context = format!("muscle {name}");
@@ -493,9 +565,37 @@ fn muscle(n: Node) -> Result<Muscle, OsimError> {
     let points = elements(set)
         .map(|p| path_point(p, &name))
         .collect::<Result<Vec<_>, _>>()?;
-    let has_wrapping = child(path, "PathWrapSet")
-        .and_then(|w| child(w, "objects"))
-        .is_some_and(|o| elements(o).next().is_some());
+    let wraps = match child(path, "PathWrapSet").and_then(|w| child(w, "objects")) {
+        None => Vec::new(),
+        Some(o) => elements(o)
+            .map(|w| {
+                let wctx = format!("PathWrap {} of muscle {name}", name_attr(w));
+                let object = socket(w, &["wrap_object", "socket_wrap_object"], &wctx)?;
+                let range = match child(w, "range") {
+                    None => [-1, -1],
+                    Some(r) => {
+                        let v = numbers(r, &wctx)?;
+                        match v.as_slice() {
+                            [a, b] if a.fract() == 0.0 && b.fract() == 0.0 => {
+                                [*a as i64, *b as i64]
+                            }
+                            _ => {
+                                return Err(OsimError::InvalidValue {
+                                    element: "range".into(),
+                                    context: wctx,
+                                    reason: format!("expected two integers, found {v:?}"),
+                                })
+                            }
+                        }
+                    }
+                };
+                Ok(PathWrap {
+                    object: last_segment(&object).to_string(),
+                    range,
+                })
+            })
+            .collect::<Result<Vec<_>, OsimError>>()?,
+    };
     Ok(Muscle {
         kind: n.tag_name().name().to_string(),
         max_isometric_force: number(n, "max_isometric_force", &context)?,
@@ -503,7 +603,7 @@ fn muscle(n: Node) -> Result<Muscle, OsimError> {
         tendon_slack_length: number(n, "tendon_slack_length", &context)?,
         pennation_angle_at_optimal: number(n, "pennation_angle_at_optimal", &context)?,
         points,
-        has_wrapping,
+        wraps,
         name,
     })
 }
@@ -535,11 +635,31 @@ impl Model {
             .filter(|f| f.tag_name().name().ends_with("Muscle"))
             .map(muscle)
             .collect::<Result<Vec<_>, _>>()?;
+        let mut wrap_objects = Vec::new();
+        let bodies = child(model, "BodySet")
+            .and_then(|b| child(b, "objects"))
+            .map(|o| elements(o).collect::<Vec<_>>())
+            .unwrap_or_default();
+        // The ground's own WrapObjectSet sits directly under <Ground>.
+        let grounds = child(model, "Ground").into_iter();
+        for body in bodies.into_iter().chain(grounds) {
+            let body_name = match name_attr(body) {
+                n if n.is_empty() => "ground".to_string(),
+                n => n,
+            };
+            let Some(set) = child(body, "WrapObjectSet").and_then(|w| child(w, "objects")) else {
+                continue;
+            };
+            for w in elements(set) {
+                wrap_objects.push(wrap_object(w, &body_name)?);
+            }
+        }
         Ok(Self {
             name,
             credits,
             joints,
             muscles,
+            wrap_objects,
         })
     }
 }

@@ -69,11 +69,7 @@ pub fn params(f0: f64, l0: f64, lts: f64, alpha0_deg: f64) -> MuscleParameters {
 pub fn mechanism(gravity: Vector3<f64>) -> Mechanism {
     let muscle = |name: &str, p: [f64; 3], d: [f64; 3], fixed: f64, prm: MuscleParameters| Muscle {
         name: name.into(),
-        path: MusclePath {
-            proximal: p.into(),
-            distal: d.into(),
-            fixed_length: fixed,
-        },
+        path: MusclePath::straight(p.into(), d.into(), fixed),
         law: Box::new(ZajacPassive { params: prm }),
         excitation: Default::default(),
     };
