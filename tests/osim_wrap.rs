@@ -325,5 +325,47 @@ fn rajagopal2016_import_reproduces_opensim_lengths() {
     }
     assert_eq!(compared, 55 * 13);
     println!("worst |import - OpenSim| = {worst:.2e} mm");
-    assert!(worst < 0.1, "{worst} mm");
+    assert!(worst < 1e-3, "{worst} mm");
+}
+
+#[test]
+fn import_osim_exits_2_naming_file_muscle_and_object() {
+    let file = temp_file("cli", "osim", &model(&cylinder("cyl", "-0.02", "all"), &path_wrap("cyl", "-1 -1")));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .args(["import-osim", &file.display().to_string(), "--femur-body", "femur"])
+        .args(["--fracture-fraction", "0.5", "--name", "x"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    for part in [file.display().to_string(), "muscle wm".into(), "wrap object cyl".into(), "radius".into()] {
+        assert!(stderr.contains(&part), "{stderr:?} lacks {part:?}");
+    }
+    std::fs::remove_file(&file).unwrap();
+}
+
+/// The model file's wrap surfaces: each bad value is an error at its line naming the muscle and
+/// the object.
+#[test]
+fn wrap_surface_errors_in_the_model_file_are_located() {
+    let good = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/femur-lower-middle-rajagopal.yaml"),
+    )
+    .unwrap();
+    let cases = [
+        ("radius", "radius_mm: 35.2000", "radius_mm: 0", "radius_mm > 0"),
+        ("negative", "radius_mm: 35.2000", "radius_mm: -3", "radius_mm > 0"),
+        ("quadrant", "quadrant: \"all\"\n      active: true\n      range: [1, 2]\n      source: \"Rajagopal2016 (file Rajagopal2016.osim): WrapCylinder SM", "quadrant: \"up\"\n      active: true\n      range: [1, 2]\n      source: \"Rajagopal2016 (file Rajagopal2016.osim): WrapCylinder SM", "unknown quadrant"),
+        ("range", "range: [1, 2]\n      source: \"Rajagopal2016 (file Rajagopal2016.osim): WrapCylinder SM", "range: [1, 3]\n      source: \"Rajagopal2016 (file Rajagopal2016.osim): WrapCylinder SM", "outside the path"),
+    ];
+    for (tag, from, to, reason) in cases {
+        assert!(good.contains(from), "{tag}: fixture text not found");
+        let text = good.replacen(from, to, 1);
+        let file = temp_file(tag, "yaml", &text);
+        let e = load_model(&file).expect_err(tag).to_string();
+        for part in [file.display().to_string(), "muscle semimem_r".into(), "wrap object SM_at_condyles_r".into(), reason.into()] {
+            assert!(e.contains(&part), "{tag}: {e:?} lacks {part:?}");
+        }
+        std::fs::remove_file(&file).unwrap();
+    }
 }

@@ -150,7 +150,9 @@ fn rajagopal_lengths_match_opensim_at_55_poses() {
         "worst |reductio - OpenSim| = {:.2e} mm ({}); {wrapped} wrapped",
         worst.0, worst.1
     );
-    assert!(worst.0 < 0.1, "worst {:.4} mm at {}", worst.0, worst.1);
+    // The issue asks for 0.1 mm; reductio follows OpenSim's construction, so the only
+    // difference left is the 6-decimal rounding of the file (5e-7 mm).
+    assert!(worst.0 < 1e-3, "worst {:.6} mm at {}", worst.0, worst.1);
     // The five muscles that wrap at the neutral pose, and more at the other poses.
     assert!(wrapped > 5 * 55 / 2, "only {wrapped} wrapped lengths");
 }

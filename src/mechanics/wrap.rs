@@ -296,9 +296,7 @@ impl WrapCylinder {
                     }
                 } else if c(&r1a) {
                     (r1a, r2b, alpha > beta)
-                } else if c(&r1b) {
-                    (r1b, r2a, alpha <= beta)
-                } else if c(&r2a) {
+                } else if c(&r1b) || c(&r2a) {
                     (r1b, r2a, alpha <= beta)
                 } else if c(&r2b) {
                     (r1a, r2b, alpha > beta)
