@@ -330,15 +330,29 @@ fn rajagopal2016_import_reproduces_opensim_lengths() {
 
 #[test]
 fn import_osim_exits_2_naming_file_muscle_and_object() {
-    let file = temp_file("cli", "osim", &model(&cylinder("cyl", "-0.02", "all"), &path_wrap("cyl", "-1 -1")));
+    let file = temp_file(
+        "cli",
+        "osim",
+        &model(&cylinder("cyl", "-0.02", "all"), &path_wrap("cyl", "-1 -1")),
+    );
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_reductio"))
-        .args(["import-osim", &file.display().to_string(), "--femur-body", "femur"])
+        .args([
+            "import-osim",
+            &file.display().to_string(),
+            "--femur-body",
+            "femur",
+        ])
         .args(["--fracture-fraction", "0.5", "--name", "x"])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    for part in [file.display().to_string(), "muscle wm".into(), "wrap object cyl".into(), "radius".into()] {
+    for part in [
+        file.display().to_string(),
+        "muscle wm".into(),
+        "wrap object cyl".into(),
+        "radius".into(),
+    ] {
         assert!(stderr.contains(&part), "{stderr:?} lacks {part:?}");
     }
     std::fs::remove_file(&file).unwrap();
@@ -363,7 +377,12 @@ fn wrap_surface_errors_in_the_model_file_are_located() {
         let text = good.replacen(from, to, 1);
         let file = temp_file(tag, "yaml", &text);
         let e = load_model(&file).expect_err(tag).to_string();
-        for part in [file.display().to_string(), "muscle semimem_r".into(), "wrap object SM_at_condyles_r".into(), reason.into()] {
+        for part in [
+            file.display().to_string(),
+            "muscle semimem_r".into(),
+            "wrap object SM_at_condyles_r".into(),
+            reason.into(),
+        ] {
             assert!(e.contains(&part), "{tag}: {e:?} lacks {part:?}");
         }
         std::fs::remove_file(&file).unwrap();
