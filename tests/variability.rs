@@ -27,14 +27,14 @@ fn study(dir: &Path, name: &str, body: &str) -> PathBuf {
     path
 }
 
-const ZERO_VARIANCE: &str = "\
+const ZERO_VARIANCE: &str = "
   - {name: lts, parameter: tendon_slack_length, draw: per-muscle, factor: {normal: {mean: 1, sd: 0}}}
   - {name: f0, parameter: max_isometric_force, factor: {log-normal: {median: 1, sigma: 0}}}
   - {name: fix, parameter: fixation_y, offset: {uniform: {min: 0, max: 0}}}
   - {name: mass, parameter: body_mass, offset: {normal: {mean: 0, sd: 0}}}
 ";
 
-const SPREAD: &str = "\
+const SPREAD: &str = "
   - {name: lts, parameter: tendon_slack_length, draw: per-muscle, factor: {normal: {mean: 1, sd: 0.02, min: 0.95, max: 1.05}}}
   - {name: f0, parameter: max_isometric_force, factor: {log-normal: {median: 1, sigma: 0.2}}}
   - {name: fix, parameter: fixation_y, offset: {uniform: {min: -3, max: 3}}}
@@ -247,16 +247,22 @@ fn merged_shards_equal_the_unsharded_run_bitwise() {
         .position(|l| l["name"] == "rod above 150 N")
         .unwrap();
     let col = format!("limit{}_crossed", limit + 1);
-    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
-    let c = header.iter().position(|h| *h == col).unwrap();
-    let crossed = rows
-        .lines()
-        .skip(1)
-        .filter(|l| l.split(',').nth(c) == Some("true"))
+    let mut reader = csv::Reader::from_reader(rows.as_bytes());
+    let c = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == col)
+        .unwrap();
+    let crossed = reader
+        .records()
+        .filter(|r| r.as_ref().unwrap().get(c) == Some("true"))
         .count();
-    assert_eq!(
-        summary["limits"][limit]["probability"].as_f64().unwrap(),
-        crossed as f64 / 30.0
+    // serde_json's float parsing may differ from the written value in the last bit.
+    let p = summary["limits"][limit]["probability"].as_f64().unwrap();
+    assert!(
+        (p - crossed as f64 / 30.0).abs() < 1e-15,
+        "{p} vs {crossed}/30"
     );
 }
 
@@ -289,7 +295,7 @@ fn a_failing_sample_is_recorded_and_the_run_goes_on() {
     assert_eq!(summary["succeeded"].as_u64().unwrap() + failed, 12);
     let rows = std::fs::read_to_string(out_dir.join("samples.csv")).unwrap();
     assert_eq!(rows.lines().count(), 13);
-    assert!(rows.contains(",failed: invalid constants of "));
+    assert!(rows.contains("failed: invalid constants of "));
     assert!(String::from_utf8_lossy(&out.stderr).contains("failed numerically"));
 }
 

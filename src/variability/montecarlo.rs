@@ -365,7 +365,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path, stop: &AtomicBool) -> Result<Finished
         }
         failed += body
             .split(|&b| b == b'\n')
-            .filter(|l| l.windows(8).any(|w| w == b",failed:"))
+            .filter(|l| {
+                l.windows(9)
+                    .any(|w| w == b",\"failed:" || w.starts_with(b",failed:"))
+            })
             .count() as u64;
         csv_text.extend_from_slice(body);
         let bf = d.join("bands.bin");
