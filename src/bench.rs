@@ -989,6 +989,19 @@ pub fn run_bench(
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("out").join(&exp.name).join("bench"));
+    let outputs: Vec<PathBuf> = [
+        "work-precision.csv",
+        "work-precision.txt",
+        "work-precision.svg",
+        "work-precision.png",
+        "cost-growth.csv",
+        "cost-growth.svg",
+        "cost-growth.png",
+    ]
+    .iter()
+    .map(|f| out_dir.join(f))
+    .collect();
+    crate::output::refuse_overwrite(&outputs, &exp.input_files())?;
     let mut text = String::new();
     let mut files = Vec::new();
     let mut work_precision_result = None;

@@ -273,9 +273,18 @@ pub fn fit(problem: &FitProblem) -> Result<FitReport, Error> {
         .parameters
         .iter()
         .zip(&z_best)
-        .map(|(p, &z)| to_bounded(p, z))
+        .map(|(p, &z)| round_significant(to_bounded(p, z), FITTED_DIGITS).clamp(p.min, p.max))
         .collect();
-    let residuals = residuals(problem, &values)?;
+    // Reported (and written to the calibrated model) at REPORTED_DIGITS: the last bits of a
+    // force depend on the platform's libm, the first twelve digits do not.
+    let residuals: Vec<TargetResidual> = residuals(problem, &values)?
+        .into_iter()
+        .map(|r| TargetResidual {
+            measured_n: round_significant(r.measured_n, REPORTED_DIGITS),
+            residual: round_significant(r.residual, REPORTED_DIGITS),
+            ..r
+        })
+        .collect();
     let max_abs_residual = residuals
         .iter()
         .map(|r| r.residual.abs())
@@ -305,6 +314,24 @@ pub fn fit(problem: &FitProblem) -> Result<FitReport, Error> {
         evaluations: evaluations.get(),
         termination: state.get_termination_status().to_string(),
     })
+}
+
+/// Significant digits of a fitted value. The fit stops when every residual is 100 times inside
+/// its tolerance; rounding the optimum to 7 digits moves a residual by far less than that, and
+/// makes the calibrated model the same bytes on every machine (the optimizer's last digits
+/// follow the platform's floating-point library).
+const FITTED_DIGITS: usize = 7;
+
+/// Significant digits of the reported residuals and measured values.
+const REPORTED_DIGITS: usize = 12;
+
+/// `x` rounded to `digits` significant decimal digits (printed as the shortest round-trip
+/// decimal, that is at most `digits` digits).
+fn round_significant(x: f64, digits: usize) -> f64 {
+    // Through the decimal text, so the result is the f64 nearest the rounded decimal.
+    format!("{:.*e}", digits.saturating_sub(1), x)
+        .parse()
+        .unwrap_or(x)
 }
 
 fn optimizer_error(e: &dyn std::fmt::Display) -> Error {

@@ -18,6 +18,21 @@ pub struct RunReport {
     pub files: Vec<PathBuf>,
 }
 
+/// Every file `reductio run` may write in its output folder.
+pub const RUN_OUTPUTS: [&str; 11] = [
+    "timeseries.csv",
+    "summary.json",
+    "resolved.json",
+    "fig4.svg",
+    "fig4.png",
+    "fig5.svg",
+    "fig5.png",
+    "fig6.svg",
+    "fig6.png",
+    "fig7.svg",
+    "fig7.png",
+];
+
 /// A progress bar on stderr (hidden when stderr is not a terminal).
 pub fn progress_bar(total: usize, what: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(total as u64);
@@ -36,6 +51,8 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("out").join(&exp.name));
+    let outputs: Vec<PathBuf> = RUN_OUTPUTS.iter().map(|f| out_dir.join(f)).collect();
+    output::refuse_overwrite(&outputs, &exp.input_files())?;
     let results = match exp.analysis {
         Analysis::Inverse => {
             let bar = progress_bar(0, "inverse dynamics");
@@ -238,12 +255,13 @@ pub fn calibrate_experiment(path: &Path, out: Option<&Path>) -> Result<Calibrate
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("out").join(&exp.name));
+    let json_path = out_dir.join("calibration.json");
+    output::refuse_overwrite(std::slice::from_ref(&json_path), &exp.input_files())?;
     output::ensure_dir(&out_dir)?;
     if let Some(dir) = cal.writes.parent() {
         output::ensure_dir(dir)?;
     }
     write_atomic(&cal.writes, yaml.as_bytes())?;
-    let json_path = out_dir.join("calibration.json");
     write_atomic(&json_path, &json)?;
     let mut text = fit.text();
     let files = vec![cal.writes.clone(), json_path];

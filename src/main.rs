@@ -39,7 +39,7 @@ enum Command {
     Report {
         /// The experiment YAML file.
         experiment: PathBuf,
-        /// Output directory (default: paper).
+        /// Output directory.
         #[arg(long, default_value = "paper")]
         out: PathBuf,
     },
@@ -51,10 +51,12 @@ enum Command {
     ImportOsim {
         /// The OpenSim model file.
         model: PathBuf,
-        /// Output YAML file (default: standard output).
+        /// Output YAML file, its parent folders created (default: standard output). Never the
+        /// input .osim.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Fracture level as a fraction of the hip-knee length from the hip.
+        /// Fracture level as a fraction of the hip-knee length from the hip (default 0.63, the
+        /// lower middle third of the shaft, when neither this nor --fracture-y-mm is given).
         #[arg(long, conflicts_with = "fracture_y_mm")]
         fracture_fraction: Option<f64>,
         /// Fracture level as y in the femur frame (mm, negative below the hip).
@@ -179,12 +181,17 @@ fn main() -> ExitCode {
 }
 
 fn import_osim(model: &Path, opts: &reductio::osim::ImportOptions, out: Option<&Path>) -> i32 {
+    let osim_error = |e: reductio::osim::OsimError| {
+        if e.names_file() {
+            eprintln!("error: {e}");
+        } else {
+            eprintln!("error: {}: {e}", model.display());
+        }
+        EXIT_INVALID_INPUT
+    };
     let imported = match reductio::osim::import_osim(model, opts) {
         Ok(m) => m,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_INVALID_INPUT;
-        }
+        Err(e) => return osim_error(e),
     };
     // Record the command line without the machine-specific directories.
     let args: Vec<String> = std::env::args()
@@ -196,9 +203,20 @@ fn import_osim(model: &Path, opts: &reductio::osim::ImportOptions, out: Option<&
             _ => a,
         })
         .collect();
-    let yaml = imported.to_yaml(&format!("reductio {}", args.join(" ")));
+    let yaml = match imported.to_checked_yaml(&format!("reductio {}", args.join(" "))) {
+        Ok(y) => y,
+        Err(e) => return osim_error(e),
+    };
     match out {
-        Some(path) => match reductio::output::write_atomic(path, yaml.as_bytes()) {
+        Some(path) => match reductio::output::refuse_overwrite(&[path.to_path_buf()], &[model])
+            .and_then(|()| match path.parent() {
+                Some(dir) if !dir.as_os_str().is_empty() => {
+                    reductio::output::ensure_dir(dir).map(|_| ())
+                }
+                _ => Ok(()),
+            })
+            .and_then(|()| reductio::output::write_atomic(path, yaml.as_bytes()))
+        {
             Ok(()) => {
                 println!(
                     "wrote {} ({} muscles)",

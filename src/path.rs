@@ -109,7 +109,8 @@ impl Action {
     /// acceleration is the one of the segment that starts there, as a restarted solver needs.
     fn progress(&self, tau: f64) -> Progress {
         let t_end = self.duration();
-        let t = tau.clamp(0.0, t_end);
+        // max/min rather than clamp: no panic even if a degenerate action gave a NaN duration.
+        let t = tau.max(0.0).min(t_end);
         match self.profile {
             Profile::Constant => Progress {
                 s: self.speed * t,

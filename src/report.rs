@@ -53,7 +53,8 @@ pub fn collect_figures(
             let from = run_dir.join(format!("{fig}.{ext}"));
             if from.is_file() {
                 let to = out_dir.join(format!("{fig}.{ext}"));
-                std::fs::copy(&from, &to).map_err(|e| Error::output(&to, e))?;
+                let bytes = std::fs::read(&from).map_err(|e| Error::output(&from, e))?;
+                write_atomic(&to, &bytes)?;
                 copied.push(to);
                 found = true;
             }
@@ -147,6 +148,13 @@ fn short(name: &str) -> &str {
 /// Write the report for the experiment at `path` into `out_dir`.
 pub fn write_report(path: &Path, out_dir: &Path) -> Result<ReportOutcome, Error> {
     let exp = load_experiment(path)?;
+    let mut outputs = vec![out_dir.join("README.md")];
+    for fig in FIGURES {
+        for ext in ["png", "svg"] {
+            outputs.push(out_dir.join(format!("{fig}.{ext}")));
+        }
+    }
+    crate::output::refuse_overwrite(&outputs, &exp.input_files())?;
     let run_dir = out_dir.join("run");
     let run = cli::run_experiment(path, Some(&run_dir))?;
     let results = runner::run_inverse(&exp, |_, _| {})?;

@@ -527,3 +527,160 @@ fn other_errors_name_what_is_wrong() {
     }
     std::fs::remove_file(&path).unwrap();
 }
+
+/// Run `reductio import-osim` on `osim` with `args`; (exit code, stdout + stderr).
+fn import_cli(osim: &Path, args: &[&str]) -> (i32, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .arg("import-osim")
+        .arg(osim)
+        .args(["--femur-body", "femur"])
+        .args(args)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert!(!text.contains("panicked"), "{text}");
+    (o.status.code().unwrap_or(-1), text)
+}
+
+/// Issue 15: whatever import-osim writes passes the model loader's checks; if it cannot, it
+/// refuses, naming the muscle's element and line (the code before wrote these models and exited 0).
+#[test]
+fn import_refuses_what_the_model_loader_would_refuse() {
+    let crossing = |name: &str| {
+        muscle(
+            name,
+            &[
+                path_point(&format!("{name}-P1"), "pelvis", [0.01, -0.03, 0.02]),
+                path_point(&format!("{name}-P3"), "tibia", [0.01, -0.05, 0.0]),
+            ],
+        )
+    };
+    let good = crossing("cross");
+    let cases = [
+        (
+            "negative-pennation",
+            good.replace(
+                "<pennation_angle_at_optimal>0.1<",
+                "<pennation_angle_at_optimal>-0.2<",
+            ),
+            "pennation_angle_deg",
+        ),
+        (
+            "zero-fibre",
+            good.replace("<optimal_fiber_length>0.1<", "<optimal_fiber_length>-0<"),
+            "optimal_fibre_length_mm",
+        ),
+        (
+            "negative-slack",
+            good.replace("<tendon_slack_length>0.2<", "<tendon_slack_length>-0.2<"),
+            "tendon_slack_length_mm",
+        ),
+        (
+            "tiny-f0",
+            good.replace("<max_isometric_force>500<", "<max_isometric_force>1e-300<"),
+            "max_isometric_force_n",
+        ),
+        (
+            "overflow",
+            good.replace("0.01 -0.05 0", "1e308 -0.05 0"),
+            "distal_mm",
+        ),
+        ("duplicate", format!("{good}{good}"), "used twice"),
+        (
+            "no-name",
+            good.replace("name=\"cross\"", ""),
+            "no name attribute",
+        ),
+        ("comma", crossing("a,b"), "commas"),
+    ];
+    for (tag, muscles, needle) in cases {
+        let osim = temp_file(&format!("refuse-{tag}"), &small_model(&muscles));
+        let out = std::env::temp_dir().join(format!(
+            "reductio-osim-{}-refuse-{tag}.yaml",
+            std::process::id()
+        ));
+        let (code, text) = import_cli(
+            &osim,
+            &["--fracture-fraction", "0.5", "--out", out.to_str().unwrap()],
+        );
+        assert_eq!(code, 2, "{tag}: {text}");
+        assert!(text.contains(needle), "{tag}: {text}");
+        assert!(text.contains("line "), "{tag}: no line in {text}");
+        assert!(!out.exists(), "{tag}: wrote {}", out.display());
+    }
+    // No crossing muscle at all.
+    let osim = temp_file("refuse-none", &small_model(""));
+    let (code, text) = import_cli(&osim, &["--fracture-fraction", "0.5"]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("no muscle"), "{text}");
+}
+
+#[test]
+fn import_out_over_its_input_is_refused_and_parents_are_created() {
+    let osim = temp_file("self-out", &small_model(&small_muscles()));
+    let before = std::fs::read(&osim).unwrap();
+    let (code, text) = import_cli(
+        &osim,
+        &[
+            "--fracture-fraction",
+            "0.5",
+            "--out",
+            osim.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("refusing to write over an input"), "{text}");
+    assert_eq!(std::fs::read(&osim).unwrap(), before);
+    let dir = tempfile::tempdir().unwrap();
+    let nested = dir.path().join("a/b/model.yaml");
+    let (code, text) = import_cli(
+        &osim,
+        &[
+            "--fracture-fraction",
+            "0.5",
+            "--out",
+            nested.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{text}");
+    assert!(nested.is_file());
+}
+
+#[test]
+fn structural_errors_name_the_file_and_line() {
+    let text = small_model(&small_muscles())
+        .replace("<JointSet><objects>", "<JointSetX><objects>")
+        .replace("</objects></JointSet>", "</objects></JointSetX>");
+    let osim = temp_file("no-jointset", &text);
+    let (code, out) = import_cli(&osim, &["--fracture-fraction", "0.5"]);
+    assert_eq!(code, 2, "{out}");
+    assert!(
+        out.contains("JointSet")
+            && out.contains("line 3")
+            && out.contains(osim.file_name().unwrap().to_str().unwrap()),
+        "{out}"
+    );
+}
+
+#[test]
+fn a_knee_angle_outside_the_coordinate_range_is_refused() {
+    let text = small_model(&small_muscles()).replace(
+        "<Coordinate name=\"knee_angle\"/>",
+        "<Coordinate name=\"knee_angle\"><range>-2.0944 0.1745</range></Coordinate>",
+    );
+    let osim = temp_file("knee-range", &text);
+    let (code, out) = import_cli(
+        &osim,
+        &["--fracture-fraction", "0.5", "--knee-angle-deg", "-150"],
+    );
+    assert_eq!(code, 2, "{out}");
+    assert!(
+        out.contains("outside the range") && out.contains("knee_angle"),
+        "{out}"
+    );
+    let (code, out) = import_cli(
+        &osim,
+        &["--fracture-fraction", "0.5", "--knee-angle-deg", "-30"],
+    );
+    assert_eq!(code, 0, "{out}");
+}

@@ -22,7 +22,7 @@
 use super::calibration::{resolve_calibration, Calibration, CalibrationSpec, CheckCatalogue};
 use super::model::{load_model, Model};
 use super::robot::{load_robot, Robot};
-use super::{relative_to, Checker};
+use super::{check_named_file, relative_to, Checker};
 use crate::error::InputError;
 use crate::mechanics::pose::Pose;
 use crate::path::{Action, Motion, PlannedPath, Profile};
@@ -35,8 +35,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentFile {
-    /// Experiment name.
-    pub name: String,
+    /// Experiment name: the output folder's name, so restricted to [`check_name`]'s set.
+    pub name: Spanned<String>,
     /// Free text.
     #[serde(default)]
     pub description: String,
@@ -351,6 +351,25 @@ fn yes() -> bool {
     true
 }
 
+impl Experiment {
+    /// Every file this experiment reads: the experiment, robot and model files, the calibration's
+    /// base model and the leg-force table. No output may be one of them.
+    pub fn input_files(&self) -> Vec<&Path> {
+        let mut files: Vec<&Path> = vec![&self.file, &self.robot_file, &self.model_file];
+        if let Some(cal) = &self.calibration {
+            files.push(&cal.base_model_file);
+        }
+        if let Some(ForwardSettings {
+            drive: ResolvedDrive::LegForces { csv, .. },
+            ..
+        }) = &self.forward
+        {
+            files.push(csv);
+        }
+        files
+    }
+}
+
 impl Default for OutputsSpec {
     fn default() -> Self {
         OutputsSpec { figures: true }
@@ -470,13 +489,106 @@ pub struct Experiment {
 
 const MM: f64 = 1e-3;
 
+/// Declared bounds of the experiment's physical quantities, in the file's units. Wide enough
+/// for any fracture-reduction robot, narrow enough that no value makes a run meaningless or its
+/// memory unbounded.
+pub struct Bounds {
+    /// Translation amount (mm).
+    pub amount_mm: (f64, f64),
+    /// Rotation amount (deg).
+    pub amount_deg: (f64, f64),
+    /// Translation cruise speed (mm/s).
+    pub speed_mm_s: (f64, f64),
+    /// Rotation cruise speed (deg/s).
+    pub speed_deg_s: (f64, f64),
+    /// Trapezoidal ramp time (s).
+    pub accel_time_s: (f64, f64),
+    /// Output sampling rate (Hz).
+    pub sample_rate_hz: (f64, f64),
+    /// Largest |component| of a position: start pose, pivot (mm).
+    pub position_mm: f64,
+    /// Largest |angle| of the start pose (deg).
+    pub angle_deg: f64,
+    /// Largest |component| of gravity (m/s²).
+    pub gravity_m_s2: f64,
+    /// Baumgarte rate Ω (rad/s).
+    pub baumgarte_rate_rad_s: (f64, f64),
+    /// Servo proportional gain (N/mm).
+    pub kp_n_per_mm: (f64, f64),
+    /// Servo derivative gain (N s/mm).
+    pub kd_n_s_per_mm: (f64, f64),
+    /// Solver relative tolerance.
+    pub rtol: (f64, f64),
+    /// Solver absolute tolerance.
+    pub atol: (f64, f64),
+    /// Check target force (N).
+    pub target_n: (f64, f64),
+    /// Check relative tolerance.
+    pub rel_tol: (f64, f64),
+    /// Tracking-error limit (mm).
+    pub max_mm: (f64, f64),
+}
+
+/// The bounds every experiment is checked against (see [`Bounds`]).
+pub const BOUNDS: Bounds = Bounds {
+    amount_mm: (1e-6, 1000.0),
+    amount_deg: (1e-6, 360.0),
+    speed_mm_s: (1e-3, 1000.0),
+    speed_deg_s: (1e-3, 360.0),
+    accel_time_s: (1e-4, 100.0),
+    sample_rate_hz: (1e-2, 1e5),
+    position_mm: 1000.0,
+    angle_deg: 360.0,
+    gravity_m_s2: 100.0,
+    baumgarte_rate_rad_s: (1e-3, 1e5),
+    kp_n_per_mm: (1e-6, 1e7),
+    kd_n_s_per_mm: (0.0, 1e6),
+    rtol: (1e-15, 0.5),
+    atol: (1e-20, 1.0),
+    target_n: (0.0, 1e7),
+    rel_tol: (1e-12, 100.0),
+    max_mm: (1e-9, 1000.0),
+};
+
+/// Longest path (s): one hour. A reduction takes minutes.
+pub const MAX_DURATION_S: f64 = 3600.0;
+
+/// Most output samples of a run. Each sample holds the pose, six leg lengths and forces and three
+/// numbers per muscle, in memory and as a `timeseries.csv` row, so the memory of a run is bounded
+/// by about `MAX_SAMPLES x (40 + 3 x muscles) x 30` bytes (README, "Limits").
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// Experiment names become a folder name (`out/<name>`): 1 to 64 ASCII letters, digits, `-`,
+/// `_` and `.`, starting with a letter or digit (so never `..`, empty, absolute or hidden).
+pub fn check_name(c: &Checker, name: &Spanned<String>) -> Result<(), InputError> {
+    let n = &name.value;
+    let ok = (1..=64).contains(&n.len())
+        && n.starts_with(|ch: char| ch.is_ascii_alphanumeric())
+        && n.chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || matches!(ch, '-' | '_' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(c.error_at(
+            "name",
+            name,
+            format!(
+                "expected 1 to 64 letters, digits, '-', '_' or '.', starting with a letter or \
+                 digit (the name is the output folder's), got {n:?}"
+            ),
+        ))
+    }
+}
+
 fn resolve_profile(c: &Checker, field: &str, spec: &ProfileSpec) -> Result<Profile, InputError> {
     Ok(match spec {
         ProfileSpec::Constant => Profile::Constant,
         ProfileSpec::Trapezoidal { accel_time_s } => Profile::Trapezoidal {
-            accel_time_s: c.positive(
+            accel_time_s: c.bounded(
                 &format!("{field}.trapezoidal.accel_time_s"),
                 accel_time_s,
+                BOUNDS.accel_time_s,
+                "s",
                 1.0,
             )?,
         },
@@ -504,36 +616,45 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             file.model = cal.base_model.clone();
         }
     }
+    check_name(&c, &file.name)?;
     let robot_file = relative_to(path, &file.robot.value);
-    if !robot_file.is_file() {
-        return Err(c.error_at(
-            "robot",
-            &file.robot,
-            format!("robot file {} not found", robot_file.display()),
-        ));
-    }
+    check_named_file(&c, "robot", &file.robot, "robot", &robot_file)?;
     let model_file = relative_to(path, &file.model.value);
-    if !model_file.is_file() {
-        return Err(c.error_at(
-            "model",
-            &file.model,
-            format!("model file {} not found", model_file.display()),
-        ));
-    }
+    check_named_file(&c, "model", &file.model, "model", &model_file)?;
     let robot = load_robot(&robot_file)?;
     let model = load_model(&model_file)?;
 
     let start = match &file.start_pose {
         Some(p) => Pose::from_fixed_xyz(
-            c.vector(&p.translation_mm, MM),
-            p.rotation_deg.value.map(f64::to_radians),
+            c.bounded_vector(
+                "start_pose.translation_mm",
+                &p.translation_mm,
+                BOUNDS.position_mm,
+                "mm",
+                MM,
+            )?,
+            c.bounded_vector(
+                "start_pose.rotation_deg",
+                &p.rotation_deg,
+                BOUNDS.angle_deg,
+                "deg",
+                1f64.to_radians(),
+            )?
+            .into(),
         ),
         None => Pose::identity(),
     };
     let pivot = match &file.pivot_in_platform_mm {
-        Some(p) => c.vector(p, MM),
+        Some(p) => c.bounded_vector("pivot_in_platform_mm", p, BOUNDS.position_mm, "mm", MM)?,
         None => Vector3::zeros(),
     };
+    c.bounded_vector(
+        "gravity_m_s2",
+        &file.gravity_m_s2,
+        BOUNDS.gravity_m_s2,
+        "m/s^2",
+        1.0,
+    )?;
     let default_profile = match &file.profile {
         Some(p) => resolve_profile(&c, "profile", p)?,
         None => Profile::Trapezoidal { accel_time_s: 0.5 },
@@ -551,8 +672,20 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     .clone()
                     .unwrap_or_else(|| format!("action {}: translation", i + 1)),
                 motion: Motion::Translate(c.direction(&f("translate.axis"), &t.axis)?),
-                amount: c.positive(&f("translate.amount_mm"), &t.amount_mm, MM)?,
-                speed: c.positive(&f("translate.speed_mm_s"), &t.speed_mm_s, MM)?,
+                amount: c.bounded(
+                    &f("translate.amount_mm"),
+                    &t.amount_mm,
+                    BOUNDS.amount_mm,
+                    "mm",
+                    MM,
+                )?,
+                speed: c.bounded(
+                    &f("translate.speed_mm_s"),
+                    &t.speed_mm_s,
+                    BOUNDS.speed_mm_s,
+                    "mm/s",
+                    MM,
+                )?,
                 profile: match &t.profile {
                     Some(p) => resolve_profile(&c, &f("translate.profile"), p)?,
                     None => default_profile,
@@ -564,8 +697,20 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     .clone()
                     .unwrap_or_else(|| format!("action {}: rotation", i + 1)),
                 motion: Motion::Rotate(c.direction(&f("rotate.axis"), &r.axis)?),
-                amount: c.positive(&f("rotate.amount_deg"), &r.amount_deg, 1f64.to_radians())?,
-                speed: c.positive(&f("rotate.speed_deg_s"), &r.speed_deg_s, 1f64.to_radians())?,
+                amount: c.bounded(
+                    &f("rotate.amount_deg"),
+                    &r.amount_deg,
+                    BOUNDS.amount_deg,
+                    "deg",
+                    1f64.to_radians(),
+                )?,
+                speed: c.bounded(
+                    &f("rotate.speed_deg_s"),
+                    &r.speed_deg_s,
+                    BOUNDS.speed_deg_s,
+                    "deg/s",
+                    1f64.to_radians(),
+                )?,
                 profile: match &r.profile {
                     Some(p) => resolve_profile(&c, &f("rotate.profile"), p)?,
                     None => default_profile,
@@ -575,12 +720,40 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         actions.push(action);
     }
     let path_plan = PlannedPath::new(start, pivot, actions);
-    let sample_rate_hz = c.positive("sample_rate_hz", &file.sample_rate_hz, 1.0)?;
-    if sample_rate_hz > 1e5 {
+    let duration = path_plan.duration();
+    if !(duration <= MAX_DURATION_S) {
+        return Err(c.error_at(
+            "actions",
+            &file.actions,
+            format!(
+                "the path lasts {} s, more than the limit of {} s (raise the speeds or shorten \
+                 the actions)",
+                super::num(duration),
+                MAX_DURATION_S
+            ),
+        ));
+    }
+    let sample_rate_hz = c.bounded(
+        "sample_rate_hz",
+        &file.sample_rate_hz,
+        BOUNDS.sample_rate_hz,
+        "Hz",
+        1.0,
+    )?;
+    // Grid points plus both ends of every action (see `PlannedPath::samples`).
+    let samples = duration * sample_rate_hz + 2.0 * path_plan.actions.len() as f64;
+    if !(samples <= MAX_SAMPLES as f64) {
         return Err(c.error_at(
             "sample_rate_hz",
             &file.sample_rate_hz,
-            "expected at most 100000 Hz",
+            format!(
+                "{} Hz over the path's {} s gives about {} samples, more than the limit of {} \
+                 (lower the rate or shorten the path)",
+                super::num(sample_rate_hz),
+                super::num(duration),
+                super::num(samples.round()),
+                MAX_SAMPLES
+            ),
         ));
     }
 
@@ -670,8 +843,10 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     "peak-muscle-force"
                 };
                 let checkpoint = find_checkpoint(&f(kind, "at"), &v.at)?;
-                let target_n = c.non_negative(&f(kind, "target_n"), &v.target_n, 1.0)?;
-                let rel_tol = c.positive(&f(kind, "rel_tol"), &v.rel_tol, 1.0)?;
+                let target_n =
+                    c.bounded(&f(kind, "target_n"), &v.target_n, BOUNDS.target_n, "N", 1.0)?;
+                let rel_tol =
+                    c.bounded(&f(kind, "rel_tol"), &v.rel_tol, BOUNDS.rel_tol, "", 1.0)?;
                 match check {
                     CheckSpec::PeakLegForce(_) => {
                         if let Some(m) = &v.muscle {
@@ -715,7 +890,13 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                 }
                 Check::InverseConsistency {
                     name: v.name.clone(),
-                    rel_tol: c.positive(&f("inverse-consistency", "rel_tol"), &v.rel_tol, 1.0)?,
+                    rel_tol: c.bounded(
+                        &f("inverse-consistency", "rel_tol"),
+                        &v.rel_tol,
+                        BOUNDS.rel_tol,
+                        "",
+                        1.0,
+                    )?,
                 }
             }
             CheckSpec::MaxTrackingError(v) => {
@@ -727,7 +908,13 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                 }
                 Check::MaxTrackingError {
                     name: v.name.clone(),
-                    max_m: c.positive(&f("max-tracking-error", "max_mm"), &v.max_mm, MM)?,
+                    max_m: c.bounded(
+                        &f("max-tracking-error", "max_mm"),
+                        &v.max_mm,
+                        BOUNDS.max_mm,
+                        "mm",
+                        MM,
+                    )?,
                 }
             }
             CheckSpec::GrowthOrder(g) => {
@@ -745,7 +932,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     }
 
     let forward = match (&file.analysis, &file.forward) {
-        (Analysis::Forward, Some(spec)) => Some(resolve_forward(&c, path, spec)?),
+        (Analysis::Forward, Some(spec)) => Some(resolve_forward(&c, path, spec, duration)?),
         (Analysis::Forward, None) => {
             return Err(c.error(
                 "forward",
@@ -774,13 +961,39 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     })
                     .collect(),
             };
-            Some(resolve_calibration(&c, path, spec, &catalogue, load_model)?)
+            let cal = resolve_calibration(&c, path, spec, &catalogue, load_model)?;
+            // The fitted model may replace the experiment's `model:` file (that is its purpose),
+            // never another input.
+            let mut inputs: Vec<&Path> = vec![path, &robot_file, &cal.base_model_file];
+            if let Some(ForwardSettings {
+                drive: ResolvedDrive::LegForces { csv, .. },
+                ..
+            }) = &forward
+            {
+                inputs.push(csv);
+            }
+            if let Some(input) = inputs
+                .iter()
+                .find(|i| crate::files::same_file(&cal.writes, i))
+            {
+                return Err(c.error_at(
+                    "calibration.writes",
+                    &spec.writes,
+                    format!(
+                        "{} is an input of this experiment ({}); the fitted model must go to \
+                         another file",
+                        cal.writes.display(),
+                        input.display()
+                    ),
+                ));
+            }
+            Some(cal)
         }
     };
 
     Ok(Experiment {
         forward,
-        name: file.name,
+        name: file.name.value,
         description: file.description,
         file: path.to_path_buf(),
         robot_file,
@@ -802,15 +1015,20 @@ fn resolve_forward(
     c: &Checker,
     path: &Path,
     spec: &ForwardSpec,
+    duration: f64,
 ) -> Result<ForwardSettings, InputError> {
     let drive = match &spec.drive {
         DriveSpec::PrescribedLegs {
             baumgarte_rate_rad_s,
         } => ResolvedDrive::PrescribedLegs {
             baumgarte_rate_rad_s: match baumgarte_rate_rad_s {
-                Some(v) => {
-                    c.positive("forward.drive.prescribed-legs.baumgarte_rate_rad_s", v, 1.0)?
-                }
+                Some(v) => c.bounded(
+                    "forward.drive.prescribed-legs.baumgarte_rate_rad_s",
+                    v,
+                    BOUNDS.baumgarte_rate_rad_s,
+                    "rad/s",
+                    1.0,
+                )?,
                 None => 50.0,
             },
         },
@@ -818,23 +1036,39 @@ fn resolve_forward(
             kp_n_per_mm,
             kd_n_s_per_mm,
         } => ResolvedDrive::Servo {
-            kp_n_per_m: c.positive("forward.drive.servo.kp_n_per_mm", kp_n_per_mm, 1e3)?,
-            kd_n_s_per_m: c.non_negative(
+            kp_n_per_m: c.bounded(
+                "forward.drive.servo.kp_n_per_mm",
+                kp_n_per_mm,
+                BOUNDS.kp_n_per_mm,
+                "N/mm",
+                1e3,
+            )?,
+            kd_n_s_per_m: c.bounded(
                 "forward.drive.servo.kd_n_s_per_mm",
                 kd_n_s_per_mm,
+                BOUNDS.kd_n_s_per_mm,
+                "N s/mm",
                 1e3,
             )?,
         },
         DriveSpec::LegForces { csv } => {
             let file = relative_to(path, &csv.value);
-            if !file.is_file() {
+            check_named_file(&c, "forward.drive.leg-forces.csv", csv, "leg force", &file)?;
+            let table = crate::system::LegForceTable::from_csv(&file)?;
+            let (first, last) = (table.times[0], table.times[table.times.len() - 1]);
+            if first > 0.0 || last < duration * (1.0 - 1e-12) {
                 return Err(c.error_at(
                     "forward.drive.leg-forces.csv",
                     csv,
-                    format!("leg force file {} not found", file.display()),
+                    format!(
+                        "the table covers t = {} to {} s but the run lasts 0 to {} s (a table \
+                         must cover the whole run; it is not extrapolated)",
+                        super::num(first),
+                        super::num(last),
+                        super::num(duration)
+                    ),
                 ));
             }
-            let table = crate::system::LegForceTable::from_csv(&file)?;
             ResolvedDrive::LegForces { csv: file, table }
         }
     };
@@ -864,10 +1098,10 @@ fn resolve_forward(
             }
         }
         if let Some(v) = &s.rtol {
-            solver.rtol = c.in_range("forward.solver.rtol", v, f64::MIN_POSITIVE, 1.0, 1.0)?;
+            solver.rtol = c.bounded("forward.solver.rtol", v, BOUNDS.rtol, "", 1.0)?;
         }
         if let Some(v) = &s.atol {
-            solver.atol = c.positive("forward.solver.atol", v, 1.0)?;
+            solver.atol = c.bounded("forward.solver.atol", v, BOUNDS.atol, "", 1.0)?;
         }
         if let Some(v) = &s.max_steps {
             if v.value == 0 {

@@ -23,11 +23,18 @@ use std::path::Path;
 /// Read and parse a YAML file into `T`, strictly: unknown keys, duplicate keys, non-boolean
 /// `yes`/`no`, and non-finite numbers (`.nan`, `.inf`) are errors with a line and column.
 pub fn read_yaml<T: DeserializeOwned>(path: &Path) -> Result<T, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|e| InputError {
+    let err = |message: String| InputError {
         file: path.to_path_buf(),
         field: String::new(),
         location: None,
-        message: format!("cannot read the file: {e}"),
+        message,
+    };
+    let bytes = crate::files::read_input(path, crate::files::MAX_INPUT_BYTES).map_err(err)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        err(format!(
+            "is not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
     })?;
     parse_yaml(path, &text)
 }
@@ -141,7 +148,7 @@ impl<'a> Checker<'a> {
             Err(self.error_at(
                 field,
                 value,
-                format!("expected a number > 0, got {}", value.value),
+                format!("expected a number > 0, got {}", num(value.value)),
             ))
         }
     }
@@ -159,7 +166,7 @@ impl<'a> Checker<'a> {
             Err(self.error_at(
                 field,
                 value,
-                format!("expected a number >= 0, got {}", value.value),
+                format!("expected a number >= 0, got {}", num(value.value)),
             ))
         }
     }
@@ -179,7 +186,12 @@ impl<'a> Checker<'a> {
             Err(self.error_at(
                 field,
                 value,
-                format!("expected a number in [{lo}, {hi}), got {}", value.value),
+                format!(
+                    "expected a number in [{}, {}), got {}",
+                    num(lo),
+                    num(hi),
+                    num(value.value)
+                ),
             ))
         }
     }
@@ -201,9 +213,35 @@ impl<'a> Checker<'a> {
                     "expected a number in {} ({}), got {}",
                     info.bounds(),
                     info.unit,
-                    v.value
+                    num(v.value)
                 ),
             )),
+        }
+    }
+
+    /// `lo <= value <= hi` (a declared physical bound, in the file's `unit`), times `scale`.
+    pub fn bounded(
+        &self,
+        field: &str,
+        value: &Spanned<f64>,
+        (lo, hi): (f64, f64),
+        unit: &str,
+        scale: f64,
+    ) -> Result<f64, InputError> {
+        if value.value >= lo && value.value <= hi {
+            Ok(value.value * scale)
+        } else {
+            Err(self.error_at(
+                field,
+                value,
+                format!(
+                    "expected a number in [{}, {}]{}{unit}, got {}",
+                    num(lo),
+                    num(hi),
+                    if unit.is_empty() { "" } else { " " },
+                    num(value.value)
+                ),
+            ))
         }
     }
 
@@ -212,12 +250,42 @@ impl<'a> Checker<'a> {
         nalgebra::Vector3::from(value.value) * scale
     }
 
+    /// A 3-vector times `scale`, each component of magnitude at most `max_abs` (in `unit`).
+    pub fn bounded_vector(
+        &self,
+        field: &str,
+        value: &Spanned<[f64; 3]>,
+        max_abs: f64,
+        unit: &str,
+        scale: f64,
+    ) -> Result<nalgebra::Vector3<f64>, InputError> {
+        match value.value.iter().position(|x| !(x.abs() <= max_abs)) {
+            None => Ok(nalgebra::Vector3::from(value.value) * scale),
+            Some(i) => Err(self.error_at(
+                field,
+                value,
+                format!(
+                    "expected components in [-{m}, {m}] {unit}, got {} at index {i}",
+                    num(value.value[i]),
+                    m = num(max_abs)
+                ),
+            )),
+        }
+    }
+
     /// A non-zero 3-vector, normalised.
     pub fn direction(
         &self,
         field: &str,
         value: &Spanned<[f64; 3]>,
     ) -> Result<nalgebra::Unit<nalgebra::Vector3<f64>>, InputError> {
+        if value.value.iter().any(|x| !(x.abs() <= 1e6)) {
+            return Err(self.error_at(
+                field,
+                value,
+                "expected a direction with components in [-1e6, 1e6]",
+            ));
+        }
         let v = nalgebra::Vector3::from(value.value);
         if v.norm() > 1e-12 {
             Ok(nalgebra::Unit::new_normalize(v))
@@ -227,10 +295,41 @@ impl<'a> Checker<'a> {
     }
 }
 
-/// Resolve `relative` against the directory of `base_file`.
+/// A number for messages: the shortest round-trip decimal, in exponent form when it is very
+/// large or small (`1e308`, not 309 digits; `2.2250738585072014e-308`, not 300 zeros).
+pub fn num(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e6).contains(&x.abs()) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Resolve `relative` against the directory of `base_file` (`experiments/../models/m.yaml` is
+/// folded to `models/m.yaml` where that names the same file).
 pub fn relative_to(base_file: &Path, relative: &str) -> std::path::PathBuf {
-    base_file
-        .parent()
-        .unwrap_or_else(|| Path::new("."))
-        .join(relative)
+    crate::files::normalize(
+        &base_file
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .join(relative),
+    )
+}
+
+/// Check that the file a path field names is a readable regular file; the error says what it is
+/// instead (missing, a directory, a FIFO, a device, a symlink loop).
+pub fn check_named_file(
+    c: &Checker,
+    field: &str,
+    value: &Spanned<String>,
+    what: &str,
+    file: &Path,
+) -> Result<(), InputError> {
+    crate::files::check_input_file(file).map_err(|why| {
+        c.error_at(
+            field,
+            value,
+            format!("{what} file {} {why}", file.display()),
+        )
+    })
 }

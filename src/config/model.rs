@@ -574,6 +574,31 @@ pub fn build_law(law: &ResolvedLaw, params: MuscleParameters) -> Box<dyn MuscleL
 
 const MM: f64 = 1e-3;
 
+/// Declared bounds of a muscle's constants (file units). The largest human muscles have F0 of a
+/// few kN, L0 and L_ts of a few hundred mm; a load point is within a limb's length of the
+/// fracture.
+pub struct MuscleBounds {
+    /// F0 (N).
+    pub max_isometric_force_n: (f64, f64),
+    /// L0 (mm).
+    pub optimal_fibre_length_mm: (f64, f64),
+    /// L_ts (mm).
+    pub tendon_slack_length_mm: (f64, f64),
+    /// Largest |component| of a load point (mm).
+    pub point_mm: f64,
+    /// Constant path length within the fragments (mm).
+    pub fixed_path_length_mm: (f64, f64),
+}
+
+/// The bounds every model is checked against (pennation: [0, 90) deg).
+pub const MUSCLE_BOUNDS: MuscleBounds = MuscleBounds {
+    max_isometric_force_n: (1e-3, 1e5),
+    optimal_fibre_length_mm: (1e-3, 2000.0),
+    tendon_slack_length_mm: (0.0, 2000.0),
+    point_mm: 2000.0,
+    fixed_path_length_mm: (0.0, 2000.0),
+};
+
 /// Read and resolve a model file.
 pub fn load_model(path: &Path) -> Result<Model, InputError> {
     let file: ModelFile = super::read_yaml(path)?;
@@ -593,6 +618,21 @@ pub fn resolve_model(path: &Path, file: ModelFile) -> Result<Model, InputError> 
         if m.name.value.trim().is_empty() {
             return Err(c.error_at(&f("name"), &m.name, "expected a non-empty name"));
         }
+        if m.name
+            .value
+            .contains(|ch: char| ch == ',' || ch.is_control())
+            || m.name.value.trim() != m.name.value
+        {
+            return Err(c.error_at(
+                &f("name"),
+                &m.name,
+                format!(
+                    "expected a name without commas, control characters (newlines, tabs) or \
+                     surrounding spaces: it heads CSV columns and `--muscles a,b` lists; got {:?}",
+                    m.name.value
+                ),
+            ));
+        }
         if muscles.iter().any(|other| other.name == m.name.value) {
             return Err(c.error_at(
                 &f("name"),
@@ -601,19 +641,25 @@ pub fn resolve_model(path: &Path, file: ModelFile) -> Result<Model, InputError> 
             ));
         }
         let parameters = MuscleParameters {
-            max_isometric_force_n: c.positive(
+            max_isometric_force_n: c.bounded(
                 &f("max_isometric_force_n"),
                 &m.max_isometric_force_n,
+                MUSCLE_BOUNDS.max_isometric_force_n,
+                "N",
                 1.0,
             )?,
-            optimal_fibre_length_m: c.positive(
+            optimal_fibre_length_m: c.bounded(
                 &f("optimal_fibre_length_mm"),
                 &m.optimal_fibre_length_mm,
+                MUSCLE_BOUNDS.optimal_fibre_length_mm,
+                "mm",
                 MM,
             )?,
-            tendon_slack_length_m: c.non_negative(
+            tendon_slack_length_m: c.bounded(
                 &f("tendon_slack_length_mm"),
                 &m.tendon_slack_length_mm,
+                MUSCLE_BOUNDS.tendon_slack_length_mm,
+                "mm",
                 MM,
             )?,
             pennation_angle_rad: c.in_range(
@@ -624,10 +670,28 @@ pub fn resolve_model(path: &Path, file: ModelFile) -> Result<Model, InputError> 
                 1f64.to_radians(),
             )?,
         };
-        let proximal = c.vector(&m.proximal_mm, MM);
-        let distal = c.vector(&m.distal_mm, MM);
+        let proximal = c.bounded_vector(
+            &f("proximal_mm"),
+            &m.proximal_mm,
+            MUSCLE_BOUNDS.point_mm,
+            "mm",
+            MM,
+        )?;
+        let distal = c.bounded_vector(
+            &f("distal_mm"),
+            &m.distal_mm,
+            MUSCLE_BOUNDS.point_mm,
+            "mm",
+            MM,
+        )?;
         let fixed_path_length_m = match &m.fixed_path_length_mm {
-            Some(v) => c.non_negative(&f("fixed_path_length_mm"), v, MM)?,
+            Some(v) => c.bounded(
+                &f("fixed_path_length_mm"),
+                v,
+                MUSCLE_BOUNDS.fixed_path_length_mm,
+                "mm",
+                MM,
+            )?,
             None => 0.0,
         };
         let (law, excitation) = match &m.law {

@@ -167,6 +167,9 @@ fn serialize_body<S: serde::Serializer>(b: &MassProperties, s: S) -> Result<S::O
 
 const MM: f64 = 1e-3;
 
+/// Largest robot dimension (mm): joint coordinates, radii, leg lengths, centre of mass.
+pub const ROBOT_SIZE_MM: f64 = 10_000.0;
+
 /// Read and resolve a robot file.
 pub fn load_robot(path: &Path) -> Result<Robot, crate::error::InputError> {
     let file: RobotFile = super::read_yaml(path)?;
@@ -180,13 +183,17 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         GeometrySpec::Generator(g) => {
             let half =
                 |field: &str, v: &Spanned<f64>| c.in_range(field, v, 0.0, 60.0, 1f64.to_radians());
-            let axial = |v: &Spanned<f64>| v.value * MM;
+            let radius = |field: &str, v: &Spanned<f64>| {
+                c.bounded(field, v, (1e-3, ROBOT_SIZE_MM), "mm", MM)
+            };
+            let axial = |field: &str, v: &Spanned<f64>| {
+                c.bounded(field, v, (-ROBOT_SIZE_MM, ROBOT_SIZE_MM), "mm", MM)
+            };
             StewartGeometry::from_generator(
-                c.positive("geometry.generator.base_radius_mm", &g.base_radius_mm, MM)?,
-                c.positive(
+                radius("geometry.generator.base_radius_mm", &g.base_radius_mm)?,
+                radius(
                     "geometry.generator.platform_radius_mm",
                     &g.platform_radius_mm,
-                    MM,
                 )?,
                 half(
                     "geometry.generator.base_half_angle_deg",
@@ -196,8 +203,8 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
                     "geometry.generator.platform_half_angle_deg",
                     &g.platform_half_angle_deg,
                 )?,
-                axial(&g.base_axial_mm),
-                axial(&g.platform_axial_mm),
+                axial("geometry.generator.base_axial_mm", &g.base_axial_mm)?,
+                axial("geometry.generator.platform_axial_mm", &g.platform_axial_mm)?,
             )
         }
         GeometrySpec::Joints(j) => {
@@ -210,8 +217,15 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
                     ));
                 }
                 let mut out = [Vector3::zeros(); 6];
-                for (o, p) in out.iter_mut().zip(&v.value) {
-                    *o = Vector3::from(*p) * MM;
+                for (i, (o, p)) in out.iter_mut().zip(&v.value).enumerate() {
+                    let spanned = Spanned::new(*p, v.referenced, v.defined);
+                    *o = c.bounded_vector(
+                        &format!("{field}[{i}]"),
+                        &spanned,
+                        ROBOT_SIZE_MM,
+                        "mm",
+                        MM,
+                    )?;
                 }
                 Ok(out)
             };
@@ -221,8 +235,9 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
             }
         }
     };
-    let min_leg_length_m = c.positive("legs.min_length_mm", &file.legs.min_length_mm, MM)?;
-    let max_leg_length_m = c.positive("legs.max_length_mm", &file.legs.max_length_mm, MM)?;
+    let leg = |field: &str, v: &Spanned<f64>| c.bounded(field, v, (1e-3, ROBOT_SIZE_MM), "mm", MM);
+    let min_leg_length_m = leg("legs.min_length_mm", &file.legs.min_length_mm)?;
+    let max_leg_length_m = leg("legs.max_length_mm", &file.legs.max_length_mm)?;
     if max_leg_length_m <= min_leg_length_m {
         return Err(c.error_at(
             "legs.max_length_mm",
@@ -230,9 +245,28 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
             "expected max_length_mm > min_length_mm",
         ));
     }
-    let max_leg_force_n = c.positive("legs.max_force_n", &file.legs.max_force_n, 1.0)?;
+    let max_leg_force_n = c.bounded(
+        "legs.max_force_n",
+        &file.legs.max_force_n,
+        (1e-3, 1e7),
+        "N",
+        1.0,
+    )?;
     let b = &file.moving_body;
-    let mass = c.positive("moving_body.mass_kg", &b.mass_kg, 1.0)?;
+    let mass = c.bounded("moving_body.mass_kg", &b.mass_kg, (1e-6, 1e4), "kg", 1.0)?;
+    let com = c.bounded_vector("moving_body.com_mm", &b.com_mm, ROBOT_SIZE_MM, "mm", MM)?;
+    if b.inertia_kg_m2
+        .value
+        .iter()
+        .flatten()
+        .any(|x| !(x.abs() <= 1e4))
+    {
+        return Err(c.error_at(
+            "moving_body.inertia_kg_m2",
+            &b.inertia_kg_m2,
+            "expected entries in [-1e4, 1e4] kg m^2",
+        ));
+    }
     let inertia = Matrix3::from_fn(|i, j| b.inertia_kg_m2.value[i][j]);
     if (inertia - inertia.transpose()).abs().max() > 1e-9 * inertia.abs().max().max(1e-300) {
         return Err(c.error_at(
@@ -262,7 +296,7 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         ));
     }
     let max_jacobian_condition = match &file.max_jacobian_condition {
-        Some(v) => c.positive("max_jacobian_condition", v, 1.0)?,
+        Some(v) => c.bounded("max_jacobian_condition", v, (1.0, 1e12), "", 1.0)?,
         None => 1000.0,
     };
     Ok(Robot {
@@ -274,7 +308,7 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         max_leg_force_n,
         body: MassProperties {
             mass,
-            com: c.vector(&b.com_mm, MM),
+            com,
             inertia_com: inertia,
         },
         body_parts: b.parts.clone(),

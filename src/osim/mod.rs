@@ -103,9 +103,29 @@ pub enum OsimError {
     /// An import option is out of range.
     #[error("invalid import option: {0}")]
     InvalidOption(String),
+    /// A muscle whose values the reductio model cannot hold (missing or duplicate name,
+    /// non-finite or out-of-range parameters), named with its element and line.
+    #[error("muscle {muscle} (<{element}> at line {line}): {reason}")]
+    InvalidMuscle {
+        muscle: String,
+        element: String,
+        line: u32,
+        reason: String,
+    },
+    /// No muscle to write.
+    #[error("no muscle to import: {0}")]
+    NoMuscles(String),
 }
 
 impl OsimError {
+    /// Whether the message already names the model file (the command line adds it otherwise).
+    pub fn names_file(&self) -> bool {
+        matches!(
+            self,
+            Self::FileNotFound { .. } | Self::Io { .. } | Self::Xml { .. }
+        )
+    }
+
     /// Replaces the context of an `InvalidValue` error by a more precise one.
     fn within(self, context: &str) -> Self {
         match self {
@@ -211,6 +231,8 @@ pub struct ImportedMuscle {
     pub span_points: (String, String),
     /// Number of active path points at the import posture.
     pub active_points: usize,
+    /// Line of the muscle's element in the .osim file.
+    pub line: u32,
 }
 
 impl ImportedMuscle {
@@ -249,6 +271,61 @@ pub struct ImportedModel {
 }
 
 impl ImportedModel {
+    /// The model's YAML ([`ImportedModel::to_yaml`]) after it has passed the same checks as a
+    /// hand-written model file (read back by the model loader). A value that fails them (an F0
+    /// that rounds to 0, a negative slack length, a coordinate that overflows, a name with a
+    /// comma) is refused, naming the muscle's .osim element and line.
+    pub fn to_checked_yaml(&self, command_line: &str) -> Result<String, OsimError> {
+        if self.muscles.is_empty() {
+            return Err(OsimError::NoMuscles(format!(
+                "none selected of the muscles that cross the fracture plane y_{} = {} mm \
+                 (crossing: {})",
+                self.femur_body,
+                crate::config::num(self.level_y_femur_m * 1e3),
+                if self.crossing_not_selected.is_empty() {
+                    "none".to_string()
+                } else {
+                    self.crossing_not_selected.join(", ")
+                }
+            )));
+        }
+        let yaml = self.to_yaml(command_line);
+        let as_file = Path::new(&self.name);
+        let checked = crate::config::parse_yaml(as_file, &yaml)
+            .and_then(|file| crate::config::model::resolve_model(as_file, file));
+        match checked {
+            Ok(_) => Ok(yaml),
+            Err(e) => {
+                let index = e
+                    .field
+                    .strip_prefix("muscles[")
+                    .and_then(|r| r.split(']').next())
+                    .and_then(|i| i.parse::<usize>().ok());
+                let field = e
+                    .field
+                    .split_once("].")
+                    .map_or(e.field.as_str(), |(_, f)| f);
+                match index.and_then(|i| self.muscles.get(i)) {
+                    Some(m) => Err(OsimError::InvalidMuscle {
+                        muscle: m.name.clone(),
+                        element: m.element.clone(),
+                        line: m.line,
+                        reason: format!(
+                            "it would be written as {field} that a reductio model refuses: {}",
+                            e.message
+                        ),
+                    }),
+                    None => Err(OsimError::InvalidOption(format!(
+                        "the imported model fails the model checks: {}{}{}",
+                        e.field,
+                        if e.field.is_empty() { "" } else { ": " },
+                        e.message
+                    ))),
+                }
+            }
+        }
+    }
+
     /// Hip-knee (mechanical axis) length, m.
     pub fn hip_knee_length_m(&self) -> f64 {
         (self.knee_centre_femur_m - self.hip_centre_femur_m).norm()
@@ -301,17 +378,24 @@ fn active_path(
 }
 
 fn read_model(path: &Path) -> Result<Model, OsimError> {
-    let text = std::fs::read_to_string(path).map_err(|source| {
-        if source.kind() == std::io::ErrorKind::NotFound {
+    let bytes = crate::files::read_input(path, crate::files::MAX_INPUT_BYTES).map_err(|why| {
+        if why == "not found" {
             OsimError::FileNotFound {
                 path: path.to_path_buf(),
             }
         } else {
             OsimError::Io {
                 path: path.to_path_buf(),
-                source,
+                source: std::io::Error::other(why),
             }
         }
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| OsimError::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )),
     })?;
     let doc = roxmltree::Document::parse(&text).map_err(|e| OsimError::Xml {
         path: path.to_path_buf(),
@@ -320,6 +404,40 @@ fn read_model(path: &Path) -> Result<Model, OsimError> {
         message: e.to_string(),
     })?;
     Model::from_document(&doc)
+}
+
+/// Every value of an imported muscle, in the units it is written in, must be finite (a
+/// `<location>` of 1e308 overflows when moved to the fracture frame or converted to mm).
+fn check_finite(m: &ImportedMuscle) -> Result<(), OsimError> {
+    let values = [
+        ("max_isometric_force_n", m.max_isometric_force_n),
+        ("optimal_fibre_length_mm", m.optimal_fibre_length_m * 1e3),
+        ("tendon_slack_length_mm", m.tendon_slack_length_m * 1e3),
+        ("pennation_angle_deg", m.pennation_angle_rad.to_degrees()),
+        ("fixed_path_length_mm", m.fixed_path_length_m * 1e3),
+    ];
+    let points = [("proximal_mm", m.proximal_b_m), ("distal_mm", m.distal_a_m)];
+    let bad = values
+        .iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(f, _)| *f)
+        .or_else(|| {
+            points
+                .iter()
+                .find(|(_, p)| !(p * 1e3).iter().all(|x| x.is_finite()))
+                .map(|(f, _)| *f)
+        });
+    match bad {
+        None => Ok(()),
+        Some(field) => Err(OsimError::InvalidMuscle {
+            muscle: m.name.clone(),
+            element: m.element.clone(),
+            line: m.line,
+            reason: format!(
+                "{field} is not a finite number after the import (a value in the file overflows)"
+            ),
+        }),
+    }
 }
 
 /// Imports the muscles that cross the fracture from an OpenSim 4 model file.
@@ -335,6 +453,21 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
     }
     let model = read_model(path)?;
     let posture = Posture::new(&model, &opts.femur_body, opts.knee_angle_rad)?;
+    if let Some((name, [lo, hi], line)) = model
+        .coordinate_ranges
+        .iter()
+        .find(|(n, _, _)| n == posture.knee_coordinate())
+    {
+        if !(*lo..=*hi).contains(&opts.knee_angle_rad) {
+            return Err(OsimError::InvalidOption(format!(
+                "knee angle {} deg is outside the range [{}, {}] deg of coordinate {name} \
+                 (line {line}); its splines would be extrapolated",
+                crate::config::num(opts.knee_angle_rad.to_degrees()),
+                crate::config::num(lo.to_degrees()),
+                crate::config::num(hi.to_degrees()),
+            )));
+        }
+    }
     let (hip, knee) = (posture.hip_centre, posture.knee_centre);
     let axial = knee.y - hip.y;
     if axial >= 0.0 || !axial.is_finite() {
@@ -348,10 +481,17 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
         FractureLevel::YFemur(y) => (y - hip.y) / axial,
     };
     if !(level_fraction > 0.0 && level_fraction < 1.0) {
+        let level = match opts.fracture {
+            FractureLevel::Fraction(f) => format!("--fracture-fraction {}", crate::config::num(f)),
+            FractureLevel::YFemur(y) => {
+                format!("--fracture-y-mm {}", crate::config::num(y * 1e3))
+            }
+        };
         return Err(OsimError::InvalidOption(format!(
-            "fracture level {:?} is not strictly between the hip (y = {:.6} m) and the knee \
-             (y = {:.6} m)",
-            opts.fracture, hip.y, knee.y
+            "fracture level {level} is not strictly between the hip (y = {} mm) and the knee \
+             (y = {} mm), fraction 0 to 1 of the hip-knee length",
+            crate::config::num(hip.y * 1e3),
+            crate::config::num(knee.y * 1e3)
         )));
     }
     let origin = hip + (knee - hip) * level_fraction;
@@ -417,7 +557,31 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
         } else {
             (b, a)
         };
+        if name.trim().is_empty() {
+            return Err(OsimError::InvalidMuscle {
+                muscle: format!("{name:?}"),
+                element: m.kind.clone(),
+                line: m.line,
+                reason: "the element has no name attribute (a reductio muscle needs a name)".into(),
+            });
+        }
+        if let Some(other) = model
+            .muscles
+            .iter()
+            .find(|o| o.name == m.name && !std::ptr::eq(*o, &**m))
+        {
+            return Err(OsimError::InvalidMuscle {
+                muscle: name.clone(),
+                element: m.kind.clone(),
+                line: m.line,
+                reason: format!(
+                    "the name is used twice (also at line {}); muscle names must be unique",
+                    other.line
+                ),
+            });
+        }
         muscles.push(ImportedMuscle {
+            line: m.line,
             name: name.clone(),
             full_name: names::full_name(name),
             element: m.kind.clone(),
@@ -431,6 +595,9 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
             span_points: (path.names[a].clone(), path.names[b].clone()),
             active_points: path.femur.len(),
         });
+    }
+    for m in &muscles {
+        check_finite(m)?;
     }
     let crossing_not_selected = crossing
         .iter()

@@ -142,6 +142,8 @@ pub(crate) struct Muscle {
     pub points: Vec<PathPoint>,
     /// True if the path's `PathWrapSet` holds wrap objects (not modelled here).
     pub has_wrapping: bool,
+    /// Line of the muscle element in the file.
+    pub line: u32,
 }
 
 /// The parsed model.
@@ -151,6 +153,8 @@ pub(crate) struct Model {
     pub credits: Option<String>,
     pub joints: Vec<Joint>,
     pub muscles: Vec<Muscle>,
+    /// `<range>` of each joint coordinate (rad or m) and the line of its `<Coordinate>`.
+    pub coordinate_ranges: Vec<(String, [f64; 2], u32)>,
 }
 
 fn elements<'a, 'i>(n: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>> {
@@ -180,6 +184,11 @@ fn text(n: Node) -> String {
         .filter_map(|c| c.text())
         .collect();
     s.trim().to_string()
+}
+
+/// 1-based line of an element's start tag, for messages.
+pub(crate) fn line(n: Node) -> u32 {
+    n.document().text_pos_at(n.range().start).row
 }
 
 fn name_attr(n: Node) -> String {
@@ -363,7 +372,7 @@ fn resolve_frame(joint: Node, socket_path: &str, context: &str) -> Result<Frame,
 
 fn joint(n: Node) -> Result<Joint, OsimError> {
     let name = name_attr(n);
-    let context = format!("joint {name}");
+    let context = format!("joint {name} (line {})", line(n));
     let kind_name = n.tag_name().name();
     let parent = resolve_frame(
         n,
@@ -435,7 +444,7 @@ fn joint(n: Node) -> Result<Joint, OsimError> {
 
 fn path_point(n: Node, muscle: &str) -> Result<PathPoint, OsimError> {
     let name = name_attr(n);
-    let context = format!("path point {name} of muscle {muscle}");
+    let context = format!("path point {name} of muscle {muscle} (line {})", line(n));
     let body = last_segment(&socket(n, &["socket_parent_frame", "body"], &context)?).to_string();
     let kind = match n.tag_name().name() {
         "PathPoint" => PointKind::Fixed(vec3(n, "location", &context)?),
@@ -483,7 +492,7 @@ fn path_point(n: Node, muscle: &str) -> Result<PathPoint, OsimError> {
 
 fn muscle(n: Node) -> Result<Muscle, OsimError> {
     let name = name_attr(n);
-    let context = format!("muscle {name}");
+    let context = format!("muscle {name} (line {})", line(n));
     let path = req_child(n, "GeometryPath", &context)?;
     let set = req_child(
         req_child(path, "PathPointSet", &context)?,
@@ -505,6 +514,7 @@ fn muscle(n: Node) -> Result<Muscle, OsimError> {
         points,
         has_wrapping,
         name,
+        line: line(n),
     })
 }
 
@@ -515,31 +525,50 @@ impl Model {
         if !root.has_tag_name("OpenSimDocument") {
             return Err(missing("OpenSimDocument", "document root"));
         }
-        let model = req_child(root, "Model", "OpenSimDocument")?;
+        let model = req_child(
+            root,
+            "Model",
+            &format!("OpenSimDocument (line {})", line(root)),
+        )?;
         let name = name_attr(model);
         let credits = child(model, "credits").map(text).filter(|s| !s.is_empty());
+        let model_ctx = format!("Model (line {})", line(model));
+        let joint_set = req_child(model, "JointSet", &model_ctx)?;
         let joint_set = req_child(
-            req_child(model, "JointSet", "Model")?,
+            joint_set,
             "objects",
-            "JointSet",
+            &format!("JointSet (line {})", line(joint_set)),
         )?;
         let joints = elements(joint_set)
             .map(joint)
             .collect::<Result<Vec<_>, _>>()?;
+        let force_set = req_child(model, "ForceSet", &model_ctx)?;
         let force_set = req_child(
-            req_child(model, "ForceSet", "Model")?,
+            force_set,
             "objects",
-            "ForceSet",
+            &format!("ForceSet (line {})", line(force_set)),
         )?;
         let muscles = elements(force_set)
             .filter(|f| f.tag_name().name().ends_with("Muscle"))
             .map(muscle)
             .collect::<Result<Vec<_>, _>>()?;
+        let mut coordinate_ranges = Vec::new();
+        for c in joint_set
+            .descendants()
+            .filter(|c| c.is_element() && c.has_tag_name("Coordinate"))
+        {
+            let ctx = format!("Coordinate {} (line {})", name_attr(c), line(c));
+            if child(c, "range").is_some() {
+                let range = fixed_numbers::<2>(c, "range", &ctx)?;
+                coordinate_ranges.push((name_attr(c), range, line(c)));
+            }
+        }
         Ok(Self {
             name,
             credits,
             joints,
             muscles,
+            coordinate_ranges,
         })
     }
 }

@@ -1,0 +1,424 @@
+//! The input and output contract of the command line: no output over an input (through symlinks
+//! too), no write outside the output folder, bounded work, outputs whole or absent, and errors
+//! that say what is wrong with which field and line. Each test fails on the code before issue 15.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A copy of the paper experiment with its robot and models in a temporary folder.
+struct Fixture {
+    dir: tempfile::TempDir,
+}
+
+impl Fixture {
+    fn new() -> Fixture {
+        Fixture::edited(|t| t)
+    }
+
+    /// The fixture with `edit` applied to the experiment's text.
+    fn edited(edit: impl Fn(String) -> String) -> Fixture {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for d in ["models", "experiments/data"] {
+            std::fs::create_dir_all(dir.path().join(d)).expect("mkdir");
+        }
+        for rel in [
+            "models/hexapod-default.yaml",
+            "models/femur-lower-middle-8.yaml",
+            "models/femur-lower-middle-8b.yaml",
+            "experiments/paper-table1.yaml",
+            "experiments/forward-leg-forces.yaml",
+            "experiments/data/stretch-inverse-timeseries.csv",
+        ] {
+            let mut text = std::fs::read_to_string(root.join(rel)).expect("read fixture");
+            if rel == "experiments/paper-table1.yaml" {
+                text = edit(text.replace(
+                    "../models/femur-lower-middle-8b-calibrated.yaml   #",
+                    "../models/femur-lower-middle-8.yaml   #",
+                ));
+            }
+            std::fs::write(dir.path().join(rel), text).expect("write fixture");
+        }
+        Fixture { dir }
+    }
+
+    fn path(&self, rel: &str) -> PathBuf {
+        self.dir.path().join(rel)
+    }
+
+    fn experiment(&self) -> PathBuf {
+        self.path("experiments/paper-table1.yaml")
+    }
+
+    /// Replace `from` by `to` in the file `rel` (which must contain it).
+    fn replace(&self, rel: &str, from: &str, to: &str) {
+        let p = self.path(rel);
+        let text = std::fs::read_to_string(&p).expect("read");
+        assert!(text.contains(from), "{rel} lacks {from:?}");
+        std::fs::write(&p, text.replacen(from, to, 1)).expect("write");
+    }
+}
+
+/// Run the binary with `args` in `cwd`; (exit code, stdout + stderr). Fails on a panic.
+fn reductio(cwd: &Path, args: &[&std::ffi::OsStr]) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .current_dir(cwd)
+        .args(args)
+        .output()
+        .expect("run the binary");
+    let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert!(!text.contains("panicked"), "panic: {text}");
+    (o.status.code().unwrap_or(-1), text)
+}
+
+fn os(s: &str) -> &std::ffi::OsStr {
+    std::ffi::OsStr::new(s)
+}
+
+/// Every file under `dir`, recursively.
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(files_under(&p));
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// `validate` on the fixture's experiment: (exit code, output).
+fn validate(f: &Fixture) -> (i32, String) {
+    reductio(f.dir.path(), &[os("validate"), f.experiment().as_os_str()])
+}
+
+#[test]
+fn calibration_writes_over_the_experiment_is_refused() {
+    let f = Fixture::new();
+    f.replace(
+        "experiments/paper-table1.yaml",
+        "writes: ../models/femur-lower-middle-8b-calibrated.yaml",
+        "writes: paper-table1.yaml",
+    );
+    let before = std::fs::read(f.experiment()).expect("read");
+    let (code, text) = reductio(f.dir.path(), &[os("calibrate"), f.experiment().as_os_str()]);
+    assert_eq!(code, 2, "{text}");
+    assert!(
+        text.contains("calibration.writes") && text.contains("input"),
+        "{text}"
+    );
+    assert_eq!(std::fs::read(f.experiment()).expect("read"), before);
+}
+
+#[cfg(unix)]
+#[test]
+fn calibration_writes_through_a_symlink_to_the_robot_is_refused() {
+    let f = Fixture::new();
+    std::os::unix::fs::symlink("hexapod-default.yaml", f.path("models/alias.yaml"))
+        .expect("symlink");
+    f.replace(
+        "experiments/paper-table1.yaml",
+        "writes: ../models/femur-lower-middle-8b-calibrated.yaml",
+        "writes: ../models/alias.yaml",
+    );
+    let (code, text) = validate(&f);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("calibration.writes"), "{text}");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_output_that_is_an_input_is_refused() {
+    let f = Fixture::new();
+    let out = f.path("out");
+    std::fs::create_dir_all(&out).expect("mkdir");
+    // out/summary.json is a symlink to the experiment file itself.
+    std::os::unix::fs::symlink(f.experiment(), out.join("summary.json")).expect("symlink");
+    let before = std::fs::read(f.experiment()).expect("read");
+    let (code, text) = reductio(
+        f.dir.path(),
+        &[
+            os("run"),
+            f.experiment().as_os_str(),
+            os("--out"),
+            out.as_os_str(),
+        ],
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("refusing to write over an input"), "{text}");
+    assert_eq!(std::fs::read(f.experiment()).expect("read"), before);
+    assert!(!out.join("timeseries.csv").exists());
+}
+
+#[test]
+fn a_run_into_the_folder_of_its_leg_force_table_is_refused() {
+    // `report --out experiments/data` would copy figures and README.md there; the leg-force
+    // table of forward-leg-forces is named timeseries.csv in run/: make it an input.
+    let f = Fixture::new();
+    std::fs::create_dir_all(f.path("rep/run")).expect("mkdir");
+    std::fs::rename(
+        f.path("experiments/data/stretch-inverse-timeseries.csv"),
+        f.path("rep/run/timeseries.csv"),
+    )
+    .expect("move");
+    f.replace(
+        "experiments/forward-leg-forces.yaml",
+        "csv: data/stretch-inverse-timeseries.csv",
+        "csv: ../rep/run/timeseries.csv",
+    );
+    let before = std::fs::read(f.path("rep/run/timeseries.csv")).expect("read");
+    let (code, text) = reductio(
+        f.dir.path(),
+        &[
+            os("run"),
+            f.path("experiments/forward-leg-forces.yaml").as_os_str(),
+            os("--out"),
+            f.path("rep/run").as_os_str(),
+        ],
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("refusing to write over an input"), "{text}");
+    assert_eq!(
+        std::fs::read(f.path("rep/run/timeseries.csv")).expect("read"),
+        before
+    );
+}
+
+#[test]
+fn experiment_names_that_are_not_safe_folder_names_are_refused() {
+    for bad in [
+        "\"../../../x\"",
+        "\"\"",
+        "\"/tmp/x\"",
+        "\".hidden\"",
+        "\"a/b\"",
+    ] {
+        let f = Fixture::edited(|t| t.replacen("name: paper-table1", &format!("name: {bad}"), 1));
+        let (code, text) = reductio(f.dir.path(), &[os("run"), f.experiment().as_os_str()]);
+        assert_eq!(code, 2, "{bad}: {text}");
+        assert!(
+            text.contains("paper-table1.yaml:") && text.contains("name:"),
+            "{bad}: {text}"
+        );
+        // Nothing written anywhere: not in the fixture, not above it.
+        let written: Vec<_> = files_under(f.dir.path())
+            .into_iter()
+            .filter(|p| !p.starts_with(f.path("models")) && !p.starts_with(f.path("experiments")))
+            .collect();
+        assert!(written.is_empty(), "{bad}: wrote {written:?}");
+    }
+    assert!(!Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../x")
+        .exists());
+}
+
+#[test]
+fn a_path_too_slow_or_too_long_is_refused_before_allocating() {
+    for (from, to, field) in [
+        ("speed_mm_s: 5}", "speed_mm_s: 1e-300}", "speed_mm_s"),
+        ("amount_mm: 20,", "amount_mm: 1e308,", "amount_mm"),
+        ("speed_mm_s: 5}", "speed_mm_s: 5e-324}", "speed_mm_s"),
+        (
+            "sample_rate_hz: 100",
+            "sample_rate_hz: 5e-324",
+            "sample_rate_hz",
+        ),
+        (
+            "sample_rate_hz: 100",
+            "sample_rate_hz: 100000",
+            "sample_rate_hz",
+        ),
+        ("accel_time_s: 0.5", "accel_time_s: 1e300", "accel_time_s"),
+        (
+            "gravity_m_s2: [0, 0, -9.81]",
+            "gravity_m_s2: [0, 0, -1e308]",
+            "gravity_m_s2",
+        ),
+    ] {
+        let f = Fixture::edited(|t| t.replacen(from, to, 1));
+        let (code, text) = validate(&f);
+        assert_eq!(code, 2, "{to}: {text}");
+        assert!(
+            text.contains(field) && text.contains("paper-table1.yaml:"),
+            "{to}: {text}"
+        );
+        // Bounds print readably: no 300-digit numbers.
+        assert!(
+            !text.contains("0000000000000000000"),
+            "{to}: unreadable number in {text}"
+        );
+    }
+}
+
+#[test]
+fn the_smallest_subnormal_amount_is_an_error_not_a_panic() {
+    for (from, to) in [
+        ("amount_mm: 20,", "amount_mm: 5e-324,"),
+        ("amount_deg: 30,", "amount_deg: 5e-324,"),
+    ] {
+        let f = Fixture::edited(|t| t.replacen(from, to, 1));
+        let (code, text) = validate(&f);
+        assert_eq!(code, 2, "{to}: {text}");
+        assert!(
+            text.contains(from.split(':').next().unwrap_or("")),
+            "{text}"
+        );
+    }
+}
+
+#[test]
+fn a_tolerance_of_zero_prints_a_readable_bound() {
+    let f = Fixture::new();
+    f.replace(
+        "experiments/forward-leg-forces.yaml",
+        "rtol: 1.0e-8",
+        "rtol: 0",
+    );
+    let (code, text) = reductio(
+        f.dir.path(),
+        &[
+            os("validate"),
+            f.path("experiments/forward-leg-forces.yaml").as_os_str(),
+        ],
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("forward.solver.rtol"), "{text}");
+    assert!(text.len() < 400, "{text}");
+}
+
+#[test]
+fn a_leg_force_table_shorter_than_the_run_is_refused() {
+    let f = Fixture::new();
+    f.replace(
+        "experiments/forward-leg-forces.yaml",
+        "amount_mm: 2.5",
+        "amount_mm: 100",
+    );
+    let table = std::fs::read_to_string(f.path("experiments/data/stretch-inverse-timeseries.csv"))
+        .expect("read");
+    // Keep the header and the first second.
+    let short: String = table.lines().take(102).map(|l| format!("{l}\n")).collect();
+    std::fs::write(
+        f.path("experiments/data/stretch-inverse-timeseries.csv"),
+        short,
+    )
+    .expect("write");
+    let (code, text) = reductio(
+        f.dir.path(),
+        &[
+            os("validate"),
+            f.path("experiments/forward-leg-forces.yaml").as_os_str(),
+        ],
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(
+        text.contains("forward.drive.leg-forces.csv") && text.contains("covers"),
+        "{text}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn an_input_that_is_not_a_regular_file_is_reported_as_what_it_is() {
+    let f = Fixture::new();
+    std::fs::create_dir_all(f.path("models/adir.yaml")).expect("mkdir");
+    std::os::unix::fs::symlink("loop-b.yaml", f.path("models/loop-a.yaml")).expect("symlink");
+    std::os::unix::fs::symlink("loop-a.yaml", f.path("models/loop-b.yaml")).expect("symlink");
+    let fifo = Command::new("mkfifo")
+        .arg(f.path("models/fifo.yaml"))
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut cases = vec![
+        ("adir.yaml", "directory"),
+        ("loop-a.yaml", "symlink loop"),
+        ("/dev/null", "device"),
+    ];
+    if fifo {
+        cases.push(("fifo.yaml", "FIFO"));
+    }
+    for (target, what) in cases {
+        let to = if target.starts_with('/') {
+            target.to_string()
+        } else {
+            format!("../models/{target}")
+        };
+        let f2 = Fixture::edited(|t| {
+            t.replacen(
+                "model: ../models/femur-lower-middle-8.yaml",
+                &format!("model: {to}"),
+                1,
+            )
+        });
+        // The special files live in `f`; point the experiment at them by absolute path.
+        let abs = if target.starts_with('/') {
+            target.to_string()
+        } else {
+            f.path(&format!("models/{target}")).display().to_string()
+        };
+        f2.replace(
+            "experiments/paper-table1.yaml",
+            &format!("model: {to}"),
+            &format!("model: {abs}"),
+        );
+        let (code, text) = validate(&f2);
+        assert_eq!(code, 2, "{target}: {text}");
+        assert!(
+            text.contains(what) && !text.contains("not found"),
+            "{target}: {text}"
+        );
+        // And directly, as the file to validate.
+        let (code, text) = reductio(f.dir.path(), &[os("validate"), os(&abs)]);
+        assert_eq!(code, 2, "{target}: {text}");
+        assert!(text.contains(what), "{target}: {text}");
+    }
+}
+
+#[test]
+fn paths_in_messages_are_normalised() {
+    let f = Fixture::new();
+    f.replace(
+        "models/hexapod-default.yaml",
+        "mass_kg: 5.0",
+        "mass_kg: -5.0",
+    );
+    let (code, text) = validate(&f);
+    assert_eq!(code, 2, "{text}");
+    assert!(
+        text.contains("models/hexapod-default.yaml:") && !text.contains("experiments/../models"),
+        "{text}"
+    );
+}
+
+/// A failing write (here: the file-size limit, as a full disk would) leaves no file behind
+/// and no temporary name in the message.
+#[cfg(unix)]
+#[test]
+fn a_failing_write_leaves_nothing_behind() {
+    let f = Fixture::new();
+    let out = f.path("out");
+    let script = "ulimit -f 8; trap '' XFSZ; exec \"$0\" \"$@\"";
+    let o = Command::new("sh")
+        .current_dir(f.dir.path())
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_reductio"))
+        .arg("run")
+        .arg(f.experiment())
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("run under sh");
+    let text = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_ne!(o.status.code(), Some(0), "{text}");
+    assert!(
+        !text.contains(".partial") && !text.contains("/.timeseries.csv"),
+        "temporary name in the message: {text}"
+    );
+    assert!(text.contains("timeseries.csv"), "{text}");
+    let left = files_under(&out);
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
