@@ -1,0 +1,16 @@
+#!/usr/bin/env sh
+# Regenerate the shipped models (run from the repository root, with ../shared/ beside it):
+# the three imported gait2392 models, then the calibrated one. The committed files are these
+# commands' output byte for byte (.ci/run checks that git stays clean).
+set -eu
+O=${GAIT2392_OSIM:-../shared/data/gait2392/gait2392_thelen2003muscle.osim}
+R=${REDUCTIO:-target/release/reductio}
+$R import-osim "$O" --fracture-y-mm -250 \
+  --muscles bifemlh_r,bifemsh_r,semiten_r,semimem_r,grac_r,sar_r,rect_fem_r,tfl_r \
+  --name femur-lower-middle-8 --out models/femur-lower-middle-8.yaml
+$R import-osim "$O" --fracture-y-mm -250 \
+  --muscles bifemlh_r,bifemsh_r,semiten_r,semimem_r,grac_r,sar_r,rect_fem_r,add_mag3_r \
+  --name femur-lower-middle-8b --out models/femur-lower-middle-8b.yaml
+$R import-osim "$O" --fracture-y-mm -250 --name femur-lower-middle-12 \
+  --out models/femur-lower-middle-12.yaml
+$R calibrate experiments/paper-table1.yaml --out "${CALIBRATION_OUT:-out/paper-table1}"
