@@ -97,8 +97,14 @@ fn a_typo_in_a_key_names_the_key_and_line() {
 
 #[test]
 fn a_negative_mass_names_the_field_and_line() {
-    Case::new("robot", "mass_kg: 5.0", "mass_kg: -5.0")
-        .assert_fails(2, &["hexapod-default.yaml:", "moving_body.mass_kg", "> 0"]);
+    Case::new("robot", "mass_kg: 5.0", "mass_kg: -5.0").assert_fails(
+        2,
+        &[
+            "hexapod-default.yaml:",
+            "moving_body.mass_kg",
+            "expected a number in",
+        ],
+    );
 }
 
 #[test]

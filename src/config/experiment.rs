@@ -725,7 +725,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     }
     let path_plan = PlannedPath::new(start, pivot, actions);
     let duration = path_plan.duration();
-    if !(duration <= MAX_DURATION_S) {
+    if !super::at_most(duration, MAX_DURATION_S) {
         return Err(c.error_at(
             "actions",
             &file.actions,
@@ -746,7 +746,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     )?;
     // Grid points plus both ends of every action (see `PlannedPath::samples`).
     let samples = duration * sample_rate_hz + 2.0 * path_plan.actions.len() as f64;
-    if !(samples <= MAX_SAMPLES as f64) {
+    if !super::at_most(samples, MAX_SAMPLES as f64) {
         return Err(c.error_at(
             "sample_rate_hz",
             &file.sample_rate_hz,
@@ -1057,7 +1057,7 @@ fn resolve_forward(
         },
         DriveSpec::LegForces { csv } => {
             let file = relative_to(path, &csv.value);
-            check_named_file(&c, "forward.drive.leg-forces.csv", csv, "leg force", &file)?;
+            check_named_file(c, "forward.drive.leg-forces.csv", csv, "leg force", &file)?;
             let table = crate::system::LegForceTable::from_csv(&file)?;
             let (first, last) = (table.times[0], table.times[table.times.len() - 1]);
             if first > 0.0 || last < duration * (1.0 - 1e-12) {

@@ -259,7 +259,7 @@ impl<'a> Checker<'a> {
         unit: &str,
         scale: f64,
     ) -> Result<nalgebra::Vector3<f64>, InputError> {
-        match value.value.iter().position(|x| !(x.abs() <= max_abs)) {
+        match value.value.iter().position(|x| !at_most(x.abs(), max_abs)) {
             None => Ok(nalgebra::Vector3::from(value.value) * scale),
             Some(i) => Err(self.error_at(
                 field,
@@ -279,7 +279,7 @@ impl<'a> Checker<'a> {
         field: &str,
         value: &Spanned<[f64; 3]>,
     ) -> Result<nalgebra::Unit<nalgebra::Vector3<f64>>, InputError> {
-        if value.value.iter().any(|x| !(x.abs() <= 1e6)) {
+        if value.value.iter().any(|x| !at_most(x.abs(), 1e6)) {
             return Err(self.error_at(
                 field,
                 value,
@@ -293,6 +293,11 @@ impl<'a> Checker<'a> {
             Err(self.error_at(field, value, "expected a non-zero direction vector"))
         }
     }
+}
+
+/// `x <= max`, false for NaN (so `!at_most(..)` refuses NaN too).
+pub fn at_most(x: f64, max: f64) -> bool {
+    x <= max
 }
 
 /// A number for messages: the shortest round-trip decimal, in exponent form when it is very

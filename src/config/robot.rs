@@ -259,7 +259,7 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         .value
         .iter()
         .flatten()
-        .any(|x| !(x.abs() <= 1e4))
+        .any(|x| !super::at_most(x.abs(), 1e4))
     {
         return Err(c.error_at(
             "moving_body.inertia_kg_m2",
