@@ -167,7 +167,7 @@ pub enum ResolvedDrive {
         csv: PathBuf,
         /// The table.
         #[serde(skip)]
-        table: crate::system::LegForceTable,
+        table: crate::input::LegForceTable,
     },
 }
 
@@ -1058,7 +1058,7 @@ fn resolve_forward(
         DriveSpec::LegForces { csv } => {
             let file = relative_to(path, &csv.value);
             check_named_file(c, "forward.drive.leg-forces.csv", csv, "leg force", &file)?;
-            let table = crate::system::LegForceTable::from_csv(&file)?;
+            let table = crate::input::LegForceTable::from_csv(&file)?;
             let (first, last) = (table.times[0], table.times[table.times.len() - 1]);
             if first > 0.0 || last < duration * (1.0 - 1e-12) {
                 return Err(c.error_at(
