@@ -43,6 +43,7 @@ pub mod cli;
 pub mod config;
 pub mod dae;
 pub mod error;
+pub mod files;
 pub mod forward;
 pub mod input;
 pub mod mechanics;
