@@ -679,6 +679,13 @@ pub fn synthetic_experiment(exp: &Experiment, muscles: usize, factor: usize) -> 
                     Motion::Translate(Unit::new_unchecked(-axis.into_inner()))
                 }
                 Motion::Rotate(axis) => Motion::Rotate(Unit::new_unchecked(-axis.into_inner())),
+                Motion::Move {
+                    translation,
+                    rotation,
+                } => Motion::Move {
+                    translation: -translation,
+                    rotation: -rotation,
+                },
             };
             a.label = format!("undo: {}", a.label);
             a

@@ -18,6 +18,7 @@
 //! - [`plots`]: publication figures (Figures 4-7, line charts) from saved CSV files.
 //! - [`calibration`]: fits declared muscle-parameter factors to declared targets.
 //! - [`report`]: the reproduction report (`paper/README.md`).
+//! - [`planning`]: reduction-path planning (`reductio plan`): fracture cases, planners, replay checks.
 
 pub mod bench;
 pub mod calibration;
@@ -30,6 +31,7 @@ pub mod muscle;
 pub mod osim;
 pub mod output;
 pub mod path;
+pub mod planning;
 pub mod plots;
 pub mod quadrature;
 pub mod report;

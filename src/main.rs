@@ -112,11 +112,40 @@ enum Command {
         #[arg(long, default_value_t = 1e-6)]
         cost_rtol: f64,
     },
+    /// Plan reduction paths for a fracture case; write the planned experiments (inverse and
+    /// forward), comparison.md, plan.json and figures of force and clearance along each path.
+    ///
+    /// Every planned path is replayed (`reductio run`, inverse dynamics) and every constraint is
+    /// re-checked on the replay. Exit code 0: every planner found a path that held every
+    /// constraint; 1: not; 2: invalid input; 3: numerical failure.
+    Plan {
+        /// The fracture case YAML file.
+        case: PathBuf,
+        /// Which planner.
+        #[arg(long, value_enum, default_value = "all")]
+        planner: PlannerChoice,
+        /// Output directory (default: out/<case name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Check a robot, model or experiment file without running it.
     Validate {
         /// The YAML file.
         file: PathBuf,
     },
+}
+
+/// `--planner`: one planner or all of them.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PlannerChoice {
+    /// (a) The clinical baseline.
+    Baseline,
+    /// (b) A* on the pose lattice.
+    Astar,
+    /// (c) Via-pose optimisation started from the baseline.
+    Optimize,
+    /// Every planner.
+    All,
 }
 
 fn main() -> ExitCode {
@@ -126,6 +155,7 @@ fn main() -> ExitCode {
         Command::Calibrate { experiment, out } => calibrate(&experiment, out.as_deref()),
         Command::Report { experiment, out } => report(&experiment, &out),
         Command::Validate { file } => validate(&file),
+        Command::Plan { case, planner, out } => plan(&case, planner, out.as_deref()),
         Command::Bench {
             experiment,
             out,
@@ -219,6 +249,41 @@ fn import_osim(model: &Path, opts: &reductio::osim::ImportOptions, out: Option<&
 fn report_error(e: &Error) -> i32 {
     eprintln!("error: {e}");
     e.exit_code()
+}
+
+fn plan(path: &Path, choice: PlannerChoice, out: Option<&Path>) -> i32 {
+    use reductio::planning::{case::load_case, plan_case, PlannerKind};
+    let case = match load_case(path) {
+        Ok(c) => c,
+        Err(e) => return report_error(&Error::Input(e)),
+    };
+    let planners: Vec<PlannerKind> = match choice {
+        PlannerChoice::Baseline => vec![PlannerKind::Baseline],
+        PlannerChoice::Astar => vec![PlannerKind::Astar],
+        PlannerChoice::Optimize => vec![PlannerKind::Optimize],
+        PlannerChoice::All => PlannerKind::ALL.to_vec(),
+    };
+    let out = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
+    let bar = reductio::cli::progress_bar(planners.len(), "planning");
+    let result = plan_case(&case, &planners, &out, |done, _, what| {
+        bar.set_position(done as u64);
+        bar.set_message(format!("planning: {what}"));
+    });
+    bar.finish_and_clear();
+    match result {
+        Ok(report) => {
+            print!("{}", reductio::planning::comparison_table(&report));
+            println!("wrote {}", out.display());
+            if report.all_held() {
+                EXIT_OK
+            } else {
+                EXIT_CHECK_FAILED
+            }
+        }
+        Err(e) => report_error(&e),
+    }
 }
 
 fn run(path: &Path, out: Option<&Path>) -> i32 {

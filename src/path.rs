@@ -13,6 +13,11 @@
 //! For a rotation by `θ(t)` about unit axis `k` through the pivot `p` (in B, fixed during the
 //! action): `R(t) = Rot(k, θ) R_0`, `c(t) = p + Rot(k, θ)(c_0 - p)`, `ω = θ' k`,
 //! `v = ω × (c - p)`, `dω/dt = θ'' k`, `dv/dt = θ'' k × (c - p) + ω × (ω × (c - p))`.
+//!
+//! A combined move with progress `σ(t)` in [0, 1], pivot displacement `Δ` and rotation vector
+//! `θ` (both in B): `p(σ) = p_0 + σ Δ`, `R = exp(σ [θ]×) R_0`, `c = p + exp(σ [θ]×)(c_0 - p_0)`,
+//! `ω = σ' θ`, `v = σ' Δ + ω × (c - p)`, `dω/dt = σ'' θ`,
+//! `dv/dt = σ'' Δ + σ'' θ × (c - p) + ω × (ω × (c - p))`.
 
 use crate::mechanics::pose::{Acceleration, Pose, Twist};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
@@ -24,6 +29,15 @@ pub enum Motion {
     Translate(Unit<Vector3<f64>>),
     /// Rotation about a fixed unit axis of B (right-hand rule) through the pivot.
     Rotate(Unit<Vector3<f64>>),
+    /// Translation of the pivot and rotation about it at once, along the geodesic of
+    /// R³ × SO(3): progress `σ` runs from 0 to 1 (the action's `amount` is 1, its `speed` in
+    /// 1/s), the pivot moves by `σ Δ`, the orientation by `exp(σ [θ]×)`.
+    Move {
+        /// Total displacement `Δ` of the pivot, in B (m).
+        translation: Vector3<f64>,
+        /// Total rotation vector `θ` (axis times angle), in B (rad).
+        rotation: Vector3<f64>,
+    },
 }
 
 /// The speed profile of one action.
@@ -337,6 +351,35 @@ impl PlannedPath {
                     accel: Twist {
                         linear: (k_vec * p.dds).cross(&r) + omega.cross(&omega.cross(&r)),
                         angular: k_vec * p.dds,
+                    },
+                }
+            }
+            Motion::Move {
+                translation,
+                rotation,
+            } => {
+                let pivot0 = start.transform_point(&self.pivot);
+                let rot = UnitQuaternion::from_scaled_axis(rotation * p.s);
+                let pivot = pivot0 + translation * p.s;
+                let position = pivot + rot * (start.position - pivot0);
+                let r = position - pivot;
+                let omega = rotation * p.ds;
+                PathState {
+                    action: k,
+                    progress: p.s,
+                    pose: Pose {
+                        position,
+                        rotation: rot * start.rotation,
+                    },
+                    twist: Twist {
+                        linear: translation * p.ds + omega.cross(&r),
+                        angular: omega,
+                    },
+                    accel: Twist {
+                        linear: translation * p.dds
+                            + (rotation * p.dds).cross(&r)
+                            + omega.cross(&omega.cross(&r)),
+                        angular: rotation * p.dds,
                     },
                 }
             }

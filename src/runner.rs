@@ -524,6 +524,7 @@ pub fn progress_unit(motion: &Motion) -> (&'static str, &'static str, f64) {
     match motion {
         Motion::Translate(_) => ("translate", "mm", 1e3),
         Motion::Rotate(_) => ("rotate", "deg", 1f64.to_degrees()),
+        Motion::Move { .. } => ("move", "%", 100.0),
     }
 }
 

@@ -211,6 +211,29 @@ pub enum ActionSpec {
     Translate(TranslateSpec),
     /// Rotate about `axis` of B through the pivot.
     Rotate(RotateSpec),
+    /// Translate the pivot and rotate about it at once (the geodesic between two poses).
+    Move(MoveSpec),
+}
+
+/// A combined move as written: the pivot moves by `translation_mm` while the fragment turns by
+/// the rotation vector `rotation_deg` (axis times angle, in B), both along one progress.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MoveSpec {
+    /// Label.
+    #[serde(default)]
+    pub label: Option<String>,
+    /// Pivot displacement in B (mm).
+    pub translation_mm: Spanned<[f64; 3]>,
+    /// Rotation vector in B (deg): the unit axis times the angle.
+    pub rotation_deg: Spanned<[f64; 3]>,
+    /// Cruise speed of the pivot (mm/s), > 0.
+    pub speed_mm_s: Spanned<f64>,
+    /// Cruise angular speed (deg/s), > 0.
+    pub speed_deg_s: Spanned<f64>,
+    /// Profile, overriding the default.
+    #[serde(default)]
+    pub profile: Option<ProfileSpec>,
 }
 
 /// A translation as written.
@@ -257,7 +280,7 @@ pub struct CheckpointSpec {
     pub name: Spanned<String>,
     /// 1-based action index.
     pub action: Spanned<usize>,
-    /// Progress within the action (mm for translations, deg for rotations).
+    /// Progress within the action (mm for translations, deg for rotations, percent for moves).
     pub progress: Spanned<f64>,
 }
 
@@ -571,6 +594,38 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     None => default_profile,
                 },
             },
+            ActionSpec::Move(m) => {
+                let translation = c.vector(&m.translation_mm, MM);
+                let rotation = c.vector(&m.rotation_deg, 1f64.to_radians());
+                if translation.norm() == 0.0 && rotation.norm() == 0.0 {
+                    return Err(c.error_at(
+                        &f("move.translation_mm"),
+                        &m.translation_mm,
+                        "a move needs a non-zero translation or rotation",
+                    ));
+                }
+                let v = c.positive(&f("move.speed_mm_s"), &m.speed_mm_s, MM)?;
+                let w = c.positive(&f("move.speed_deg_s"), &m.speed_deg_s, 1f64.to_radians())?;
+                // The progress rate that keeps both the pivot speed and the angular speed
+                // within their cruise values.
+                let rate = (v / translation.norm()).min(w / rotation.norm());
+                Action {
+                    label: m
+                        .label
+                        .clone()
+                        .unwrap_or_else(|| format!("action {}: move", i + 1)),
+                    motion: Motion::Move {
+                        translation,
+                        rotation,
+                    },
+                    amount: 1.0,
+                    speed: rate,
+                    profile: match &m.profile {
+                        Some(p) => resolve_profile(&c, &f("move.profile"), p)?,
+                        None => default_profile,
+                    },
+                }
+            }
         };
         actions.push(action);
     }
@@ -600,6 +655,8 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         let scale = match action.motion {
             Motion::Translate(_) => MM,
             Motion::Rotate(_) => 1f64.to_radians(),
+            // A move's progress is given in percent.
+            Motion::Move { .. } => 0.01,
         };
         let progress = cp.progress.value * scale;
         if !(0.0..=action.amount * (1.0 + 1e-12)).contains(&progress) {

@@ -153,10 +153,13 @@ pub fn summarize(
 pub struct ResolvedAction {
     /// Label.
     pub label: String,
-    /// `translate` or `rotate`.
+    /// `translate`, `rotate` or `move`.
     pub kind: &'static str,
-    /// Unit axis in B.
+    /// Unit axis in B (zero for a move).
     pub axis: [f64; 3],
+    /// A move's pivot displacement `Δ` and rotation vector `θ` in B (m, rad); its amount is 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub move_translation_and_rotation: Option<[[f64; 3]; 2]>,
     /// Amount (m or rad).
     pub amount_si: f64,
     /// Cruise speed (m/s or rad/s).
@@ -207,15 +210,20 @@ pub fn resolved(exp: &Experiment) -> Resolved<'_> {
             .iter()
             .enumerate()
             .map(|(k, a)| {
-                let (kind, axis) = match a.motion {
-                    Motion::Translate(d) => ("translate", d),
-                    Motion::Rotate(d) => ("rotate", d),
+                let (kind, axis, combined) = match a.motion {
+                    Motion::Translate(d) => ("translate", d.into_inner().into(), None),
+                    Motion::Rotate(d) => ("rotate", d.into_inner().into(), None),
+                    Motion::Move {
+                        translation,
+                        rotation,
+                    } => ("move", [0.0; 3], Some([translation.into(), rotation.into()])),
                 };
                 let (t0, t1) = p.action_interval(k);
                 ResolvedAction {
                     label: a.label.clone(),
                     kind,
-                    axis: axis.into_inner().into(),
+                    axis,
+                    move_translation_and_rotation: combined,
                     amount_si: a.amount,
                     speed_si: a.speed,
                     profile: a.profile,

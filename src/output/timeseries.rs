@@ -61,6 +61,12 @@ pub fn render(exp: &Experiment, results: &RunResults) -> Result<Vec<u8>, Error> 
                 row.push(String::new());
                 row.push(format!("{:.6}", s.progress.to_degrees()));
             }
+            Motion::Move { .. } => {
+                // Progress of a combined move is a fraction (see resolved.json), not mm or deg.
+                row.push("move".into());
+                row.push(String::new());
+                row.push(String::new());
+            }
         }
         for v in s.pose.position.iter() {
             row.push(format!("{:.6}", v * 1e3));
