@@ -15,7 +15,14 @@ fn root() -> PathBuf {
 }
 
 /// A case file in `dir` with the given displacement, fracture, goal and extra sections.
-fn write_case(dir: &Path, name: &str, displacement: &str, fracture: &str, goal_gap_mm: f64, extra: &str) -> PathBuf {
+fn write_case(
+    dir: &Path,
+    name: &str,
+    displacement: &str,
+    fracture: &str,
+    goal_gap_mm: f64,
+    extra: &str,
+) -> PathBuf {
     let r = root();
     let text = format!(
         "name: {name}\n\
@@ -26,7 +33,8 @@ fn write_case(dir: &Path, name: &str, displacement: &str, fracture: &str, goal_g
          fragments:\n  shaft_radius_mm: 13.5\n  end_length_mm: 60\n  fracture: {fracture}\n\
          goal: {{gap_mm: {goal_gap_mm}}}\n{extra}",
         r.join("models/hexapod-default.yaml").display(),
-        r.join("models/femur-lower-middle-8b-calibrated.yaml").display(),
+        r.join("models/femur-lower-middle-8b-calibrated.yaml")
+            .display(),
     );
     let path = dir.join(format!("{name}.yaml"));
     std::fs::write(&path, text).expect("write case");
@@ -34,13 +42,21 @@ fn write_case(dir: &Path, name: &str, displacement: &str, fracture: &str, goal_g
 }
 
 const OBLIQUE: &str = "{oblique: {angle_deg: 60, direction_deg: 0}}";
-const SLID: &str = "{shortening_mm: 10, translation_mm: 12, translation_direction_deg: 180, rotation_deg: 10}";
+const SLID: &str =
+    "{shortening_mm: 10, translation_mm: 12, translation_direction_deg: 180, rotation_deg: 10}";
 
 #[test]
 fn start_in_collision_is_located() {
     let dir = tempfile::tempdir().expect("tmp");
     // Transverse ends overlapping 10 mm with only 5 mm of translation: the shafts interpenetrate.
-    let p = write_case(dir.path(), "c", "{shortening_mm: 10, translation_mm: 5}", "transverse", 2.0, "");
+    let p = write_case(
+        dir.path(),
+        "c",
+        "{shortening_mm: 10, translation_mm: 5}",
+        "transverse",
+        2.0,
+        "",
+    );
     let e = load_case(&p).expect_err("must refuse");
     assert_eq!(e.field, "displacement");
     assert_eq!(e.location.as_ref().map(|l| l.line), Some(5));
@@ -51,7 +67,14 @@ fn start_in_collision_is_located() {
 fn contradictory_limits_are_located() {
     let dir = tempfile::tempdir().expect("tmp");
     // A 3 mm clearance cannot hold at a goal whose ends are only 2 mm apart.
-    let p = write_case(dir.path(), "c", SLID, OBLIQUE, 2.0, "constraints:\n  clearance_mm: 3\n");
+    let p = write_case(
+        dir.path(),
+        "c",
+        SLID,
+        OBLIQUE,
+        2.0,
+        "constraints:\n  clearance_mm: 3\n",
+    );
     let e = load_case(&p).expect_err("must refuse");
     assert_eq!(e.field, "constraints.clearance_mm");
     assert_eq!(e.location.as_ref().map(|l| l.line), Some(12));
@@ -65,30 +88,55 @@ fn unreachable_goal_exits_2_with_file_and_line() {
     let p = write_case(dir.path(), "c", SLID, OBLIQUE, 150.0, "");
     let out = dir.path().join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_reductio"))
-        .args(["plan", p.to_str().expect("utf8"), "--out", out.to_str().expect("utf8")])
+        .args([
+            "plan",
+            p.to_str().expect("utf8"),
+            "--out",
+            out.to_str().expect("utf8"),
+        ])
         .output()
         .expect("run");
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains(&format!("{}:10:", p.display())), "{stderr}");
-    assert!(stderr.contains("unreachable goal") && stderr.contains("stroke"), "{stderr}");
+    assert!(
+        stderr.contains("unreachable goal") && stderr.contains("stroke"),
+        "{stderr}"
+    );
     assert!(!out.exists(), "no output for bad input");
 }
 
 #[test]
 fn baseline_is_planned_and_replayed_inverse_and_forward() {
     let dir = tempfile::tempdir().expect("tmp");
-    let p = write_case(dir.path(), "slid", SLID, OBLIQUE, 3.0, "constraints: {max_traction_n: 1000}\n");
+    let p = write_case(
+        dir.path(),
+        "slid",
+        SLID,
+        OBLIQUE,
+        3.0,
+        "constraints: {max_traction_n: 1000}\n",
+    );
     let case = load_case(&p).expect("case");
     let out = dir.path().join("out");
     let report = plan_case(&case, &[PlannerKind::Baseline], &out, |_, _, _| {}).expect("plan");
     let b = &report.planners[0];
     let replay = b.replay.as_ref().expect("replayed");
     assert!(replay.all_held, "{:?}", replay.constraints);
-    // The least stretch that clears: the clearance is active (1 mm, to the bisection's 0.01 mm
-    // on the stretch), never below it.
-    assert!(replay.min_clearance_mm >= 1.0 - 1e-9 && replay.min_clearance_mm < 1.02, "{}", replay.min_clearance_mm);
-    for f in ["comparison.md", "plan.json", "forces-along-path.png", "clearance-along-path.png"] {
+    // The least stretch that clears: never below the 1 mm clearance on the replay's dense
+    // samples, and near it (the planner's Lipschitz bound between its 1 mm samples costs at
+    // most about r_max x 1 mm / ρ / 2 of slack).
+    assert!(
+        replay.min_clearance_mm >= 1.0 - 1e-9 && replay.min_clearance_mm < 1.02,
+        "{}",
+        replay.min_clearance_mm
+    );
+    for f in [
+        "comparison.md",
+        "plan.json",
+        "forces-along-path.png",
+        "clearance-along-path.png",
+    ] {
         assert!(out.join(f).is_file(), "{f}");
     }
     // The forward replay: prescribed legs reproduce the inverse-dynamics leg forces.
@@ -97,14 +145,21 @@ fn baseline_is_planned_and_replayed_inverse_and_forward() {
     let ri = reductio::runner::run_inverse(&inv, |_, _| {}).expect("inverse run");
     let rf = reductio::runner::run_forward(&fwd).expect("forward run");
     assert_eq!(ri.samples.len(), rf.samples.len());
-    let scale = ri.samples.iter().map(|s| s.peak_leg().0).fold(0.0, f64::max);
+    let scale = ri
+        .samples
+        .iter()
+        .map(|s| s.peak_leg().0)
+        .fold(0.0, f64::max);
     let worst = ri
         .samples
         .iter()
         .zip(&rf.samples)
         .map(|(a, b)| (a.leg_forces - b.leg_forces).amax())
         .fold(0.0, f64::max);
-    assert!(worst < 1e-4 * scale, "forward vs inverse {worst} N of {scale} N");
+    assert!(
+        worst < 1e-4 * scale,
+        "forward vs inverse {worst} N of {scale} N"
+    );
     let forward_check = check_replay(&case, &fwd, &Ok(rf));
     assert!(forward_check.all_held, "{:?}", forward_check.constraints);
 }
@@ -120,8 +175,14 @@ fn replay_catches_a_planner_that_breaks_a_constraint() {
     let yaml = experiment_yaml(
         "broken",
         "no stretch",
-        &root().join("models/hexapod-default.yaml").display().to_string(),
-        &root().join("models/femur-lower-middle-8b-calibrated.yaml").display().to_string(),
+        &root()
+            .join("models/hexapod-default.yaml")
+            .display()
+            .to_string(),
+        &root()
+            .join("models/femur-lower-middle-8b-calibrated.yaml")
+            .display()
+            .to_string(),
         case.gravity_m_s2,
         &broken,
         &case.constraints,
@@ -143,4 +204,43 @@ fn replay_catches_a_planner_that_breaks_a_constraint() {
     let s = r.samples.iter().find(|s| s.time == t).expect("sample");
     assert!(case.geometry.clearance(&s.pose) < case.constraints.clearance_m);
     assert!(t > 0.0 && t <= exp.path.duration());
+}
+
+#[test]
+fn optimiser_without_muscles_finds_the_straight_geodesic() {
+    use reductio::planning::optimize::plan_optimized;
+    use reductio::planning::plan::rotation_between;
+    let dir = tempfile::tempdir().expect("tmp");
+    // Side by side 30 mm apart (3 mm clear), rotated 10 deg; the goal 15 mm distracted, so
+    // the straight path keeps more than the 1 mm clearance; objective: length and duration.
+    let p = write_case(
+        dir.path(),
+        "free",
+        "{translation_mm: 30, rotation_deg: 10}",
+        "transverse",
+        15.0,
+        "constraints: {max_traction_n: 5000}\nobjectives: {path_length_per_mm: 0.1, duration_per_s: 1}\nplanner: {max_iterations: 3000}\n",
+    );
+    let mut case = load_case(&p).expect("case");
+    case.model.muscles.clear();
+    case.constraints.max_muscle_force_n.clear();
+    let (initial, _) = reductio::planning::baseline::plan_baseline(&case).expect("baseline");
+    let (plan, _) = plan_optimized(&case, &initial).expect("optimised");
+    let (s, g) = (case.start, case.goal);
+    let rho = case.planner.rotation_length_m_per_rad;
+    let geodesic = (g.position - s.position).norm() + rho * rotation_between(&s, &g).norm();
+    let length = plan.length(rho);
+    assert!((length - geodesic).abs() < 2e-3 * geodesic, "length {length} vs geodesic {geodesic}");
+    // Every via pose on the straight line of the fracture centre, the rotation monotone about
+    // one axis (its angles add up to the start-to-goal angle).
+    let dir_line = (g.position - s.position).normalize();
+    for w in &plan.waypoints {
+        let r = w.position - s.position;
+        let off = (r - dir_line * r.dot(&dir_line)).norm();
+        assert!(off < 0.3e-3, "via pose {off} m off the line");
+    }
+    let angles: f64 = plan.waypoints.windows(2).map(|w| rotation_between(&w[0], &w[1]).norm()).sum();
+    assert!((angles - rotation_between(&s, &g).norm()).abs() < 0.05f64.to_radians(), "{angles}");
+    // The baseline's corner path was longer: the optimiser moved.
+    assert!(initial.length(rho) > geodesic * 1.1);
 }

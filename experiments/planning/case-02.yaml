@@ -1,13 +1,13 @@
 # Benchmark case 02 of experiments/planning (see README.md in this folder).
 name: case-02
-description: "Oblique (65 deg) femoral shaft fracture: shortening 15 mm, translation 10 mm, angulation 10 deg, rotation 15 deg"
+description: "Oblique (60 deg) femoral shaft fracture, fragments slid along the fracture plane: shortening 15 mm, translation 12 mm, angulation 10 deg, rotation 15 deg"
 source: "Displacement chosen to span the clinical ranges of the planning benchmark (shortening 10-30 mm, translation 5-20 mm, angulation 5-20 deg, rotation 10-30 deg); shaft 27 mm across (adult femoral shaft 25-30 mm)."
 robot: ../../models/hexapod-default.yaml
 model: ../../models/femur-lower-middle-8b-calibrated.yaml
 gravity_m_s2: [0, 0, -9.81]
 displacement:
   shortening_mm: 15
-  translation_mm: 10
+  translation_mm: 12
   translation_direction_deg: 180
   angulation_deg: 10
   angulation_axis_deg: 0
@@ -15,8 +15,8 @@ displacement:
 fragments:
   shaft_radius_mm: 13.5
   end_length_mm: 80
-  fracture: {oblique: {angle_deg: 65, direction_deg: 0}}
-goal: {gap_mm: 3}
+  fracture: {oblique: {angle_deg: 60, direction_deg: 0}}
+goal: {gap_mm: 4}
 constraints:
   clearance_mm: 1
 objectives: {peak_muscle_force_per_n: 1, peak_rod_force_per_n: 0, path_length_per_mm: 0.1, duration_per_s: 0}

@@ -1,6 +1,6 @@
 # Benchmark case 04 of experiments/planning (see README.md in this folder).
 name: case-04
-description: "Oblique (65 deg) femoral shaft fracture: shortening 25 mm, translation 15 mm, angulation 15 deg, rotation 10 deg"
+description: "Oblique (65 deg) femoral shaft fracture, fragments slid along the fracture plane: shortening 25 mm, translation 15 mm, angulation 15 deg, rotation 10 deg"
 source: "Displacement chosen to span the clinical ranges of the planning benchmark (shortening 10-30 mm, translation 5-20 mm, angulation 5-20 deg, rotation 10-30 deg); shaft 27 mm across (adult femoral shaft 25-30 mm)."
 robot: ../../models/hexapod-default.yaml
 model: ../../models/femur-lower-middle-8b-calibrated.yaml
@@ -16,7 +16,7 @@ fragments:
   shaft_radius_mm: 13.5
   end_length_mm: 80
   fracture: {oblique: {angle_deg: 65, direction_deg: 0}}
-goal: {gap_mm: 3}
+goal: {gap_mm: 4}
 constraints:
   clearance_mm: 1
 objectives: {peak_muscle_force_per_n: 1, peak_rod_force_per_n: 0, path_length_per_mm: 0.1, duration_per_s: 0}

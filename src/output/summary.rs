@@ -216,7 +216,11 @@ pub fn resolved(exp: &Experiment) -> Resolved<'_> {
                     Motion::Move {
                         translation,
                         rotation,
-                    } => ("move", [0.0; 3], Some([translation.into(), rotation.into()])),
+                    } => (
+                        "move",
+                        [0.0; 3],
+                        Some([translation.into(), rotation.into()]),
+                    ),
                 };
                 let (t0, t1) = p.action_interval(k);
                 ResolvedAction {

@@ -175,12 +175,19 @@ impl<'a> ReductionLattice<'a> {
         }
         let rotation = rotation_between(&case.start, &case.goal);
         let rotation_steps = (rotation.norm() / s.lattice_step_rad).round().max(1.0) as i32;
-        goal[3] = if rotation.norm() > 1e-12 { rotation_steps } else { 0 };
+        goal[3] = if rotation.norm() > 1e-12 {
+            rotation_steps
+        } else {
+            0
+        };
         let (mut lo, mut hi) = ([0; 3], [0; 3]);
         let margin_lo = [0.040, 0.020, 0.020];
         let margin_hi = [0.010, 0.020, 0.020];
         for a in 0..3 {
-            let (a0, a1) = (case.start.position[a].min(case.goal.position[a]), case.start.position[a].max(case.goal.position[a]));
+            let (a0, a1) = (
+                case.start.position[a].min(case.goal.position[a]),
+                case.start.position[a].max(case.goal.position[a]),
+            );
             lo[a] = ((a0 - margin_lo[a] - case.start.position[a]) / steps[a]).floor() as i32;
             hi[a] = ((a1 + margin_hi[a] - case.start.position[a]) / steps[a]).ceil() as i32;
         }
@@ -205,11 +212,16 @@ impl<'a> ReductionLattice<'a> {
     /// The pose of node `n`.
     pub fn pose(&self, n: LatticeNode) -> Pose {
         let p = self.case.start.position
-            + Vector3::new(n[0] as f64 * self.steps.x, n[1] as f64 * self.steps.y, n[2] as f64 * self.steps.z);
+            + Vector3::new(
+                n[0] as f64 * self.steps.x,
+                n[1] as f64 * self.steps.y,
+                n[2] as f64 * self.steps.z,
+            );
         let frac = n[3] as f64 / self.rotation_steps as f64;
         Pose {
             position: p,
-            rotation: UnitQuaternion::from_scaled_axis(self.rotation * frac) * self.case.start.rotation,
+            rotation: UnitQuaternion::from_scaled_axis(self.rotation * frac)
+                * self.case.start.rotation,
         }
     }
 
@@ -224,7 +236,9 @@ impl<'a> ReductionLattice<'a> {
     }
 
     fn length_mm(&self, a: &Pose, b: &Pose) -> f64 {
-        ((b.position - a.position).norm() + self.case.planner.rotation_length_m_per_rad * rotation_between(a, b).norm()) * 1e3
+        ((b.position - a.position).norm()
+            + self.case.planner.rotation_length_m_per_rad * rotation_between(a, b).norm())
+            * 1e3
     }
 
     /// The node path as a plan, consecutive steps along one coordinate merged into one action.
@@ -233,7 +247,9 @@ impl<'a> ReductionLattice<'a> {
         let names = ["X", "Y", "Z"];
         let mut k = 0;
         while k + 1 < nodes.len() {
-            let dir = |a: &LatticeNode, b: &LatticeNode| -> [i32; 4] { [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]] };
+            let dir = |a: &LatticeNode, b: &LatticeNode| -> [i32; 4] {
+                [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]]
+            };
             let d = dir(&nodes[k], &nodes[k + 1]);
             let mut m = k + 1;
             while m + 1 < nodes.len() && dir(&nodes[m], &nodes[m + 1]) == d {
@@ -242,9 +258,18 @@ impl<'a> ReductionLattice<'a> {
             let axis = d.iter().position(|&x| x != 0).unwrap_or(0);
             let sign = if d[axis] > 0 { "+" } else { "-" };
             let (kind, label) = if axis < 3 {
-                (SegmentKind::Translate, format!("A*: translate {sign}{}", names[axis]))
+                (
+                    SegmentKind::Translate,
+                    format!("A*: translate {sign}{}", names[axis]),
+                )
             } else {
-                (SegmentKind::Rotate, format!("A*: rotate {} the goal orientation", if d[3] > 0 { "towards" } else { "away from" }))
+                (
+                    SegmentKind::Rotate,
+                    format!(
+                        "A*: rotate {} the goal orientation",
+                        if d[3] > 0 { "towards" } else { "away from" }
+                    ),
+                )
             };
             plan.push(self.pose(nodes[m]), kind, &label);
             k = m;
@@ -285,11 +310,17 @@ impl Graph for ReductionLattice<'_> {
                 };
                 let pb = self.pose(m);
                 let len = self.length_mm(&pa, &pb);
-                // Clearance inside the edge.
-                let samples = (len * 1e-3 / self.case.planner.sample_step_m).ceil() as usize;
-                let clear = (1..samples).all(|i| {
-                    let p = interpolate(&pa, &pb, i as f64 / samples as f64);
-                    self.case.geometry.clearance(&p) >= self.case.constraints.clearance_m
+                // Clearance inside the edge: samples, and the Lipschitz bound between them.
+                let samples =
+                    ((len * 1e-3 / self.case.planner.sample_step_m).ceil() as usize).max(1);
+                let g = &self.case.geometry;
+                let poses: Vec<Pose> = (0..=samples)
+                    .map(|i| interpolate(&pa, &pb, i as f64 / samples as f64))
+                    .collect();
+                let d: Vec<f64> = poses.iter().map(|p| g.clearance(p)).collect();
+                let clear = (1..poses.len()).all(|i| {
+                    g.segment_clearance_bound(&poses[i - 1], &poses[i], d[i - 1], d[i])
+                        >= self.case.constraints.clearance_m
                 });
                 if !clear {
                     continue;
@@ -314,7 +345,13 @@ pub fn plan_astar(case: &FractureCase, progress: impl FnMut(usize)) -> Result<Pl
     let eval = PoseEvaluator::new(case);
     let mut lattice = ReductionLattice::new(case, &eval);
     let goal = lattice.goal();
-    match astar(&mut lattice, [0; 4], goal, case.planner.max_expansions, progress) {
+    match astar(
+        &mut lattice,
+        [0; 4],
+        goal,
+        case.planner.max_expansions,
+        progress,
+    ) {
         Ok((nodes, _)) => Ok(lattice.to_plan(&nodes)),
         Err(SearchFailure::Exhausted { expanded }) => Err(format!(
             "A*: no lattice path satisfies the constraints ({expanded} nodes expanded)"
@@ -384,9 +421,15 @@ mod tests {
     #[test]
     fn budget_and_exhaustion_are_reported() {
         let mut g = Grid { expanded: 0 };
-        assert_eq!(astar(&mut g, (0, 0), (4, 0), 2, |_| {}), Err(SearchFailure::Budget { expanded: 3 }));
+        assert_eq!(
+            astar(&mut g, (0, 0), (4, 0), 2, |_| {}),
+            Err(SearchFailure::Budget { expanded: 3 })
+        );
         // An unreachable goal: every node expanded.
         let mut g = Grid { expanded: 0 };
-        assert_eq!(astar(&mut g, (0, 0), (9, 9), 1000, |_| {}), Err(SearchFailure::Exhausted { expanded: 25 }));
+        assert_eq!(
+            astar(&mut g, (0, 0), (9, 9), 1000, |_| {}),
+            Err(SearchFailure::Exhausted { expanded: 25 })
+        );
     }
 }

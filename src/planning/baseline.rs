@@ -6,7 +6,8 @@
 //! 4. shorten: translate along +X to the goal.
 //!
 //! The stretch is the least that keeps the fragment ends at least the declared clearance apart
-//! along the whole path: `d` is scanned upwards in 0.5 mm steps from 0 to 100 mm, then the first
+//! along the whole path (at samples no more than the case's sample step apart, and in between
+//! by a Lipschitz bound, so the replay's denser samples cannot find less): `d` is scanned upwards in 0.5 mm steps from 0 to 100 mm, then the first
 //! clear step is refined by bisection to 0.01 mm. Only the clearance decides the stretch (as a
 //! surgeon judges it); the force limits are reported, not enforced, for this planner.
 
@@ -35,22 +36,35 @@ pub fn baseline_path(case: &FractureCase, d: f64) -> Plan {
         position: Vector3::new(x1, g.position.y, g.position.z),
         rotation: s.rotation,
     };
-    plan.push(aligned, SegmentKind::Translate, "translate normal to the axis");
+    plan.push(
+        aligned,
+        SegmentKind::Translate,
+        "translate normal to the axis",
+    );
     let rotated = Pose {
         position: aligned.position,
         rotation: g.rotation,
     };
-    plan.push(rotated, SegmentKind::Rotate, "rotate to the goal orientation");
+    plan.push(
+        rotated,
+        SegmentKind::Rotate,
+        "rotate to the goal orientation",
+    );
     plan.push(g, SegmentKind::Translate, "shorten to the goal (+X)");
     plan
 }
 
-/// Whether every sample of `plan` keeps the declared clearance.
+/// Whether `plan` keeps the declared clearance everywhere: at every sample and, by the
+/// Lipschitz bound between consecutive samples, in between.
 fn clears(case: &FractureCase, plan: &Plan) -> bool {
     let s = &case.planner;
-    plan.sample_poses(s.sample_step_m, s.rotation_length_m_per_rad)
-        .iter()
-        .all(|p| case.geometry.clearance(p) >= case.constraints.clearance_m)
+    let poses = plan.sample_poses(s.sample_step_m, s.rotation_length_m_per_rad);
+    let d: Vec<f64> = poses.iter().map(|p| case.geometry.clearance(p)).collect();
+    (1..poses.len()).all(|i| {
+        case.geometry
+            .segment_clearance_bound(&poses[i - 1], &poses[i], d[i - 1], d[i])
+            >= case.constraints.clearance_m
+    })
 }
 
 /// Plan the clinical baseline; `None` when no stretch up to 100 mm clears.

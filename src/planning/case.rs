@@ -36,13 +36,11 @@
 //! is `R = I` with A's origin at `(-gap, 0, 0)`: the fragments aligned, `gap` apart along the axis.
 
 use super::geometry::FractureGeometry;
-use crate::config::experiment::{Analysis, Experiment};
 use crate::config::model::{load_model, Model};
 use crate::config::robot::{load_robot, Robot};
 use crate::config::{read_yaml, relative_to, Checker};
 use crate::error::InputError;
 use crate::mechanics::pose::Pose;
-use crate::path::{PlannedPath, Profile};
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Deserialize;
 use serde_saphyr::Spanned;
@@ -326,7 +324,13 @@ pub struct FractureCase {
 
 const MM: f64 = 1e-3;
 
-fn opt(c: &Checker, field: &str, v: &Option<Spanned<f64>>, default: f64, positive: bool) -> Result<f64, InputError> {
+fn opt(
+    c: &Checker,
+    field: &str,
+    v: &Option<Spanned<f64>>,
+    default: f64,
+    positive: bool,
+) -> Result<f64, InputError> {
     match v {
         None => Ok(default),
         Some(s) if positive => c.positive(field, s, 1.0),
@@ -345,26 +349,52 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
     let c = Checker { file: path };
     let robot_file = relative_to(path, &file.robot.value);
     if !robot_file.is_file() {
-        return Err(c.error_at("robot", &file.robot, format!("robot file {} not found", robot_file.display())));
+        return Err(c.error_at(
+            "robot",
+            &file.robot,
+            format!("robot file {} not found", robot_file.display()),
+        ));
     }
     let model_file = relative_to(path, &file.model.value);
     if !model_file.is_file() {
-        return Err(c.error_at("model", &file.model, format!("model file {} not found", model_file.display())));
+        return Err(c.error_at(
+            "model",
+            &file.model,
+            format!("model file {} not found", model_file.display()),
+        ));
     }
     let robot = load_robot(&robot_file)?;
     let model = load_model(&model_file)?;
 
     // Displacement.
     let d = &file.displacement.value;
-    let shortening = opt(&c, "displacement.shortening_mm", &d.shortening_mm, 0.0, false)?;
-    let translation = opt(&c, "displacement.translation_mm", &d.translation_mm, 0.0, false)?;
+    let shortening = opt(
+        &c,
+        "displacement.shortening_mm",
+        &d.shortening_mm,
+        0.0,
+        false,
+    )?;
+    let translation = opt(
+        &c,
+        "displacement.translation_mm",
+        &d.translation_mm,
+        0.0,
+        false,
+    )?;
     let angulation = match &d.angulation_deg {
         Some(a) => c.in_range("displacement.angulation_deg", a, 0.0, 90.0, 1.0)?,
         None => 0.0,
     };
     let rotation = match &d.rotation_deg {
         Some(a) if a.value.abs() < 180.0 => a.value,
-        Some(a) => return Err(c.error_at("displacement.rotation_deg", a, format!("expected a number in (-180, 180), got {}", a.value))),
+        Some(a) => {
+            return Err(c.error_at(
+                "displacement.rotation_deg",
+                a,
+                format!("expected a number in (-180, 180), got {}", a.value),
+            ))
+        }
         None => 0.0,
     };
     let tau = angle(&d.translation_direction_deg);
@@ -382,9 +412,16 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
     let end_length = c.positive("fragments.end_length_mm", &fr.end_length_mm, MM)?;
     let (obliquity, direction) = match &fr.fracture.value {
         FractureSpec::Transverse => (0.0, 0.0),
-        FractureSpec::Oblique { angle_deg, direction_deg } => {
+        FractureSpec::Oblique {
+            angle_deg,
+            direction_deg,
+        } => {
             if !(angle_deg.value > 0.0 && angle_deg.value <= 80.0) {
-                return Err(c.error_at("fragments.fracture.oblique.angle_deg", angle_deg, format!("expected a number in (0, 80], got {}", angle_deg.value)));
+                return Err(c.error_at(
+                    "fragments.fracture.oblique.angle_deg",
+                    angle_deg,
+                    format!("expected a number in (0, 80], got {}", angle_deg.value),
+                ));
             }
             (angle_deg.value.to_radians(), angle(direction_deg))
         }
@@ -398,7 +435,13 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
     }
     let sides = match &fr.polygon_sides {
         Some(s) if s.value >= 8 && s.value <= 1024 => s.value,
-        Some(s) => return Err(c.error_at("fragments.polygon_sides", s, format!("expected a number from 8 to 1024, got {}", s.value))),
+        Some(s) => {
+            return Err(c.error_at(
+                "fragments.polygon_sides",
+                s,
+                format!("expected a number from 8 to 1024, got {}", s.value),
+            ))
+        }
         None => 64,
     };
     let geometry = FractureGeometry::new(radius, end_length, obliquity, direction, sides);
@@ -416,19 +459,55 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
     let clearance = opt(&c, "constraints.clearance_mm", &cs.clearance_mm, 1.0, false)? * MM;
     let per_muscle = match &cs.max_muscle_force_n {
         Some(v) => vec![c.positive("constraints.max_muscle_force_n", v, 1.0)?; model.muscles.len()],
-        None => model.muscles.iter().map(|m| m.parameters.max_isometric_force_n).collect(),
+        None => model
+            .muscles
+            .iter()
+            .map(|m| m.parameters.max_isometric_force_n)
+            .collect(),
     };
     let constraints = Constraints {
         clearance_m: clearance,
         max_muscle_force_n: per_muscle,
-        max_traction_n: opt(&c, "constraints.max_traction_n", &cs.max_traction_n, MAEDA_TRACTION_N, true)?,
+        max_traction_n: opt(
+            &c,
+            "constraints.max_traction_n",
+            &cs.max_traction_n,
+            MAEDA_TRACTION_N,
+            true,
+        )?,
         leg_length_m: [robot.min_leg_length_m, robot.max_leg_length_m],
         max_leg_force_n: robot.max_leg_force_n,
         max_jacobian_condition: robot.max_jacobian_condition,
-        max_speed_m_s: opt(&c, "constraints.max_speed_mm_s", &cs.max_speed_mm_s, TABLE1_SPEED_MM_S, true)? * MM,
-        max_speed_rad_s: opt(&c, "constraints.max_speed_deg_s", &cs.max_speed_deg_s, TABLE1_SPEED_DEG_S, true)?.to_radians(),
-        max_accel_m_s2: opt(&c, "constraints.max_accel_mm_s2", &cs.max_accel_mm_s2, DEFAULT_ACCEL_MM_S2, true)? * MM,
-        max_accel_rad_s2: opt(&c, "constraints.max_accel_deg_s2", &cs.max_accel_deg_s2, DEFAULT_ACCEL_DEG_S2, true)?.to_radians(),
+        max_speed_m_s: opt(
+            &c,
+            "constraints.max_speed_mm_s",
+            &cs.max_speed_mm_s,
+            TABLE1_SPEED_MM_S,
+            true,
+        )? * MM,
+        max_speed_rad_s: opt(
+            &c,
+            "constraints.max_speed_deg_s",
+            &cs.max_speed_deg_s,
+            TABLE1_SPEED_DEG_S,
+            true,
+        )?
+        .to_radians(),
+        max_accel_m_s2: opt(
+            &c,
+            "constraints.max_accel_mm_s2",
+            &cs.max_accel_mm_s2,
+            DEFAULT_ACCEL_MM_S2,
+            true,
+        )? * MM,
+        max_accel_rad_s2: opt(
+            &c,
+            "constraints.max_accel_deg_s2",
+            &cs.max_accel_deg_s2,
+            DEFAULT_ACCEL_DEG_S2,
+            true,
+        )?
+        .to_radians(),
     };
 
     // Objectives.
@@ -441,12 +520,41 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
         },
         Some(o) => {
             let w = Objectives {
-                peak_muscle_force_per_n: opt(&c, "objectives.peak_muscle_force_per_n", &o.peak_muscle_force_per_n, 0.0, false)?,
-                peak_rod_force_per_n: opt(&c, "objectives.peak_rod_force_per_n", &o.peak_rod_force_per_n, 0.0, false)?,
-                path_length_per_mm: opt(&c, "objectives.path_length_per_mm", &o.path_length_per_mm, 0.0, false)?,
-                duration_per_s: opt(&c, "objectives.duration_per_s", &o.duration_per_s, 0.0, false)?,
+                peak_muscle_force_per_n: opt(
+                    &c,
+                    "objectives.peak_muscle_force_per_n",
+                    &o.peak_muscle_force_per_n,
+                    0.0,
+                    false,
+                )?,
+                peak_rod_force_per_n: opt(
+                    &c,
+                    "objectives.peak_rod_force_per_n",
+                    &o.peak_rod_force_per_n,
+                    0.0,
+                    false,
+                )?,
+                path_length_per_mm: opt(
+                    &c,
+                    "objectives.path_length_per_mm",
+                    &o.path_length_per_mm,
+                    0.0,
+                    false,
+                )?,
+                duration_per_s: opt(
+                    &c,
+                    "objectives.duration_per_s",
+                    &o.duration_per_s,
+                    0.0,
+                    false,
+                )?,
             };
-            if w.path_length_per_mm + w.duration_per_s + w.peak_muscle_force_per_n + w.peak_rod_force_per_n == 0.0 {
+            if w.path_length_per_mm
+                + w.duration_per_s
+                + w.peak_muscle_force_per_n
+                + w.peak_rod_force_per_n
+                == 0.0
+            {
                 return Err(c.error("objectives", "expected at least one weight > 0"));
             }
             w
@@ -465,23 +573,42 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
             max_iterations: 3000,
         },
         Some(p) => PlannerSettings {
-            rotation_length_m_per_rad: opt(&c, "planner.rotation_length_mm_per_rad", &p.rotation_length_mm_per_rad, 50.0, true)? * MM,
+            rotation_length_m_per_rad: opt(
+                &c,
+                "planner.rotation_length_mm_per_rad",
+                &p.rotation_length_mm_per_rad,
+                50.0,
+                true,
+            )? * MM,
             sample_step_m: opt(&c, "planner.sample_step_mm", &p.sample_step_mm, 1.0, true)? * MM,
             lattice_step_m: opt(&c, "planner.lattice_step_mm", &p.lattice_step_mm, 3.0, true)? * MM,
-            lattice_step_rad: opt(&c, "planner.lattice_step_deg", &p.lattice_step_deg, 5.0, true)?.to_radians(),
+            lattice_step_rad: opt(
+                &c,
+                "planner.lattice_step_deg",
+                &p.lattice_step_deg,
+                5.0,
+                true,
+            )?
+            .to_radians(),
             max_expansions: match &p.max_expansions {
                 Some(v) if v.value > 0 => v.value,
-                Some(v) => return Err(c.error_at("planner.max_expansions", v, "expected a number > 0")),
+                Some(v) => {
+                    return Err(c.error_at("planner.max_expansions", v, "expected a number > 0"))
+                }
                 None => 200_000,
             },
             via_poses: match &p.via_poses {
                 Some(v) if (1..=8).contains(&v.value) => v.value,
-                Some(v) => return Err(c.error_at("planner.via_poses", v, "expected a number from 1 to 8")),
+                Some(v) => {
+                    return Err(c.error_at("planner.via_poses", v, "expected a number from 1 to 8"))
+                }
                 None => 3,
             },
             max_iterations: match &p.max_iterations {
                 Some(v) if v.value > 0 => v.value,
-                Some(v) => return Err(c.error_at("planner.max_iterations", v, "expected a number > 0")),
+                Some(v) => {
+                    return Err(c.error_at("planner.max_iterations", v, "expected a number > 0"))
+                }
                 None => 3000,
             },
         },
@@ -509,7 +636,10 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
     // Contradictory limits: the goal itself cannot hold the clearance.
     let goal_clearance = case.geometry.clearance(&case.goal);
     if goal_clearance < case.constraints.clearance_m {
-        let at = cs.clearance_mm.as_ref().map(|s| c.error_at("constraints.clearance_mm", s, ""));
+        let at = cs
+            .clearance_mm
+            .as_ref()
+            .map(|s| c.error_at("constraints.clearance_mm", s, ""));
         let message = format!(
             "contradictory limits: the goal's fragment clearance is {:.3} mm (gap {:.3} mm along the axis), below the required clearance {:.3} mm; raise goal.gap_mm or lower constraints.clearance_mm",
             goal_clearance / MM,
@@ -539,43 +669,15 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
         ));
     }
     if let Some(v) = start_eval.violation(&case.constraints) {
-        return Err(c.error_at("displacement", &file.displacement, format!("the start pose violates a limit: {v}")));
+        return Err(c.error_at(
+            "displacement",
+            &file.displacement,
+            format!("the start pose violates a limit: {v}"),
+        ));
     }
     let goal_eval = mech.evaluate(&case.goal);
     if let Some(v) = goal_eval.violation(&case.constraints) {
         return Err(c.error_at("goal", &file.goal, format!("unreachable goal: {v}")));
     }
     Ok(case)
-}
-
-impl FractureCase {
-    /// An experiment that replays `path` on this case's robot and model (inverse dynamics at
-    /// `sample_rate_hz`), in memory; the planners write the same as YAML.
-    pub fn experiment(&self, path: PlannedPath, sample_rate_hz: f64) -> Experiment {
-        Experiment {
-            name: self.name.clone(),
-            description: self.description.clone(),
-            file: self.file.clone(),
-            robot_file: self.robot_file.clone(),
-            model_file: self.model_file.clone(),
-            analysis: Analysis::Inverse,
-            gravity_m_s2: self.gravity_m_s2,
-            robot: self.robot.clone(),
-            model: self.model.clone(),
-            path,
-            sample_rate_hz,
-            checkpoints: Vec::new(),
-            checks: Vec::new(),
-            figures: false,
-            forward: None,
-            calibration: None,
-        }
-    }
-
-    /// The trapezoidal profile whose ramp reaches `speed` at the acceleration `accel`.
-    pub fn profile(speed: f64, accel: f64) -> Profile {
-        Profile::Trapezoidal {
-            accel_time_s: speed / accel,
-        }
-    }
 }

@@ -103,7 +103,12 @@ impl PoseEval {
                 c.max_leg_force_n
             ));
         }
-        for (k, (f, lim)) in self.muscle_forces.iter().zip(&c.max_muscle_force_n).enumerate() {
+        for (k, (f, lim)) in self
+            .muscle_forces
+            .iter()
+            .zip(&c.max_muscle_force_n)
+            .enumerate()
+        {
             if f > lim {
                 return Some(format!("muscle {} force {f:.1} N above {lim:.1} N", k + 1));
             }
@@ -193,12 +198,23 @@ impl<'a> PoseEvaluator<'a> {
             excess: 0.0,
             objective: 0.0,
         };
+        let c = &self.case.constraints;
+        let mut prev: Option<(Pose, f64)> = None;
         for pose in plan.sample_poses(settings.sample_step_m, settings.rotation_length_m_per_rad) {
-            let e = self.evaluate(&pose);
+            let mut e = self.evaluate(&pose);
+            let sampled = e.clearance;
+            if let Some((p, d)) = prev {
+                // The clearance between the samples, bounded below (Lipschitz).
+                e.clearance = self
+                    .case
+                    .geometry
+                    .segment_clearance_bound(&p, &pose, d, sampled);
+            }
+            prev = Some((pose, sampled));
             out.peak_muscle = out.peak_muscle.max(e.peak_muscle());
             out.peak_leg = out.peak_leg.max(e.peak_leg());
             out.min_clearance = out.min_clearance.min(e.clearance);
-            out.excess += e.excess(&self.case.constraints);
+            out.excess += e.excess(c);
         }
         let w = &self.case.objectives;
         out.objective = w.peak_muscle_force_per_n * out.peak_muscle

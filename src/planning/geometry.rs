@@ -83,6 +83,26 @@ impl FractureGeometry {
         }
     }
 
+    /// The largest distance (m) of a distal vertex from A's origin: no point of the distal end
+    /// moves farther than `|Δp| + r_max |θ|` along the geodesic between two poses.
+    pub fn distal_reach(&self) -> f64 {
+        self.distal
+            .vertices
+            .iter()
+            .map(|v| v.norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// A lower bound (m) of the clearance all along the geodesic from `a` to `b`, from the
+    /// clearances `da`, `db` at its ends: the clearance is 1-Lipschitz in the largest point
+    /// displacement, at most `δ = |Δp| + r_max |θ|` along the segment, so
+    /// `min d >= (d_a + d_b - δ) / 2`.
+    pub fn segment_clearance_bound(&self, a: &Pose, b: &Pose, da: f64, db: f64) -> f64 {
+        let theta = (b.rotation * a.rotation.inverse()).angle();
+        let delta = (b.position - a.position).norm() + self.distal_reach() * theta;
+        (0.5 * (da + db - delta)).min(da).min(db)
+    }
+
     /// Distance (m) between the proximal end (fixed in B) and the distal end at `pose` (A in B);
     /// 0 when they touch or overlap.
     pub fn clearance(&self, pose: &Pose) -> f64 {
@@ -99,7 +119,12 @@ impl FractureGeometry {
 }
 
 /// The support point of a body at rotation `rot` and position `pos`, along `d` (in B).
-fn support(body: &FragmentEnd, rot: &Matrix3<f64>, pos: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
+fn support(
+    body: &FragmentEnd,
+    rot: &Matrix3<f64>,
+    pos: &Vector3<f64>,
+    d: &Vector3<f64>,
+) -> Vector3<f64> {
     let local = rot.transpose() * d;
     let mut best = &body.vertices[0];
     let mut best_dot = best.dot(&local);

@@ -50,7 +50,11 @@ pub enum PlannerKind {
 
 impl PlannerKind {
     /// Every planner, in table order.
-    pub const ALL: [PlannerKind; 3] = [PlannerKind::Baseline, PlannerKind::Astar, PlannerKind::Optimize];
+    pub const ALL: [PlannerKind; 3] = [
+        PlannerKind::Baseline,
+        PlannerKind::Astar,
+        PlannerKind::Optimize,
+    ];
 
     /// Its name in file names and tables.
     pub fn name(self) -> &'static str {
@@ -111,7 +115,11 @@ pub fn relative_path(from_dir: &Path, to: &Path) -> Result<String, Error> {
     let bc: Vec<Component> = b.components().collect();
     let common = ac.iter().zip(&bc).take_while(|(x, y)| x == y).count();
     let mut parts: Vec<String> = vec!["..".to_string(); ac.len() - common];
-    parts.extend(bc[common..].iter().map(|c| c.as_os_str().to_string_lossy().into_owned()));
+    parts.extend(
+        bc[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
     Ok(parts.join("/"))
 }
 
@@ -131,7 +139,9 @@ pub fn run_planner(
     let result = match kind {
         PlannerKind::Baseline => baseline(),
         PlannerKind::Astar => astar::plan_astar(case, progress),
-        PlannerKind::Optimize => baseline().and_then(|b| optimize::plan_optimized(case, &b).map(|(p, _)| p)),
+        PlannerKind::Optimize => {
+            baseline().and_then(|b| optimize::plan_optimized(case, &b).map(|(p, _)| p))
+        }
     };
     (result, t0.elapsed().as_secs_f64())
 }
@@ -148,7 +158,10 @@ pub fn plan_case(
     // Nothing is written before every output name is checked against the inputs.
     for kind in planners {
         for suffix in ["", "-forward"] {
-            refuse_input(&out.join(format!("{}-{}{suffix}.yaml", case.name, kind.name())), &[&case.file, &case.robot_file, &case.model_file])?;
+            refuse_input(
+                &out.join(format!("{}-{}{suffix}.yaml", case.name, kind.name())),
+                &[&case.file, &case.robot_file, &case.model_file],
+            )?;
         }
     }
     ensure_dir(out)?;
@@ -184,7 +197,11 @@ pub fn plan_case(
                     refuse_input(&file, &inputs)?;
                     let yaml = experiment_yaml(
                         &format!("{}-{}{suffix}", case.name, kind.name()),
-                        &format!("{} path planned by `reductio plan` for case {}", kind.name(), case.name),
+                        &format!(
+                            "{} path planned by `reductio plan` for case {}",
+                            kind.name(),
+                            case.name
+                        ),
                         &robot,
                         &model,
                         case.gravity_m_s2,
@@ -255,7 +272,12 @@ pub fn comparison_table(report: &PlanReport) -> String {
     for p in &report.planners {
         match &p.replay {
             Some(r) => {
-                let failed: Vec<&str> = r.constraints.iter().filter(|c| !c.held).map(|c| c.name.as_str()).collect();
+                let failed: Vec<&str> = r
+                    .constraints
+                    .iter()
+                    .filter(|c| !c.held)
+                    .map(|c| c.name.as_str())
+                    .collect();
                 let _ = writeln!(
                     t,
                     "| {} | {:.1} | {:.1} | {:.3} | {:.1} | {:.1} | {:.3} | {} |",
@@ -266,7 +288,11 @@ pub fn comparison_table(report: &PlanReport) -> String {
                     r.path_length_mm,
                     r.duration_s,
                     p.planning_time_s,
-                    if r.all_held { "yes".to_string() } else { format!("no: {}", failed.join(", ")) }
+                    if r.all_held {
+                        "yes".to_string()
+                    } else {
+                        format!("no: {}", failed.join(", "))
+                    }
                 );
             }
             None => {
@@ -307,24 +333,46 @@ fn write_outputs(report: &PlanReport, out: &Path, inputs: &[&PathBuf]) -> Result
             .collect()
     };
     let forces = ChartSpec {
-        title: format!("{}: forces along the planned paths (replay, inverse dynamics)", report.case),
+        title: format!(
+            "{}: forces along the planned paths (replay, inverse dynamics)",
+            report.case
+        ),
         panels: vec![
-            Panel::new("Peak muscle force", "Path length (mm, rotations at ρ mm/rad)", "Force (N)", series(1)),
-            Panel::new("Peak rod force", "Path length (mm, rotations at ρ mm/rad)", "Force (N)", series(2)),
+            Panel::new(
+                "Peak muscle force",
+                "Path length (mm, rotations at ρ mm/rad)",
+                "Force (N)",
+                series(1),
+            ),
+            Panel::new(
+                "Peak rod force",
+                "Path length (mm, rotations at ρ mm/rad)",
+                "Force (N)",
+                series(2),
+            ),
         ],
         markers: crate::plots::Markers::None,
         ..ChartSpec::default()
     };
     let clearance = ChartSpec {
-        title: format!("{}: fragment clearance along the planned paths", report.case),
-        panels: vec![Panel::new("Clearance", "Path length (mm, rotations at ρ mm/rad)", "Clearance (mm)", series(3))],
+        title: format!(
+            "{}: fragment clearance along the planned paths",
+            report.case
+        ),
+        panels: vec![Panel::new(
+            "Clearance",
+            "Path length (mm, rotations at ρ mm/rad)",
+            "Clearance (mm)",
+            series(3),
+        )],
         markers: crate::plots::Markers::None,
         width: 1000,
         ..ChartSpec::default()
     };
     if !forces.panels[0].series.is_empty() {
         line_chart(&forces, &out.join("forces-along-path")).map_err(|e| Error::output(out, e))?;
-        line_chart(&clearance, &out.join("clearance-along-path")).map_err(|e| Error::output(out, e))?;
+        line_chart(&clearance, &out.join("clearance-along-path"))
+            .map_err(|e| Error::output(out, e))?;
     }
     Ok(())
 }

@@ -39,7 +39,8 @@ const INITIAL_STEP: f64 = 2.0;
 /// the longest segments split at their geodesic midpoints until there are `wanted`.
 pub fn initial_via_poses(initial: &Plan, wanted: usize, rho: f64) -> Vec<Pose> {
     let mut pts = initial.waypoints.clone();
-    let seg_len = |a: &Pose, b: &Pose| (b.position - a.position).norm() + rho * rotation_between(a, b).norm();
+    let seg_len =
+        |a: &Pose, b: &Pose| (b.position - a.position).norm() + rho * rotation_between(a, b).norm();
     while pts.len() < wanted + 2 {
         let (k, _) = pts
             .windows(2)
@@ -53,7 +54,9 @@ pub fn initial_via_poses(initial: &Plan, wanted: usize, rho: f64) -> Vec<Pose> {
     if interior.len() <= 8 {
         return interior.to_vec();
     }
-    (0..8).map(|i| interior[i * (interior.len() - 1) / 7]).collect()
+    (0..8)
+        .map(|i| interior[i * (interior.len() - 1) / 7])
+        .collect()
 }
 
 /// The path through `via` (offset by `x`) from the case's start to its goal.
@@ -63,11 +66,21 @@ pub fn via_plan(case: &FractureCase, via: &[Pose], x: &[f64]) -> Plan {
         let o = &x[6 * k..6 * k + 6];
         let pose = Pose {
             position: v.position + Vector3::new(o[0], o[1], o[2]) * 1e-3,
-            rotation: UnitQuaternion::from_scaled_axis(Vector3::new(o[3], o[4], o[5]).map(f64::to_radians)) * v.rotation,
+            rotation: UnitQuaternion::from_scaled_axis(
+                Vector3::new(o[3], o[4], o[5]).map(f64::to_radians),
+            ) * v.rotation,
         };
-        plan.push(pose, SegmentKind::Move, &format!("optimised move {}", k + 1));
+        plan.push(
+            pose,
+            SegmentKind::Move,
+            &format!("optimised move {}", k + 1),
+        );
     }
-    plan.push(case.goal, SegmentKind::Move, &format!("optimised move {}", via.len() + 1));
+    plan.push(
+        case.goal,
+        SegmentKind::Move,
+        &format!("optimised move {}", via.len() + 1),
+    );
     plan
 }
 
@@ -93,7 +106,11 @@ impl CostFunction for Cost<'_> {
 /// of cost evaluations.
 pub fn plan_optimized(case: &FractureCase, initial: &Plan) -> Result<(Plan, usize), String> {
     let eval = PoseEvaluator::new(case);
-    let via = initial_via_poses(initial, case.planner.via_poses, case.planner.rotation_length_m_per_rad);
+    let via = initial_via_poses(
+        initial,
+        case.planner.via_poses,
+        case.planner.rotation_length_m_per_rad,
+    );
     let n = 6 * via.len();
     let x0 = vec![0.0; n];
     let mut simplex = vec![x0.clone()];

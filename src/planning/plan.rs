@@ -81,7 +81,9 @@ impl Plan {
     pub fn length(&self, rho: f64) -> f64 {
         self.waypoints
             .windows(2)
-            .map(|w| (w[1].position - w[0].position).norm() + rho * rotation_between(&w[0], &w[1]).norm())
+            .map(|w| {
+                (w[1].position - w[0].position).norm() + rho * rotation_between(&w[0], &w[1]).norm()
+            })
             .sum()
     }
 
@@ -89,7 +91,8 @@ impl Plan {
     pub fn sample_poses(&self, step: f64, rho: f64) -> Vec<Pose> {
         let mut out = vec![self.waypoints[0]];
         for w in self.waypoints.windows(2) {
-            let len = (w[1].position - w[0].position).norm() + rho * rotation_between(&w[0], &w[1]).norm();
+            let len = (w[1].position - w[0].position).norm()
+                + rho * rotation_between(&w[0], &w[1]).norm();
             let n = ((len / step).ceil() as usize).max(1);
             for i in 1..=n {
                 out.push(interpolate(&w[0], &w[1], i as f64 / n as f64));
@@ -138,7 +141,8 @@ fn segment_action(a: &Pose, b: &Pose, kind: SegmentKind, label: &str, c: &Constr
         SegmentKind::Move => {
             let rate = move_rate(dp.norm(), theta.norm(), c);
             // Ramp long enough for both the pivot's and the angular acceleration.
-            let tb = (rate * dp.norm() / c.max_accel_m_s2).max(rate * theta.norm() / c.max_accel_rad_s2);
+            let tb =
+                (rate * dp.norm() / c.max_accel_m_s2).max(rate * theta.norm() / c.max_accel_rad_s2);
             (
                 Motion::Move {
                     translation: dp,
@@ -192,7 +196,10 @@ pub fn experiment_yaml(
     let mut y = String::new();
     let p0 = plan.waypoints[0];
     let a0 = p0.fixed_xyz_angles();
-    let _ = writeln!(y, "# Written by `reductio plan`: a planned reduction path, replayed by `reductio run`.");
+    let _ = writeln!(
+        y,
+        "# Written by `reductio plan`: a planned reduction path, replayed by `reductio run`."
+    );
     let _ = writeln!(y, "name: {}", quote(name));
     let _ = writeln!(y, "description: {}", quote(description));
     let _ = writeln!(y, "robot: {}", quote(robot));
@@ -207,10 +214,17 @@ pub fn experiment_yaml(
     );
     if analysis == ReplayAnalysis::Forward {
         let _ = writeln!(y, "forward:");
-        let _ = writeln!(y, "  drive: {{prescribed-legs: {{baumgarte_rate_rad_s: 50}}}}");
+        let _ = writeln!(
+            y,
+            "  drive: {{prescribed-legs: {{baumgarte_rate_rad_s: 50}}}}"
+        );
         let _ = writeln!(y, "  solver: {{kind: bdf, rtol: 1.0e-8, atol: 1.0e-10}}");
     }
-    let _ = writeln!(y, "gravity_m_s2: [{}, {}, {}]", gravity[0], gravity[1], gravity[2]);
+    let _ = writeln!(
+        y,
+        "gravity_m_s2: [{}, {}, {}]",
+        gravity[0], gravity[1], gravity[2]
+    );
     let _ = writeln!(
         y,
         "start_pose: {{translation_mm: [{}, {}, {}], rotation_deg: [{}, {}, {}]}}",
@@ -221,7 +235,10 @@ pub fn experiment_yaml(
         a0[1].to_degrees(),
         a0[2].to_degrees()
     );
-    let _ = writeln!(y, "pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre");
+    let _ = writeln!(
+        y,
+        "pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre"
+    );
     let _ = writeln!(y, "sample_rate_hz: 100");
     let _ = writeln!(y, "outputs: {{figures: false}}");
     let _ = writeln!(y, "actions:");

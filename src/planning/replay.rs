@@ -67,7 +67,11 @@ impl Tracker {
             name: name.into(),
             limit,
             unit,
-            worst: if upper { f64::NEG_INFINITY } else { f64::INFINITY },
+            worst: if upper {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            },
             first: None,
             upper,
         }
@@ -109,8 +113,18 @@ pub fn check_replay(
     let c = &case.constraints;
     let rho = case.planner.rotation_length_m_per_rad;
     let mut clearance = Tracker::new("fragment clearance", c.clearance_m, "mm", false);
-    let mut stroke_lo = Tracker::new("leg length >= stroke minimum", c.leg_length_m[0], "mm", false);
-    let mut stroke_hi = Tracker::new("leg length <= stroke maximum", c.leg_length_m[1], "mm", true);
+    let mut stroke_lo = Tracker::new(
+        "leg length >= stroke minimum",
+        c.leg_length_m[0],
+        "mm",
+        false,
+    );
+    let mut stroke_hi = Tracker::new(
+        "leg length <= stroke maximum",
+        c.leg_length_m[1],
+        "mm",
+        true,
+    );
     let mut leg_force = Tracker::new("leg force", c.max_leg_force_n, "N", true);
     let mut condition = Tracker::new("Jacobian condition", c.max_jacobian_condition, "", true);
     let mut muscle: Vec<Tracker> = case
@@ -121,11 +135,26 @@ pub fn check_replay(
         .map(|(m, &lim)| Tracker::new(format!("{} force", m.name), lim, "N", true))
         .collect();
     let mut traction = Tracker::new("resultant traction", c.max_traction_n, "N", true);
-    let mut speed = Tracker::new("speed of the fracture centre", c.max_speed_m_s, "mm/s", true);
+    let mut speed = Tracker::new(
+        "speed of the fracture centre",
+        c.max_speed_m_s,
+        "mm/s",
+        true,
+    );
     let mut ang_speed = Tracker::new("angular speed", c.max_speed_rad_s, "deg/s", true);
-    let mut accel = Tracker::new("acceleration of the fracture centre", c.max_accel_m_s2, "mm/s²", true);
+    let mut accel = Tracker::new(
+        "acceleration of the fracture centre",
+        c.max_accel_m_s2,
+        "mm/s²",
+        true,
+    );
     let mut ang_accel = Tracker::new("angular acceleration", c.max_accel_rad_s2, "deg/s²", true);
-    let mut goal = Tracker::new("final pose at the goal (position + ρ·angle error)", 1e-6, "mm", true);
+    let mut goal = Tracker::new(
+        "final pose at the goal (position + ρ·angle error)",
+        1e-6,
+        "mm",
+        true,
+    );
 
     let (mut peak_muscle, mut peak_rod, mut length) = (0.0f64, 0.0f64, 0.0);
     let run_error = results.as_ref().err().map(|e| e.to_string());
@@ -152,7 +181,8 @@ pub fn check_replay(
             ang_accel.see(t, m.accel.angular.norm());
             if i > 0 {
                 let p = &r.samples[i - 1].pose;
-                length += (s.pose.position - p.position).norm() + rho * rotation_between(p, &s.pose).norm();
+                length += (s.pose.position - p.position).norm()
+                    + rho * rotation_between(p, &s.pose).norm();
             }
         }
         if let Some(last) = r.samples.last() {
