@@ -319,8 +319,14 @@ impl Graph for ReductionLattice<'_> {
                     .collect();
                 let d: Vec<f64> = poses.iter().map(|p| g.clearance(p)).collect();
                 let clear = (1..poses.len()).all(|i| {
-                    g.segment_clearance_bound(&poses[i - 1], &poses[i], d[i - 1], d[i])
-                        >= self.case.constraints.clearance_m
+                    g.segment_clearance(
+                        &poses[i - 1],
+                        &poses[i],
+                        d[i - 1],
+                        d[i],
+                        self.case.constraints.clearance_m,
+                        10,
+                    ) >= self.case.constraints.clearance_m
                 });
                 if !clear {
                     continue;

@@ -61,9 +61,10 @@ fn clears(case: &FractureCase, plan: &Plan) -> bool {
     let poses = plan.sample_poses(s.sample_step_m, s.rotation_length_m_per_rad);
     let d: Vec<f64> = poses.iter().map(|p| case.geometry.clearance(p)).collect();
     (1..poses.len()).all(|i| {
+        let c = case.constraints.clearance_m;
         case.geometry
-            .segment_clearance_bound(&poses[i - 1], &poses[i], d[i - 1], d[i])
-            >= case.constraints.clearance_m
+            .segment_clearance(&poses[i - 1], &poses[i], d[i - 1], d[i], c, 10)
+            >= c
     })
 }
 

@@ -90,13 +90,13 @@ impl PoseEval {
                 ));
             }
         }
-        if !(self.condition <= c.max_jacobian_condition) {
+        if self.condition.is_nan() || self.condition > c.max_jacobian_condition {
             return Some(format!(
                 "Jacobian condition {:.3e} above {:.3e}",
                 self.condition, c.max_jacobian_condition
             ));
         }
-        if !(self.peak_leg() <= c.max_leg_force_n) {
+        if self.peak_leg().is_nan() || self.peak_leg() > c.max_leg_force_n {
             return Some(format!(
                 "leg force {:.1} N above {:.1} N",
                 self.peak_leg(),
@@ -204,11 +204,12 @@ impl<'a> PoseEvaluator<'a> {
             let mut e = self.evaluate(&pose);
             let sampled = e.clearance;
             if let Some((p, d)) = prev {
-                // The clearance between the samples, bounded below (Lipschitz).
-                e.clearance = self
-                    .case
-                    .geometry
-                    .segment_clearance_bound(&p, &pose, d, sampled);
+                // The clearance between the samples, bounded below (Lipschitz, refined by
+                // bisection near the limit).
+                e.clearance =
+                    self.case
+                        .geometry
+                        .segment_clearance(&p, &pose, d, sampled, c.clearance_m, 10);
             }
             prev = Some((pose, sampled));
             out.peak_muscle = out.peak_muscle.max(e.peak_muscle());

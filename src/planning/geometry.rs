@@ -103,6 +103,33 @@ impl FractureGeometry {
         (0.5 * (da + db - delta)).min(da).min(db)
     }
 
+    /// A lower bound (m) of the clearance along the geodesic from `a` to `b`, refined by
+    /// bisection (at most `depth` levels) wherever [`Self::segment_clearance_bound`] falls
+    /// below `required` while the sampled clearances do not: conservative advancement, so a
+    /// segment that starts close to the limit can still be shown clear.
+    pub fn segment_clearance(
+        &self,
+        a: &Pose,
+        b: &Pose,
+        da: f64,
+        db: f64,
+        required: f64,
+        depth: u32,
+    ) -> f64 {
+        let bound = self.segment_clearance_bound(a, b, da, db);
+        if bound >= required || depth == 0 || da.min(db) < required {
+            return bound;
+        }
+        let theta = (b.rotation * a.rotation.inverse()).scaled_axis();
+        let mid = Pose {
+            position: (a.position + b.position) * 0.5,
+            rotation: nalgebra::UnitQuaternion::from_scaled_axis(theta * 0.5) * a.rotation,
+        };
+        let dm = self.clearance(&mid);
+        self.segment_clearance(a, &mid, da, dm, required, depth - 1)
+            .min(self.segment_clearance(&mid, b, dm, db, required, depth - 1))
+    }
+
     /// Distance (m) between the proximal end (fixed in B) and the distal end at `pose` (A in B);
     /// 0 when they touch or overlap.
     pub fn clearance(&self, pose: &Pose) -> f64 {
@@ -183,7 +210,7 @@ fn affine_closest(points: &[Vector3<f64>], idx: &[usize]) -> Option<(Vector3<f64
     }
     let scale = (0..m).map(|i| g[(i, i)]).fold(0.0, f64::max);
     let det = g.determinant();
-    if !(det.abs() > 1e-12 * scale.powi(m as i32)) {
+    if det.is_nan() || det.abs() <= 1e-12 * scale.powi(m as i32) {
         return None;
     }
     let mu = g.lu().solve(&rhs)?;

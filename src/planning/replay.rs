@@ -82,10 +82,10 @@ impl Tracker {
         let tol = 1e-9 * self.limit.abs().max(1e-12);
         let bad = if self.upper {
             self.worst = self.worst.max(value);
-            !(value <= self.limit + tol)
+            value.is_nan() || value > self.limit + tol
         } else {
             self.worst = self.worst.min(value);
-            !(value >= self.limit - tol)
+            value.is_nan() || value < self.limit - tol
         };
         if bad && self.first.is_none() {
             self.first = Some(time);
