@@ -24,7 +24,7 @@ pub mod optimize;
 pub mod plan;
 pub mod replay;
 
-use crate::config::experiment::load_experiment;
+use crate::config::experiment::Experiment;
 use crate::error::{Error, InputError};
 use crate::output::{ensure_dir, write_atomic};
 use crate::plots::{line_chart, ChartSpec, Panel, Series};
@@ -213,8 +213,8 @@ pub fn plan_case(
                     outcome.experiments.push(file);
                 }
                 // The replay: the written file, loaded and run as `reductio run` does.
-                let exp = load_experiment(&outcome.experiments[0])?;
-                let results = crate::runner::run_inverse(&exp, |_, _| {});
+                let exp = Experiment::load(&outcome.experiments[0])?;
+                let results = exp.run().map(|r| r.series);
                 let report = check_replay(case, &exp, &results);
                 if let Ok(r) = &results {
                     let rho = case.planner.rotation_length_m_per_rad;

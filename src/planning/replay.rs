@@ -10,8 +10,8 @@
 use super::case::FractureCase;
 use super::plan::rotation_between;
 use crate::config::experiment::Experiment;
-use crate::error::NumericalError;
-use crate::runner::RunResults;
+use crate::error::{Error, NumericalError};
+use crate::runner::SampleSeries;
 use serde::Serialize;
 
 /// One constraint on the replay.
@@ -108,7 +108,7 @@ impl Tracker {
 pub fn check_replay(
     case: &FractureCase,
     exp: &Experiment,
-    results: &Result<RunResults, NumericalError>,
+    results: &Result<SampleSeries, Error>,
 ) -> ReplayReport {
     let c = &case.constraints;
     let rho = case.planner.rotation_length_m_per_rad;
@@ -194,11 +194,13 @@ pub fn check_replay(
     // A stopped run fails the constraint that stopped it.
     if let Err(e) = results {
         match e {
-            NumericalError::LegOutOfStroke { time, .. } => {
+            Error::Numerical(NumericalError::LegOutOfStroke { time, .. }) => {
                 stroke_lo.see(*time, f64::NEG_INFINITY);
                 stroke_hi.see(*time, f64::INFINITY);
             }
-            NumericalError::SingularJacobian { time, .. } => condition.see(*time, f64::INFINITY),
+            Error::Numerical(NumericalError::SingularJacobian { time, .. }) => {
+                condition.see(*time, f64::INFINITY)
+            }
             _ => {}
         }
     }
