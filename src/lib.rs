@@ -23,6 +23,7 @@
 //! - [`report`]: the reproduction report (`paper/README.md`).
 //! - [`bench`]: work-precision and cost-growth benchmarks (`reductio bench`).
 //! - [`variability`]: patient variability: study files, Monte Carlo populations, shards, merge.
+//! - [`planning`]: reduction-path planning (`reductio plan`): fracture cases, planners, replay checks.
 //! - [`cli`]: the command line's `run` (progress display, terminal text); nothing calls it but
 //!   the binary.
 //!
@@ -51,6 +52,7 @@ pub mod muscle;
 pub mod osim;
 pub mod output;
 pub mod path;
+pub mod planning;
 pub mod plots;
 pub mod progress;
 pub mod quadrature;
