@@ -2,7 +2,6 @@
 //! (`samples.csv`, `bands.bin`), so an unsharded run and a merge of shards write the same bytes.
 
 use crate::error::Error;
-use crate::path::Motion;
 use serde::Serialize;
 use std::collections::HashMap;
 use std::path::Path;
@@ -317,10 +316,7 @@ pub fn finalize(dir: &Path, study: &Study) -> Result<(), Error> {
     }
     w.write_record(&head).map_err(|e| bad(dir, e))?;
     for (t, s) in nominal_run.samples.iter().enumerate() {
-        let (kind, unit, scale) = match exp.path.actions[s.action].motion {
-            Motion::Translate(_) => ("translate", "mm", 1e3),
-            Motion::Rotate(_) => ("rotate", "deg", 1f64.to_degrees()),
-        };
+        let (kind, unit, scale) = crate::runner::progress_unit(&exp.path.actions[s.action].motion);
         let mut row = vec![
             s.time.to_string(),
             (s.action + 1).to_string(),
