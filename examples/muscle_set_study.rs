@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! cargo run --release --example muscle_set_study -- \
-//!     experiments/paper-table1.yaml models/femur-lower-middle-12.yaml paper
+//!     experiments/paper-table1-gait2392.yaml models/femur-lower-middle-12.yaml paper
 //! ```
 //!
 //! writes `paper/muscle-set-study.md`. Every candidate set is a subset of the 12-muscle model (all
@@ -197,6 +197,7 @@ fn study_one(exp: &Experiment, base: &Model, cand: &Candidate) -> Result<Row, St
         let report = fit(&FitProblem {
             experiment: exp,
             base_model: base,
+            base_robot: None,
             parameters: &cand.parameters,
             targets: &targets,
             tolerance: TOLERANCE,

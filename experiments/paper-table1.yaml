@@ -1,16 +1,19 @@
 # Li et al. 2015, Table 1: the reduction path of a lower-middle femoral shaft fracture.
 name: paper-table1
 description: >-
-  Table 1 of Li et al. 2015 on the paper's likely 8 gait2392 muscles (calibrated) and the default hexapod, inverse
-  dynamics. Rotations pivot about the distal fragment's fracture end (A's origin). Speeds as in
-  the paper, with 0.5 s acceleration ramps instead of the paper's velocity steps.
-robot: ../models/hexapod-default.yaml
-model: ../models/femur-lower-middle-8b-calibrated.yaml   # written by `reductio calibrate` (below)
+  Identified reproduction of Table 1 of Li et al. 2015: Rajagopal 2016 parameters of the paper's likely 8 muscles on
+  straight lines, the robot as the paper built it (platform beside the thigh, bone held by a fixing support), inverse
+  dynamics. Two declared parameters (the support offset and one global rest-length factor) are fitted to the two 20 mm
+  values only (600 N rod, 230 N short head); every other number is a prediction. Rotations pivot about the distal
+  fragment's fracture end (A's origin). Speeds as in the paper, with 0.5 s acceleration ramps instead of velocity steps.
+robot: ../models/hexapod-support-arm-identified.yaml          # written by `reductio calibrate` (below)
+model: ../models/femur-lower-middle-rajagopal-identified.yaml   # written by `reductio calibrate` (below)
 analysis: inverse
 gravity_m_s2: [0, 0, -9.81]   # supine patient: Z (anterior) is up
 start_pose: {translation_mm: [0, 0, 0], rotation_deg: [0, 0, 0]}
 pivot_in_platform_mm: [0, 0, 0]
 sample_rate_hz: 100
+sequence: cumulative   # Table 1 read as one path; experiments/paper-table1-independent.yaml reads it the other way
 profile: {trapezoidal: {accel_time_s: 0.5}}
 actions:
   - translate: {label: "stretch along the axis (-X)", axis: [-1, 0, 0], amount_mm: 20, speed_mm_s: 5}
@@ -23,23 +26,29 @@ checkpoints:
 checks:
   - peak-leg-force: {name: "peak rod force at 10 mm of stretch (paper: about 200 N)", at: stretch-10mm, target_n: 200, rel_tol: 0.15}
   - peak-leg-force: {name: "peak rod force at 20 mm of stretch (paper: about 600 N)", at: stretch-20mm, target_n: 600, rel_tol: 0.10}
-  - peak-muscle-force: {name: "peak muscle force at 10 mm (paper: about 80 N, biceps femoris short head)", at: stretch-10mm, target_n: 80, rel_tol: 0.15, muscle: bifemsh_r}
-  - peak-muscle-force: {name: "peak muscle force at 20 mm (paper: about 230 N, biceps femoris short head)", at: stretch-20mm, target_n: 230, rel_tol: 0.10, muscle: bifemsh_r}
+  - peak-muscle-force: {name: "peak muscle force at 10 mm (paper: about 80 N, biceps femoris short head)", at: stretch-10mm, target_n: 80, rel_tol: 0.15, muscle: bfsh_r}
+  - peak-muscle-force: {name: "peak muscle force at 20 mm (paper: about 230 N, biceps femoris short head)", at: stretch-20mm, target_n: 230, rel_tol: 0.10, muscle: bfsh_r}
   - growth-order: {name: "force growth: stretch fastest, rotation normal to the axis next, translation and axial rotation slowest", order: [[1], [3], [2, 4]]}
-  - dominant-muscle: {name: "biceps femoris long head largest during the translation and rotation actions", actions: [2, 3, 4], muscle: bifemlh_r}
-# `reductio calibrate experiments/paper-table1.yaml` fits the contracture factor of the base model
-# to the paper's 20 mm peak muscle force and writes the calibrated model `model:` points at.
-# The 20 mm rod force (600 N) is NOT a target: the ratio rod force / muscle force is set by the
-# robot geometry (which the paper does not give) and by which muscles are taut, and
-# paper/muscle-set-study.md shows that no pair of global muscle factors reaches both 20 mm values
-# with this hexapod (best residuals -0.62 / +0.17); fitting F0 to the rod force would only distort
-# the muscle forces. The rod checks stay above as predictions and fail honestly.
+  - dominant-muscle: {name: "biceps femoris long head largest during the translation and rotation actions", actions: [2, 3, 4], muscle: bflh_r}
+# `reductio calibrate experiments/paper-table1.yaml` fits the two parameters below to the two 20 mm
+# values and writes the fitted robot and model that `robot:` and `model:` point at. FITTED: the
+# support offset (250 mm nominal, factor in [0.4, 2.0]) and a global rest-length factor on L0 and
+# L_ts of every muscle. PREDICTED: both 10 mm values, which muscle carries each peak, the growth
+# order and the dominant muscle of actions 2-4. The smallest set: with the support alone the 20 mm
+# muscle peak stays at 347 N; with the support and a short-head-only slack factor semimembranosus
+# (L0 69 mm) carries 317 N at 20 mm. No third parameter can be identified from two values; the
+# 10 mm short-head value is set by its (F0, L0), and paper/README.md's feasibility map shows that
+# Rajagopal's (557 N, 110 mm) lies outside the region that gives 80 N at 10 mm.
 calibration:
-  base_model: ../models/femur-lower-middle-8b.yaml
-  writes: ../models/femur-lower-middle-8b-calibrated.yaml
+  base_model: ../models/femur-lower-middle-rajagopal-straight.yaml
+  writes: ../models/femur-lower-middle-rajagopal-identified.yaml
+  base_robot: ../models/hexapod-support-arm.yaml
+  writes_robot: ../models/hexapod-support-arm-identified.yaml
   parameters:
-    - {name: contracture, kind: rest-length-factor, initial: 1.0, min: 0.7, max: 1.1}
+    - {name: support, kind: support-offset-factor, initial: 1.0, min: 0.4, max: 2.0}
+    - {name: contracture, kind: rest-length-factor, initial: 1.0, min: 0.8, max: 1.3}
   targets:
+    - "peak rod force at 20 mm of stretch (paper: about 600 N)"
     - "peak muscle force at 20 mm (paper: about 230 N, biceps femoris short head)"
   tolerance: 0.005
   max_iterations: 400

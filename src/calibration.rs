@@ -1,4 +1,5 @@
-//! `reductio calibrate`: fit declared muscle-parameter factors to declared force targets.
+//! `reductio calibrate`: fit declared muscle-parameter and robot (fixing-support offset) factors
+//! to declared force targets.
 //!
 //! Each evaluation applies the factors to the base model (see
 //! [`crate::config::calibration::apply_parameters`]), solves inverse dynamics at the experiment's
@@ -24,9 +25,10 @@
 //! The fit is *reached* when every |residual| is at most the declared tolerance; the simplex stops
 //! earlier than that only by its iteration cap, or when its cost spread falls below 1e-20.
 
-use crate::config::calibration::{apply_parameters, Parameter};
+use crate::config::calibration::{apply_parameters, apply_robot_parameters, Parameter};
 use crate::config::experiment::{Check, Experiment};
 use crate::config::model::{CalibrationRecord, FittedParameter, Model, TargetResidual};
+use crate::config::robot::Robot;
 use crate::error::{Error, NumericalError};
 use crate::runner;
 use argmin::core::{CostFunction, Executor, State};
@@ -45,6 +47,8 @@ pub struct FitProblem<'a> {
     pub experiment: &'a Experiment,
     /// The model the factors apply to.
     pub base_model: &'a Model,
+    /// The robot the robot factors apply to (`None`: the experiment's robot, no robot factor).
+    pub base_robot: Option<&'a Robot>,
     /// The fitted factors.
     pub parameters: &'a [Parameter],
     /// Indices of the target checks in `experiment.checks` (value checks only).
@@ -166,6 +170,9 @@ pub fn residuals(
 ) -> Result<Vec<TargetResidual>, NumericalError> {
     let mut exp = problem.experiment.clone();
     exp.model = apply_parameters(problem.base_model, problem.parameters, values);
+    if let Some(robot) = problem.base_robot {
+        exp.robot = apply_robot_parameters(robot, problem.parameters, values);
+    }
     let results = runner::run_checkpoints(&exp)?;
     Ok(problem
         .targets

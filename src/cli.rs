@@ -110,10 +110,49 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
         l.stroke_mm[1],
         l.max_jacobian_condition
     );
-    for c in &summary.checks {
+    // Which values were fitted: the calibration targets of the experiment (when the model and
+    // robot it runs are the ones its calibration writes); every other check is a prediction.
+    let fitted: Vec<&str> = match &exp.calibration {
+        Some(cal) if cal.writes == exp.model_file => cal
+            .targets
+            .iter()
+            .filter_map(|&k| exp.checks.get(k).map(check_name))
+            .collect(),
+        _ => Vec::new(),
+    };
+    if let Some(record) = &exp.model.calibration {
+        let params = record
+            .parameters
+            .iter()
+            .map(|p| format!("{} ({}, {}) = {:.5}", p.name, p.kind, p.muscles, p.value))
+            .collect::<Vec<_>>()
+            .join(", ");
         let _ = writeln!(
             text,
-            "  check {}: {}: expected {}; got {}",
+            "  fitted ({} parameters, by `{}`): {params}",
+            record.parameters.len(),
+            record.command
+        );
+    }
+    if let Some(s) = &exp.robot.fixing_support {
+        let _ = writeln!(
+            text,
+            "  fixing support: offset ({:.1}, {:.1}, {:.1}) mm, |offset| {:.1} mm",
+            s.offset_m[0] * 1e3,
+            s.offset_m[1] * 1e3,
+            s.offset_m[2] * 1e3,
+            nalgebra::Vector3::from(s.offset_m).norm() * 1e3
+        );
+    }
+    for c in &summary.checks {
+        let role = if fitted.contains(&c.name.as_str()) {
+            "fitted"
+        } else {
+            "predicted"
+        };
+        let _ = writeln!(
+            text,
+            "  check {} [{role}]: {}: expected {}; got {}",
             if c.passed { "PASS" } else { "FAIL" },
             c.name,
             c.expected,
@@ -157,6 +196,36 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
                 .map_err(|e| Error::output(&out_dir, e))?;
         files.extend(written);
     }
+    if exp.figures {
+        let mut poses = vec![(
+            "start pose".to_string(),
+            results.samples.first().map_or(exp.path.start, |s| s.pose),
+        )];
+        for (cp, &k) in exp.checkpoints.iter().zip(&results.checkpoint_samples) {
+            poses.push((cp.name.clone(), results.samples[k].pose));
+        }
+        let scene = crate::plots::SetupScene {
+            robot: exp.robot.name.clone(),
+            geometry: exp.robot.geometry.clone(),
+            has_support: exp.robot.fixing_support.is_some(),
+            muscles: exp
+                .model
+                .muscles
+                .iter()
+                .map(|m| {
+                    (
+                        m.name.clone(),
+                        nalgebra::Vector3::from(m.proximal_in_b_m),
+                        nalgebra::Vector3::from(m.distal_in_a_m),
+                    )
+                })
+                .collect(),
+            poses,
+        };
+        let written = crate::plots::write_setup_figure(&scene, &out_dir.join("setup"))
+            .map_err(|e| Error::output(&out_dir, e))?;
+        files.extend(written);
+    }
     for f in &files {
         let _ = writeln!(text, "  wrote {}", f.display());
     }
@@ -165,6 +234,19 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
         all_checks_passed: summary.all_checks_passed,
         files,
     })
+}
+
+/// The declared name of a check.
+fn check_name(c: &crate::config::experiment::Check) -> &str {
+    use crate::config::experiment::Check;
+    match c {
+        Check::PeakLegForce { name, .. }
+        | Check::PeakMuscleForce { name, .. }
+        | Check::DominantMuscle { name, .. }
+        | Check::GrowthOrder { name, .. }
+        | Check::InverseConsistency { name, .. }
+        | Check::MaxTrackingError { name, .. } => name,
+    }
 }
 
 /// What `reductio calibrate` did.
@@ -193,6 +275,7 @@ pub fn calibrate_experiment(path: &Path, out: Option<&Path>) -> Result<Calibrate
     let problem = crate::calibration::FitProblem {
         experiment: &exp,
         base_model: &cal.base_model,
+        base_robot: cal.robot.as_ref().map(|r| &r.base_robot),
         parameters: &cal.parameters,
         targets: &cal.targets,
         tolerance: cal.tolerance,
@@ -242,11 +325,60 @@ pub fn calibrate_experiment(path: &Path, out: Option<&Path>) -> Result<Calibrate
     if let Some(dir) = cal.writes.parent() {
         output::ensure_dir(dir)?;
     }
+    let robot_yaml = match &cal.robot {
+        None => None,
+        Some(rc) => {
+            let mut robot = crate::config::calibration::apply_robot_parameters(
+                &rc.base_robot,
+                &cal.parameters,
+                &fit.values(),
+            );
+            robot.name = format!("{}-calibrated", rc.base_robot.name);
+            robot.source = format!(
+                "{} Fixing-support offset fitted by `reductio calibrate {}` (base robot {}).",
+                rc.base_robot.source,
+                display(path),
+                display(&rc.base_robot_file)
+            );
+            let record = fit.record(
+                format!("reductio calibrate {}", display(path)),
+                &display(path),
+                &display(&cal.base_model_file),
+            );
+            let robot_header = header.replace(
+                &format!("Base model: {}.", display(&cal.base_model_file)),
+                &format!(
+                    "Base robot: {} (joints below in its robot frame S, unchanged; only \
+                     fixing_support.offset_mm is fitted).",
+                    display(&rc.base_robot_file)
+                ),
+            );
+            let text = robot
+                .to_yaml(
+                    &robot_header,
+                    &format!(
+                        "{} with the fixing-support offset fitted by reductio calibrate",
+                        rc.base_robot.name
+                    ),
+                    Some(&record),
+                )
+                .map_err(|e| Error::output(&rc.writes, e))?;
+            Some((rc.writes.clone(), text))
+        }
+    };
     write_atomic(&cal.writes, yaml.as_bytes())?;
+    let mut files = vec![cal.writes.clone()];
+    if let Some((file, text)) = &robot_yaml {
+        if let Some(dir) = file.parent() {
+            output::ensure_dir(dir)?;
+        }
+        write_atomic(file, text.as_bytes())?;
+        files.push(file.clone());
+    }
     let json_path = out_dir.join("calibration.json");
     write_atomic(&json_path, &json)?;
     let mut text = fit.text();
-    let files = vec![cal.writes.clone(), json_path];
+    files.push(json_path);
     for f in &files {
         let _ = writeln!(text, "  wrote {}", f.display());
     }

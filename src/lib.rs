@@ -25,6 +25,7 @@ pub mod cli;
 pub mod config;
 pub mod dae;
 pub mod error;
+pub mod feasibility;
 pub mod mechanics;
 pub mod muscle;
 pub mod osim;

@@ -42,6 +42,9 @@ enum Command {
         /// Output directory (default: paper).
         #[arg(long, default_value = "paper")]
         out: PathBuf,
+        /// Further experiments to report side by side (repeatable).
+        #[arg(long = "variant")]
+        variants: Vec<PathBuf>,
     },
     /// Import an OpenSim model (.osim) as a reductio musculoskeletal model YAML.
     ///
@@ -124,7 +127,11 @@ fn main() -> ExitCode {
     let code = match cli.command {
         Command::Run { experiment, out } => run(&experiment, out.as_deref()),
         Command::Calibrate { experiment, out } => calibrate(&experiment, out.as_deref()),
-        Command::Report { experiment, out } => report(&experiment, &out),
+        Command::Report {
+            experiment,
+            out,
+            variants,
+        } => report(&experiment, &out, &variants),
         Command::Validate { file } => validate(&file),
         Command::Bench {
             experiment,
@@ -249,8 +256,8 @@ fn calibrate(path: &Path, out: Option<&Path>) -> i32 {
     }
 }
 
-fn report(path: &Path, out: &Path) -> i32 {
-    match reductio::report::write_report(path, out) {
+fn report(path: &Path, out: &Path, variants: &[PathBuf]) -> i32 {
+    match reductio::report::write_report(path, out, variants) {
         Ok(outcome) => {
             for f in &outcome.files {
                 println!("wrote {}", f.display());

@@ -177,6 +177,8 @@ pub struct PlannedPath {
     pub pivot: Vector3<f64>,
     /// The actions in order.
     pub actions: Vec<Action>,
+    /// How the actions combine.
+    pub sequence: Sequence,
     /// Pose at the start of each action (derived).
     action_starts: Vec<Pose>,
     /// Start time of each action, plus the end time (s).
@@ -192,13 +194,36 @@ pub struct Sample {
     pub action: usize,
 }
 
+/// How the actions of a path combine (Table 1 can be read either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sequence {
+    /// One after another: each action starts where the previous one ended (default).
+    #[default]
+    Cumulative,
+    /// Each action from the common start pose: the pose jumps back to the start at every action
+    /// boundary (inverse dynamics only; Figs. 4-7 of the paper plot each action from zero).
+    Independent,
+}
+
 impl PlannedPath {
-    /// Build a path; action start poses and times are derived here.
+    /// Build a cumulative path; action start poses and times are derived here.
     pub fn new(start: Pose, pivot: Vector3<f64>, actions: Vec<Action>) -> Self {
+        Self::with_sequence(start, pivot, actions, Sequence::Cumulative)
+    }
+
+    /// Build a path whose actions combine as `sequence` says.
+    pub fn with_sequence(
+        start: Pose,
+        pivot: Vector3<f64>,
+        actions: Vec<Action>,
+        sequence: Sequence,
+    ) -> Self {
         let mut path = PlannedPath {
             start,
             pivot,
             actions,
+            sequence,
             action_starts: Vec::new(),
             times: vec![0.0],
         };
@@ -206,7 +231,9 @@ impl PlannedPath {
         for k in 0..path.actions.len() {
             path.action_starts.push(pose);
             let duration = path.actions[k].duration();
-            pose = path.pose_in_action(k, duration).pose;
+            if sequence == Sequence::Cumulative {
+                pose = path.pose_in_action(k, duration).pose;
+            }
             let end = path.times[k] + duration;
             path.times.push(end);
         }

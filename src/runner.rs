@@ -517,6 +517,10 @@ pub struct ActionSummary {
     pub leg_force_growth_n_per_s: f64,
     /// Growth of the peak muscle force over the action per second (N/s).
     pub muscle_force_growth_n_per_s: f64,
+    /// How fast the peak leg force varies over the action, the measure the paper's words imply
+    /// ("the variations of the forces are the most obvious / the slowest"): the magnitude of its
+    /// change, (max_t - min_t of max_i |F_a,i|) / duration (N/s). The growth-order check uses it.
+    pub leg_force_change_n_per_s: f64,
 }
 
 /// Unit name and scale from SI for an action's progress.
@@ -570,6 +574,19 @@ pub fn summarize_actions(exp: &Experiment, results: &RunResults) -> Vec<ActionSu
                 peak_muscle: exp.model.muscles[peak_muscle.1].name.clone(),
                 leg_force_growth_n_per_s: growth(&|s| s.peak_leg().0),
                 muscle_force_growth_n_per_s: growth(&|s| s.peak_muscle().0),
+                leg_force_change_n_per_s: {
+                    let (lo, hi) = in_action
+                        .iter()
+                        .map(|s| s.peak_leg().0)
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| {
+                            (lo.min(f), hi.max(f))
+                        });
+                    if duration > 0.0 && hi >= lo {
+                        (hi - lo) / duration
+                    } else {
+                        0.0
+                    }
+                },
             }
         })
         .collect()
@@ -727,7 +744,7 @@ pub fn evaluate_checks(
                 }
             }
             Check::GrowthOrder { name, order } => {
-                let rate = |a: usize| actions[a].leg_force_growth_n_per_s;
+                let rate = |a: usize| actions[a].leg_force_change_n_per_s;
                 let passed = order.windows(2).all(|w| {
                     w[0].iter()
                         .all(|&fast| w[1].iter().all(|&slow| rate(fast) > rate(slow)))
@@ -746,13 +763,16 @@ pub fn evaluate_checks(
                 };
                 let measured = actions
                     .iter()
-                    .map(|a| format!("action {}: {:.1} N/s", a.action, a.leg_force_growth_n_per_s))
+                    .map(|a| format!("action {}: {:.1} N/s", a.action, a.leg_force_change_n_per_s))
                     .collect::<Vec<_>>()
                     .join("; ");
                 CheckOutcome {
                     name: name.clone(),
                     kind: "growth-order",
-                    expected: format!("peak leg force growth rate ordered {}", describe(order)),
+                    expected: format!(
+                        "rate of change of the peak leg force (max - min over the action, per second) ordered {}",
+                        describe(order)
+                    ),
                     measured,
                     target: None,
                     tolerance: None,

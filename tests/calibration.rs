@@ -13,7 +13,7 @@ fn root() -> PathBuf {
 }
 
 fn paper() -> Experiment {
-    load_experiment_for_calibration(&root().join("experiments/paper-table1.yaml"))
+    load_experiment_for_calibration(&root().join("experiments/paper-table1-gait2392.yaml"))
         .expect("paper experiment loads")
 }
 
@@ -36,6 +36,7 @@ fn synthetic(params: &[Parameter], true_values: &[f64], targets: &[usize]) -> Ex
     let problem = FitProblem {
         experiment: &exp,
         base_model: &cal.base_model,
+        base_robot: None,
         parameters: params,
         targets,
         tolerance: 1e-3,
@@ -85,6 +86,7 @@ fn the_fit_recovers_a_contracture_factor_from_its_own_forces() {
     let report = fit(&FitProblem {
         experiment: &exp,
         base_model: &cal.base_model,
+        base_robot: None,
         parameters: &params,
         targets: &targets,
         tolerance: 1e-4,
@@ -120,6 +122,7 @@ fn two_factors_are_recovered_from_two_targets() {
     let report = fit(&FitProblem {
         experiment: &exp,
         base_model: &cal.base_model,
+        base_robot: None,
         parameters: &params,
         targets: &targets,
         tolerance: 1e-4,
@@ -149,6 +152,7 @@ fn bounds_hold_when_the_truth_lies_outside_them() {
     let report = fit(&FitProblem {
         experiment: &exp,
         base_model: &cal.base_model,
+        base_robot: None,
         parameters: &bounded,
         targets: &targets,
         tolerance: 1e-3,
@@ -194,7 +198,7 @@ fn temp_case(edit: impl Fn(String) -> String) -> tempfile::TempDir {
     for rel in [
         "models/hexapod-default.yaml",
         "models/femur-lower-middle-8b.yaml",
-        "experiments/paper-table1.yaml",
+        "experiments/paper-table1-gait2392.yaml",
     ] {
         let text = std::fs::read_to_string(root().join(rel)).expect("read");
         let text = if rel.starts_with("experiments") {
@@ -221,7 +225,7 @@ fn reductio(args: &[&Path]) -> (i32, String, String) {
 
 fn calibrate_case(edit: impl Fn(String) -> String) -> (i32, String, String, tempfile::TempDir) {
     let dir = temp_case(edit);
-    let exp = dir.path().join("experiments/paper-table1.yaml");
+    let exp = dir.path().join("experiments/paper-table1-gait2392.yaml");
     let out = dir.path().join("out");
     let (code, stdout, stderr) =
         reductio(&[Path::new("calibrate"), &exp, Path::new("--out"), &out]);
@@ -246,7 +250,7 @@ fn calibrate_writes_a_model_that_reproduces_its_target() {
     assert_eq!(v["reached"], true);
     assert!(v["evaluations"].as_u64().unwrap_or(0) > 0);
     // The experiment now runs on the written model: the target check's value is 230 N.
-    let exp = dir.path().join("experiments/paper-table1.yaml");
+    let exp = dir.path().join("experiments/paper-table1-gait2392.yaml");
     let (_, run_out, run_err) = reductio(&[
         Path::new("run"),
         &exp,
@@ -288,7 +292,7 @@ fn an_unknown_muscle_is_a_located_error() {
     assert_located(
         |t| t.replace("max: 1.1}", "max: 1.1, muscles: [quadriceps]}"),
         &[
-            "paper-table1.yaml:",
+            "paper-table1-gait2392.yaml:",
             "calibration.parameters[0].muscles",
             "quadriceps",
         ],
@@ -307,7 +311,7 @@ fn a_start_outside_the_bounds_is_a_located_error() {
 fn an_unknown_kind_is_a_located_error() {
     assert_located(
         |t| t.replace("kind: rest-length-factor", "kind: stiffness-factor"),
-        &["paper-table1.yaml:", "stiffness-factor"],
+        &["paper-table1-gait2392.yaml:", "stiffness-factor"],
     );
 }
 
@@ -343,7 +347,7 @@ fn an_experiment_without_a_calibration_section_is_invalid_input() {
 #[test]
 fn report_writes_the_readme_with_its_tables() {
     let dir = temp_case(|t| t);
-    let exp = dir.path().join("experiments/paper-table1.yaml");
+    let exp = dir.path().join("experiments/paper-table1-gait2392.yaml");
     let (code, _, stderr, _) = {
         let (c, o, e) = reductio(&[
             Path::new("calibrate"),

@@ -30,7 +30,7 @@ impl Case {
             ("robot", "models/hexapod-default.yaml"),
             ("model", "models/femur-lower-middle-8.yaml"),
             ("base", "models/femur-lower-middle-8b.yaml"),
-            ("experiment", "experiments/paper-table1.yaml"),
+            ("experiment", "experiments/paper-table1-gait2392.yaml"),
         ] {
             let text = std::fs::read_to_string(root.join(rel)).expect("read fixture");
             // These cases are about input errors, not calibration: run the uncalibrated 8.
@@ -45,7 +45,9 @@ impl Case {
     }
 
     fn experiment(&self) -> PathBuf {
-        self.dir.path().join("experiments/paper-table1.yaml")
+        self.dir
+            .path()
+            .join("experiments/paper-table1-gait2392.yaml")
     }
 
     fn out(&self) -> PathBuf {
@@ -92,7 +94,7 @@ fn the_unmodified_experiment_runs() {
 #[test]
 fn a_typo_in_a_key_names_the_key_and_line() {
     Case::new("experiment", "sample_rate_hz: 100", "sample_rate_hx: 100")
-        .assert_fails(2, &["paper-table1.yaml:", "sample_rate_hx"]);
+        .assert_fails(2, &["paper-table1-gait2392.yaml:", "sample_rate_hx"]);
 }
 
 #[test]
@@ -120,7 +122,7 @@ fn a_non_positive_f0_names_the_muscle_field_and_line() {
 #[test]
 fn a_string_where_a_number_belongs_names_the_line() {
     Case::new("experiment", "amount_mm: 20,", "amount_mm: twenty,")
-        .assert_fails(2, &["paper-table1.yaml:"]);
+        .assert_fails(2, &["paper-table1-gait2392.yaml:"]);
 }
 
 #[test]

@@ -15,12 +15,24 @@
 //! ```
 //!
 //! Every parameter is a dimensionless multiplicative factor (1 = the base model's value) on one
-//! group of Hill constants, applied to the named muscles or, without `muscles`, to all of them.
+//! group of Hill constants, applied to the named muscles or, without `muscles`, to all of them;
+//! or, kind `support-offset-factor`, on the robot's fixing-support offset (the vector from the
+//! fracture site to the robot frame, see [`crate::config::robot`]). A robot parameter needs
+//! `base_robot` and `writes_robot` (the robot file it starts from and the fitted robot file
+//! `reductio calibrate` writes; the experiment's `robot:` then names the latter):
+//!
+//! ```yaml
+//!   base_robot: ../models/hexapod-support-arm.yaml
+//!   writes_robot: ../models/hexapod-support-arm-identified.yaml
+//!   parameters:
+//!     - {name: support, kind: support-offset-factor, initial: 1.0, min: 0.4, max: 1.6}
+//! ```
 //! Factors of several parameters on the same constant of the same muscle multiply. A target is a
 //! `peak-leg-force` or `peak-muscle-force` check of the experiment; its residual is
 //! `(measured - target_n) / target_n`.
 
 use super::model::Model;
+use super::robot::{load_robot, Robot};
 use super::Checker;
 use crate::error::InputError;
 use crate::muscle::MuscleParameters;
@@ -45,6 +57,12 @@ pub struct CalibrationSpec {
     /// Iteration cap of the optimizer, >= 1 (default 400).
     #[serde(default)]
     pub max_iterations: Option<Spanned<u64>>,
+    /// The robot a `support-offset-factor` applies to, relative to the experiment file.
+    #[serde(default)]
+    pub base_robot: Option<Spanned<String>>,
+    /// Where `reductio calibrate` writes the fitted robot, relative to the experiment file.
+    #[serde(default)]
+    pub writes_robot: Option<Spanned<String>>,
 }
 
 /// One fitted parameter as written.
@@ -80,6 +98,9 @@ pub enum ParameterKind {
     TendonSlackFactor,
     /// Maximum isometric force `F0` (muscle size or strength).
     ForceFactor,
+    /// The robot's fixing-support offset `o` (the fracture site to the robot frame): the
+    /// length of the support arm, direction kept.
+    SupportOffsetFactor,
 }
 
 impl ParameterKind {
@@ -90,7 +111,13 @@ impl ParameterKind {
             ParameterKind::FibreLengthFactor => "fibre-length-factor",
             ParameterKind::TendonSlackFactor => "tendon-slack-factor",
             ParameterKind::ForceFactor => "force-factor",
+            ParameterKind::SupportOffsetFactor => "support-offset-factor",
         }
+    }
+
+    /// Whether it scales a robot quantity (not a muscle constant).
+    pub fn is_robot(self) -> bool {
+        matches!(self, ParameterKind::SupportOffsetFactor)
     }
 
     /// Apply `factor` to one muscle's constants.
@@ -103,6 +130,7 @@ impl ParameterKind {
             ParameterKind::FibreLengthFactor => p.optimal_fibre_length_m *= factor,
             ParameterKind::TendonSlackFactor => p.tendon_slack_length_m *= factor,
             ParameterKind::ForceFactor => p.max_isometric_force_n *= factor,
+            ParameterKind::SupportOffsetFactor => {}
         }
     }
 }
@@ -134,10 +162,30 @@ impl Parameter {
 
     /// `all` or the comma-separated muscle list.
     pub fn scope(&self) -> String {
+        if self.kind.is_robot() {
+            return "robot (fixing support)".to_string();
+        }
         match &self.muscles {
             None => "all".to_string(),
             Some(list) => list.join(", "),
         }
+    }
+}
+
+/// Apply the robot parameters among `values` (one per parameter, in order) to a copy of `robot`:
+/// a `support-offset-factor` k places the joints with the support offset `k o`.
+pub fn apply_robot_parameters(robot: &Robot, parameters: &[Parameter], values: &[f64]) -> Robot {
+    let mut factor = 1.0;
+    let mut any = false;
+    for (p, &v) in parameters.iter().zip(values) {
+        if p.kind == ParameterKind::SupportOffsetFactor {
+            factor *= v;
+            any = true;
+        }
+    }
+    match (&robot.fixing_support, any) {
+        (Some(s), true) => robot.with_support_offset(s.offset_m.map(|x| x * factor)),
+        _ => robot.clone(),
     }
 }
 
@@ -146,7 +194,7 @@ pub fn apply_parameters(model: &Model, parameters: &[Parameter], values: &[f64])
     let mut out = model.clone();
     for m in &mut out.muscles {
         for (p, &v) in parameters.iter().zip(values) {
-            if p.applies_to(&m.name) {
+            if !p.kind.is_robot() && p.applies_to(&m.name) {
                 p.kind.apply(&mut m.parameters, v);
             }
         }
@@ -172,6 +220,20 @@ pub struct Calibration {
     pub tolerance: f64,
     /// Iteration cap.
     pub max_iterations: u64,
+    /// The robot the robot parameters apply to, with its file and the fitted robot's file.
+    #[serde(skip)]
+    pub robot: Option<RobotCalibration>,
+}
+
+/// The robot side of a calibration.
+#[derive(Debug, Clone)]
+pub struct RobotCalibration {
+    /// The base robot's file.
+    pub base_robot_file: PathBuf,
+    /// The base robot.
+    pub base_robot: Robot,
+    /// Where the fitted robot goes.
+    pub writes: PathBuf,
 }
 
 /// What a target may be: the name and kind of each declared check, in order.
@@ -250,6 +312,15 @@ pub fn resolve_calibration(
                 format!("expected a start value in [{min}, {max}], got {initial}"),
             ));
         }
+        if p.kind.is_robot() {
+            if let Some(list) = &p.muscles {
+                return Err(c.error_at(
+                    &f("muscles"),
+                    list,
+                    "a robot parameter applies to no muscle: leave `muscles` out",
+                ));
+            }
+        }
         let muscles = match &p.muscles {
             None => None,
             Some(list) => {
@@ -321,7 +392,61 @@ pub fn resolve_calibration(
             ))
         }
     };
+    let has_robot = parameters.iter().any(|p| p.kind.is_robot());
+    let robot =
+        match (&spec.base_robot, &spec.writes_robot, has_robot) {
+            (Some(base), Some(writes), true) => {
+                let base_robot_file = super::relative_to(experiment_file, &base.value);
+                if !base_robot_file.is_file() {
+                    return Err(c.error_at(
+                        "calibration.base_robot",
+                        base,
+                        format!("robot file {} not found", base_robot_file.display()),
+                    ));
+                }
+                let writes_path = super::relative_to(experiment_file, &writes.value);
+                if writes_path == base_robot_file || writes.value.trim().is_empty() {
+                    return Err(c.error_at(
+                        "calibration.writes_robot",
+                        writes,
+                        "expected a robot file to write, other than the base robot",
+                    ));
+                }
+                let base_robot = load_robot(&base_robot_file)?;
+                if base_robot.fixing_support.is_none() {
+                    return Err(c.error_at(
+                        "calibration.base_robot",
+                        base,
+                        "a support-offset-factor needs a robot with a `fixing_support`",
+                    ));
+                }
+                Some(RobotCalibration {
+                    base_robot_file,
+                    base_robot,
+                    writes: writes_path,
+                })
+            }
+            (None, _, true) => return Err(c.error(
+                "calibration.base_robot",
+                "a robot parameter (support-offset-factor) needs `base_robot` and `writes_robot`",
+            )),
+            (Some(_), None, true) => {
+                return Err(c.error(
+                    "calibration.writes_robot",
+                    "a robot parameter (support-offset-factor) needs `writes_robot`",
+                ))
+            }
+            (Some(v), _, false) | (None, Some(v), false) => {
+                return Err(c.error_at(
+                    "calibration.base_robot",
+                    v,
+                    "`base_robot`/`writes_robot` without a robot parameter (support-offset-factor)",
+                ))
+            }
+            (None, None, false) => None,
+        };
     Ok(Calibration {
+        robot,
         base_model_file,
         base_model,
         writes,

@@ -10,6 +10,7 @@
 //! pivot_in_platform_mm: [0, 0, 0]
 //! sample_rate_hz: 100
 //! profile: {trapezoidal: {accel_time_s: 0.5}}   # default for every action
+//! sequence: cumulative                          # or independent: each action from start_pose
 //! actions:
 //!   - translate: {label: "stretch", axis: [-1, 0, 0], amount_mm: 20, speed_mm_s: 5}
 //!   - rotate: {label: "rotate about Z", axis: [0, 0, 1], amount_deg: 30, speed_deg_s: 8}
@@ -25,7 +26,7 @@ use super::robot::{load_robot, Robot};
 use super::{relative_to, Checker};
 use crate::error::InputError;
 use crate::mechanics::pose::Pose;
-use crate::path::{Action, Motion, PlannedPath, Profile};
+use crate::path::{Action, Motion, PlannedPath, Profile, Sequence};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use serde_saphyr::Spanned;
@@ -60,6 +61,10 @@ pub struct ExperimentFile {
     /// Default speed profile.
     #[serde(default)]
     pub profile: Option<ProfileSpec>,
+    /// `cumulative` (default: each action starts where the previous ended) or `independent`
+    /// (each action from `start_pose`; inverse analysis only).
+    #[serde(default)]
+    pub sequence: Option<Spanned<Sequence>>,
     /// The actions, in order.
     pub actions: Spanned<Vec<ActionSpec>>,
     /// Named points along the path.
@@ -502,6 +507,9 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     if for_calibration {
         if let Some(cal) = &file.calibration {
             file.model = cal.base_model.clone();
+            if let Some(robot) = &cal.base_robot {
+                file.robot = robot.clone();
+            }
         }
     }
     let robot_file = relative_to(path, &file.robot.value);
@@ -574,7 +582,18 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         };
         actions.push(action);
     }
-    let path_plan = PlannedPath::new(start, pivot, actions);
+    let sequence = match &file.sequence {
+        None => Sequence::Cumulative,
+        Some(v) if v.value == Sequence::Independent && file.analysis == Analysis::Forward => {
+            return Err(c.error_at(
+                "sequence",
+                v,
+                "`independent` jumps back to the start pose at every action: inverse analysis only",
+            ))
+        }
+        Some(v) => v.value,
+    };
+    let path_plan = PlannedPath::with_sequence(start, pivot, actions, sequence);
     let sample_rate_hz = c.positive("sample_rate_hz", &file.sample_rate_hz, 1.0)?;
     if sample_rate_hz > 1e5 {
         return Err(c.error_at(

@@ -10,9 +10,30 @@
 //! legs: {min_length_mm: 170, max_length_mm: 290, max_force_n: 1500}
 //! moving_body: {mass_kg: 5.0, com_mm: [-60, 0, 0], inertia_kg_m2: [[..], [..], [..]]}
 //! max_jacobian_condition: 1000
+//! fixing_support: {offset_mm: [0, 250, 0], rotation_deg: [0, 0, 0]}   # optional
 //! ```
+//!
+//! ## The fixing support (Li et al. 2015, Sec. 2.1)
+//!
+//! In the paper the distal fragment is held by Schanz screws in a fixing support that a fast
+//! connector joins to the moving platform; the proximal fragment is fixed to the robot's body.
+//! Without `fixing_support` the joints are given directly in B and A (the coaxial ring of
+//! `models/hexapod-default.yaml`). With it, the joints (generator or explicit) are given in the
+//! robot's own frame S (its axis along S's X), and the support places S relative to the bone:
+//!
+//! ```text
+//!   b_i = o + R_s b_i^S        (base joints, in B)
+//!   a_i = o + R_s a_i^S        (platform joints, in A; A = B at the reduced pose)
+//!   R_s = Rz(rz) Ry(ry) Rx(rx) (fixed X-Y-Z angles, `rotation_deg`), o = `offset_mm`
+//! ```
+//!
+//! The same transform for both rings: the platform's own geometry and the legs at the reduced
+//! pose are those of the ring robot, only moved. `moving_body` stays in A (the bone frame);
+//! changing the offset (for example by `reductio calibrate`, kind `support-offset-factor`)
+//! moves the joints, not the declared centre of mass.
 
 use super::Checker;
+use crate::mechanics::pose::Pose;
 use crate::mechanics::rigid_body::MassProperties;
 use crate::mechanics::stewart::StewartGeometry;
 use nalgebra::{Matrix3, Vector3};
@@ -40,6 +61,48 @@ pub struct RobotFile {
     /// Largest acceptable condition number of the leg Jacobian (default 1000).
     #[serde(default)]
     pub max_jacobian_condition: Option<Spanned<f64>>,
+    /// Where the fixing support places the robot frame S relative to the bone (default: S = B).
+    #[serde(default)]
+    pub fixing_support: Option<SupportSpec>,
+    /// Provenance of a calibrated robot (written by `reductio calibrate`, informative on load).
+    #[serde(default)]
+    pub calibration: Option<super::model::CalibrationRecord>,
+}
+
+/// The fixing-support transform as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupportSpec {
+    /// Origin of the robot frame S in B at the reduced pose (mm).
+    pub offset_mm: Spanned<[f64; 3]>,
+    /// Orientation of S in B, fixed-axis X-Y-Z angles (deg), `R_s = Rz Ry Rx` (default 0).
+    #[serde(default)]
+    pub rotation_deg: Option<Spanned<[f64; 3]>>,
+}
+
+/// The resolved fixing support: S in B (and in A, which equals B at the reduced pose).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FixingSupport {
+    /// Origin of S (m).
+    pub offset_m: [f64; 3],
+    /// Fixed-axis X-Y-Z angles of S (rad).
+    pub rotation_rad: [f64; 3],
+}
+
+impl FixingSupport {
+    /// The transform `x -> o + R_s x` as a pose.
+    pub fn transform(&self) -> Pose {
+        Pose::from_fixed_xyz(Vector3::from(self.offset_m), self.rotation_rad)
+    }
+
+    /// Place robot-frame joints: `b_i = o + R_s b_i^S`, `a_i = o + R_s a_i^S`.
+    pub fn place(&self, robot_frame: &StewartGeometry) -> StewartGeometry {
+        let t = self.transform();
+        StewartGeometry {
+            base: robot_frame.base.map(|b| t.transform_point(&b)),
+            platform: robot_frame.platform.map(|a| t.transform_point(&a)),
+        }
+    }
 }
 
 /// Joint layout: generator parameters or explicit points.
@@ -114,9 +177,14 @@ pub struct Robot {
     pub name: String,
     /// Source of the numbers.
     pub source: String,
-    /// Joints (m), as resolved.
+    /// Joints (m) in B (base) and A (platform), after the fixing support.
     #[serde(serialize_with = "serialize_geometry")]
     pub geometry: StewartGeometry,
+    /// Joints (m) in the robot frame S, before the fixing support (equal to `geometry` without one).
+    #[serde(serialize_with = "serialize_geometry")]
+    pub robot_frame_geometry: StewartGeometry,
+    /// The fixing support, if declared.
+    pub fixing_support: Option<FixingSupport>,
     /// Shortest leg (m).
     pub min_leg_length_m: f64,
     /// Longest leg (m).
@@ -176,7 +244,7 @@ pub fn load_robot(path: &Path) -> Result<Robot, crate::error::InputError> {
 /// Check a parsed robot file and convert it to SI.
 pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error::InputError> {
     let c = Checker { file: path };
-    let geometry = match &file.geometry {
+    let robot_frame_geometry = match &file.geometry {
         GeometrySpec::Generator(g) => {
             let half =
                 |field: &str, v: &Spanned<f64>| c.in_range(field, v, 0.0, 60.0, 1f64.to_radians());
@@ -265,10 +333,36 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         Some(v) => c.positive("max_jacobian_condition", v, 1.0)?,
         None => 1000.0,
     };
+    let fixing_support = file.fixing_support.as_ref().map(|s| FixingSupport {
+        offset_m: s.offset_mm.value.map(|x| x * MM),
+        rotation_rad: s
+            .rotation_deg
+            .as_ref()
+            .map_or([0.0; 3], |r| r.value.map(f64::to_radians)),
+    });
+    if let Some(s) = &file.fixing_support {
+        let finite = s.offset_mm.value.iter().all(|x| x.is_finite())
+            && s.rotation_deg
+                .as_ref()
+                .is_none_or(|r| r.value.iter().all(|x| x.is_finite()));
+        if !finite {
+            return Err(c.error_at(
+                "fixing_support.offset_mm",
+                &s.offset_mm,
+                "expected finite numbers",
+            ));
+        }
+    }
+    let geometry = fixing_support.as_ref().map_or_else(
+        || robot_frame_geometry.clone(),
+        |s| s.place(&robot_frame_geometry),
+    );
     Ok(Robot {
         name: file.name,
         source: file.source,
         geometry,
+        robot_frame_geometry,
+        fixing_support,
         min_leg_length_m,
         max_leg_length_m,
         max_leg_force_n,
@@ -280,4 +374,129 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         body_parts: b.parts.clone(),
         max_jacobian_condition,
     })
+}
+
+impl Robot {
+    /// The same robot with the fixing-support offset `offset_m` (m, in B): the joints are placed
+    /// again (see the module docs); a robot without a support gets one with no rotation.
+    pub fn with_support_offset(&self, offset_m: [f64; 3]) -> Robot {
+        let support = FixingSupport {
+            offset_m,
+            rotation_rad: self
+                .fixing_support
+                .as_ref()
+                .map_or([0.0; 3], |s| s.rotation_rad),
+        };
+        let mut out = self.clone();
+        out.geometry = support.place(&self.robot_frame_geometry);
+        out.fixing_support = Some(support);
+        out
+    }
+
+    /// The robot as a robot file (explicit joints in S, mm and deg), preceded by `header` (each
+    /// line a YAML comment), with `record` as its calibration provenance.
+    pub fn to_yaml(
+        &self,
+        header: &str,
+        description: &str,
+        record: Option<&super::model::CalibrationRecord>,
+    ) -> Result<String, String> {
+        let mm = |v: &Vector3<f64>| [v.x, v.y, v.z].map(|x| round(x / MM, 1e-6));
+        let i = &self.body.inertia_com;
+        let out = RobotOut {
+            name: &self.name,
+            description,
+            source: &self.source,
+            geometry: GeometryOut {
+                joints: JointsOut {
+                    base_mm: self.robot_frame_geometry.base.iter().map(mm).collect(),
+                    platform_mm: self.robot_frame_geometry.platform.iter().map(mm).collect(),
+                },
+            },
+            legs: LegsOut {
+                min_length_mm: round(self.min_leg_length_m / MM, 1e-6),
+                max_length_mm: round(self.max_leg_length_m / MM, 1e-6),
+                max_force_n: self.max_leg_force_n,
+            },
+            moving_body: BodyOut {
+                mass_kg: self.body.mass,
+                com_mm: mm(&self.body.com),
+                inertia_kg_m2: [
+                    [i[(0, 0)], i[(0, 1)], i[(0, 2)]],
+                    [i[(1, 0)], i[(1, 1)], i[(1, 2)]],
+                    [i[(2, 0)], i[(2, 1)], i[(2, 2)]],
+                ],
+                parts: &self.body_parts,
+            },
+            max_jacobian_condition: self.max_jacobian_condition,
+            fixing_support: self.fixing_support.as_ref().map(|s| SupportOut {
+                offset_mm: s.offset_m.map(|x| round(x / MM, 1e-6)),
+                rotation_deg: s.rotation_rad.map(|x| round(x.to_degrees(), 1e-9)),
+            }),
+            calibration: record,
+        };
+        let body = serde_saphyr::to_string(&out).map_err(|e| e.to_string())?;
+        let mut text = String::new();
+        for line in header.lines() {
+            text.push_str("# ");
+            text.push_str(line);
+            text.push('\n');
+        }
+        text.push_str(&body);
+        Ok(text)
+    }
+}
+
+/// `x` rounded to a multiple of `step` (for short, stable written numbers).
+fn round(x: f64, step: f64) -> f64 {
+    let r = (x / step).round() * step;
+    // Print e.g. 250 rather than 250.00000000000003.
+    format!("{r:.9}").parse().unwrap_or(r)
+}
+
+#[derive(Serialize)]
+struct RobotOut<'a> {
+    name: &'a str,
+    description: &'a str,
+    source: &'a str,
+    geometry: GeometryOut,
+    legs: LegsOut,
+    moving_body: BodyOut<'a>,
+    max_jacobian_condition: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fixing_support: Option<SupportOut>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    calibration: Option<&'a super::model::CalibrationRecord>,
+}
+
+#[derive(Serialize)]
+struct GeometryOut {
+    joints: JointsOut,
+}
+
+#[derive(Serialize)]
+struct JointsOut {
+    base_mm: Vec<[f64; 3]>,
+    platform_mm: Vec<[f64; 3]>,
+}
+
+#[derive(Serialize)]
+struct LegsOut {
+    min_length_mm: f64,
+    max_length_mm: f64,
+    max_force_n: f64,
+}
+
+#[derive(Serialize)]
+struct BodyOut<'a> {
+    mass_kg: f64,
+    com_mm: [f64; 3],
+    inertia_kg_m2: [[f64; 3]; 3],
+    parts: &'a str,
+}
+
+#[derive(Serialize)]
+struct SupportOut {
+    offset_mm: [f64; 3],
+    rotation_deg: [f64; 3],
 }

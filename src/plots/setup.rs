@@ -1,0 +1,133 @@
+//! The set-up figure: three orthographic views of the robot, the fixing support, the two bone
+//! fragments and every muscle line, at chosen poses of a run.
+//!
+//! Views (B's axes; X the bone's axis, superior; Y lateral; Z anterior, up for a supine
+//! patient): top (X-Y, looking down -Z), side (X-Z, looking along +Y) and axial (Y-Z, looking
+//! along -X, from the hip). One row per pose. Drawn from a run's resolved robot and model and
+//! the poses of its saved samples; nothing is simulated here.
+//!
+//! Shown per pose: base joints b_i (in B) and platform joints c + R a_i, the legs between them,
+//! the fixing support (from the distal fragment's axis to the platform's joint centroid, when the
+//! robot declares one) and the base mount (from the proximal fragment's axis to the base
+//! centroid), the proximal fragment (B's origin to 250 mm along +X), the distal fragment (A's
+//! origin to 200 mm along -X of A) and each muscle's straight load line p_k -> c + R d_k.
+
+use super::chart::{line_chart, ChartSpec, Markers, Panel, Series};
+use super::PlotError;
+use crate::mechanics::pose::Pose;
+use crate::mechanics::stewart::StewartGeometry;
+use nalgebra::Vector3;
+use std::path::{Path, PathBuf};
+
+/// What the figure draws, in SI units.
+#[derive(Debug, Clone)]
+pub struct SetupScene {
+    /// Robot name (for the title).
+    pub robot: String,
+    /// Joints: base in B, platform in A.
+    pub geometry: StewartGeometry,
+    /// Whether the robot holds the bone through a fixing support (draw the support arm).
+    pub has_support: bool,
+    /// Muscle name, proximal point in B, distal point in A (m).
+    pub muscles: Vec<(String, Vector3<f64>, Vector3<f64>)>,
+    /// The poses to draw, each with a caption.
+    pub poses: Vec<(String, Pose)>,
+}
+
+const VIEWS: [(&str, usize, usize); 3] = [
+    ("top view (X-Y)", 0, 1),
+    ("side view (X-Z)", 0, 2),
+    ("axial view (Y-Z)", 1, 2),
+];
+
+fn segment(name: &str, a: &Vector3<f64>, b: &Vector3<f64>, i: usize, j: usize) -> Series {
+    Series::new(
+        name,
+        vec![a[i] * 1e3, b[i] * 1e3],
+        vec![a[j] * 1e3, b[j] * 1e3],
+    )
+}
+
+fn centroid(points: &[Vector3<f64>; 6]) -> Vector3<f64> {
+    points.iter().sum::<Vector3<f64>>() / 6.0
+}
+
+/// Draw `scene` to `out_stem.svg` and `out_stem.png`; returns both paths.
+pub fn write_setup_figure(scene: &SetupScene, out_stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let g = &scene.geometry;
+    let mut panels = Vec::new();
+    for (caption, pose) in &scene.poses {
+        let platform: Vec<Vector3<f64>> =
+            g.platform.iter().map(|a| pose.transform_point(a)).collect();
+        let base_c = centroid(&g.base);
+        let plat_a = centroid(&g.platform);
+        let plat_c = pose.transform_point(&plat_a);
+        let bone_at_support = pose.transform_point(&Vector3::new(plat_a.x, 0.0, 0.0));
+        let distal_tip = pose.transform_point(&Vector3::new(-0.2, 0.0, 0.0));
+        let site = pose.transform_point(&Vector3::zeros());
+        for (view, i, j) in VIEWS {
+            let mut series = Vec::new();
+            series.push(segment(
+                "proximal fragment",
+                &Vector3::zeros(),
+                &Vector3::new(0.25, 0.0, 0.0),
+                i,
+                j,
+            ));
+            series.push(segment("distal fragment", &site, &distal_tip, i, j));
+            for (b, a) in g.base.iter().zip(&platform) {
+                series.push(segment("legs", b, a, i, j));
+            }
+            let ring = |pts: &[Vector3<f64>]| {
+                let mut x: Vec<f64> = pts.iter().map(|p| p[i] * 1e3).collect();
+                let mut y: Vec<f64> = pts.iter().map(|p| p[j] * 1e3).collect();
+                x.push(pts[0][i] * 1e3);
+                y.push(pts[0][j] * 1e3);
+                (x, y)
+            };
+            let (x, y) = ring(&g.base);
+            series.push(Series::new("base joints", x, y));
+            let (x, y) = ring(&platform);
+            series.push(Series::new("platform joints", x, y));
+            if scene.has_support {
+                series.push(segment(
+                    "fixing support / base mount",
+                    &bone_at_support,
+                    &plat_c,
+                    i,
+                    j,
+                ));
+                series.push(segment(
+                    "fixing support / base mount",
+                    &Vector3::new(base_c.x, 0.0, 0.0),
+                    &base_c,
+                    i,
+                    j,
+                ));
+            }
+            for (_, p, d) in &scene.muscles {
+                series.push(segment("muscle lines", p, &pose.transform_point(d), i, j));
+            }
+            panels.push(Panel::new(
+                format!("{caption}: {view}"),
+                format!("{} (mm)", ["X", "Y", "Z"][i]),
+                format!("{} (mm)", ["X", "Y", "Z"][j]),
+                series,
+            ));
+        }
+    }
+    let rows = scene.poses.len().max(1) as u32;
+    let spec = ChartSpec {
+        title: format!(
+            "Set-up: {} with the fracture fragments and {} muscle lines (axes scaled to fit each view)",
+            scene.robot,
+            scene.muscles.len()
+        ),
+        panels,
+        columns: 3,
+        width: 1800,
+        height: 150 + 520 * rows,
+        markers: Markers::All,
+    };
+    line_chart(&spec, out_stem)
+}
