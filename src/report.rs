@@ -1,17 +1,20 @@
 //! `reductio report EXPERIMENT --out paper`: the reproduction report `README.md`.
 //!
-//! Runs the experiment (its outputs go to `<out>/run/`), then writes `<out>/README.md`: the model
-//! and its assumptions, the departures from the paper, reported against reproduced values, the
-//! declared checks, the measured literature loads against the model, a one-at-a-time sensitivity
-//! table, and Figures 4-7 (copied from the run directory by [`collect_figures`] when the plotting
-//! module has written them there).
+//! Runs the experiment once, with its own analysis (its outputs go to `<out>/run/`), then writes
+//! `<out>/README.md`: the model and its assumptions, the departures from the paper, the
+//! experiment's declared targets against reproduced values, the declared checks, the measured
+//! literature loads against the model, a one-at-a-time sensitivity table, and Figures 4-7 (copied
+//! from the run directory by [`collect_figures`] when the run has written them there).
+//!
+//! The literature comparison and the sensitivity table are taken at the experiment's last
+//! declared checkpoint (the end of the stretch in `experiments/paper-table1.yaml`); the
+//! sensitivity runs are inverse dynamics at the checkpoints ([`runner::run_checkpoints`]).
 
-use crate::cli;
-use crate::config::experiment::{load_experiment, Experiment};
+use crate::config::experiment::{Check, Experiment};
 use crate::config::model::Model;
 use crate::error::{Error, NumericalError};
 use crate::output::{ensure_dir, write_atomic};
-use crate::runner::{self, RunResults};
+use crate::runner::{self, SampleSeries};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -65,7 +68,7 @@ pub fn collect_figures(
     Ok((copied, missing))
 }
 
-/// Values at the 20 mm checkpoint used by the sensitivity table.
+/// Values at the key checkpoint used by the sensitivity table.
 #[derive(Debug, Clone, Copy)]
 struct Peaks {
     rod_n: f64,
@@ -152,20 +155,17 @@ pub fn write_report(
     out_dir: &Path,
     variants: &[PathBuf],
 ) -> Result<ReportOutcome, Error> {
-    let exp = load_experiment(path)?;
+    let exp = Experiment::load(path)?;
     let run_dir = out_dir.join("run");
-    let run = cli::run_experiment(path, Some(&run_dir))?;
-    let results = runner::run_inverse(&exp, |_, _| {})?;
-    let actions = runner::summarize_actions(&exp, &results);
-    let checks = runner::evaluate_checks(&exp, &results, &actions);
+    let run = exp.run()?;
+    let run_files = run.write(&run_dir)?;
+    let results = &run.series;
+    let actions = &run.summary.actions;
+    let checks = &run.summary.checks;
     ensure_dir(out_dir)?;
     let (figures, missing_figures) = collect_figures(&run_dir, out_dir)?;
 
-    let cp20 = exp
-        .checkpoints
-        .iter()
-        .position(|c| c.name == "stretch-20mm")
-        .unwrap_or(exp.checkpoints.len().saturating_sub(1));
+    let key_checkpoint = exp.checkpoints.len().checked_sub(1);
     let mut md = String::new();
     let cmd = format!(
         "cargo run --release -- report {} --out {}",
@@ -188,19 +188,21 @@ pub fn write_report(
     );
     write_model_section(&mut md, &exp);
     write_departures(&mut md, &exp);
-    write_comparison(&mut md, &exp, &results, &actions, &checks);
-    write_literature(&mut md, &exp, &results, cp20);
+    write_comparison(&mut md, &exp, results, actions, checks);
     let mut variant_files = Vec::new();
-    write_variants(
-        &mut md,
-        out_dir,
-        &exp,
-        &checks,
-        &results,
-        cp20,
-        variants,
-        &mut variant_files,
-    )?;
+    if let Some(cp) = key_checkpoint {
+        write_literature(&mut md, &exp, results, cp);
+        write_variants(
+            &mut md,
+            out_dir,
+            &exp,
+            checks,
+            results,
+            cp,
+            variants,
+            &mut variant_files,
+        )?;
+    }
     write_feasibility(&mut md, out_dir);
     if !missing_figures.iter().any(|m| m == "setup") {
         let _ = writeln!(
@@ -209,7 +211,9 @@ pub fn write_report(
             exp.robot.name
         );
     }
-    write_sensitivity(&mut md, &exp, cp20)?;
+    if let Some(cp) = key_checkpoint {
+        write_sensitivity(&mut md, &exp, cp)?;
+    }
     let _ = writeln!(md, "\n## Figures 4-7\n");
     let paper_says = [
         ("fig4", "Fig. 4 (rod forces, translations): stretch raises the rod forces fastest, to about 200 N at 10 mm and 600 N at 20 mm; translation normal to the axis changes them slowly."),
@@ -232,7 +236,7 @@ pub fn write_report(
     write_atomic(&readme, md.as_bytes())?;
     let mut files = vec![readme];
     files.extend(figures);
-    files.extend(run.files);
+    files.extend(run_files);
     files.extend(variant_files);
     Ok(ReportOutcome {
         files,
@@ -379,7 +383,7 @@ fn write_departures(md: &mut String, exp: &Experiment) {
 fn write_comparison(
     md: &mut String,
     exp: &Experiment,
-    results: &RunResults,
+    results: &SampleSeries,
     actions: &[runner::ActionSummary],
     checks: &[runner::CheckOutcome],
 ) {
@@ -388,29 +392,51 @@ fn write_comparison(
         "\n## Reported against reproduced\n\n\
          | quantity | paper | reproduced | relative error |\n|---|---|---|---|"
     );
-    let paper = [
-        ("stretch-10mm", 200.0, 80.0),
-        ("stretch-20mm", 600.0, 230.0),
-    ];
-    for (name, rod, muscle) in paper {
-        let Some(i) = exp.checkpoints.iter().position(|c| c.name == name) else {
-            continue;
-        };
+    // The experiment's declared targets, checkpoint by checkpoint: rod, then muscle.
+    for (i, cp) in exp.checkpoints.iter().enumerate() {
+        let name = &cp.name;
         let s = &results.samples[results.checkpoint_samples[i]];
         let (fl, leg) = s.peak_leg();
         let (fm, k) = s.peak_muscle();
-        let _ = writeln!(
-            md,
-            "| peak rod force at {name} | about {rod:.0} N | {fl:.1} N (leg {}) | {} |",
-            leg + 1,
-            pct(rel(fl, rod))
-        );
-        let _ = writeln!(
-            md,
-            "| peak muscle force at {name} | about {muscle:.0} N (short head) | {fm:.1} N ({}) | {} |",
-            short(&exp.model.muscles[k].name),
-            pct(rel(fm, muscle))
-        );
+        for check in &exp.checks {
+            if let Check::PeakLegForce {
+                checkpoint,
+                target_n: rod,
+                ..
+            } = check
+            {
+                if *checkpoint == i {
+                    let _ = writeln!(
+                        md,
+                        "| peak rod force at {name} | about {rod:.0} N | {fl:.1} N (leg {}) | {} |",
+                        leg + 1,
+                        pct(rel(fl, *rod))
+                    );
+                }
+            }
+        }
+        for check in &exp.checks {
+            if let Check::PeakMuscleForce {
+                checkpoint,
+                target_n: muscle,
+                muscle: carrier,
+                ..
+            } = check
+            {
+                if *checkpoint == i {
+                    let carrier = carrier
+                        .as_deref()
+                        .map(|m| format!(" ({})", short(m)))
+                        .unwrap_or_default();
+                    let _ = writeln!(
+                        md,
+                        "| peak muscle force at {name} | about {muscle:.0} N{carrier} | {fm:.1} N ({}) | {} |",
+                        short(&exp.model.muscles[k].name),
+                        pct(rel(fm, *muscle))
+                    );
+                }
+            }
+        }
     }
     let growth = actions
         .iter()
@@ -466,18 +492,18 @@ fn write_comparison(
     }
 }
 
-/// Axial force (N), resultant (N) and secant axial stiffness (N/mm) of the muscles at `cp20`.
+/// Axial force (N), resultant (N) and secant axial stiffness (N/mm) of the muscles at `cp`.
 fn literature_loads(
     exp: &Experiment,
-    results: &RunResults,
-    cp20: usize,
+    results: &SampleSeries,
+    cp: usize,
 ) -> Option<(f64, f64, f64)> {
-    let &i = results.checkpoint_samples.get(cp20)?;
+    let &i = results.checkpoint_samples.get(cp)?;
     let s = &results.samples[i];
     let force = s.muscle_wrench.fixed_rows::<3>(0);
     // Stretch moves the distal fragment along -X; the muscles resist along +X.
     let axial = force[0];
-    let stretch_mm = exp.checkpoints[cp20].progress * 1e3;
+    let stretch_mm = exp.checkpoints[cp].progress * 1e3;
     let stiffness = if stretch_mm > 0.0 {
         axial / stretch_mm
     } else {
@@ -486,11 +512,11 @@ fn literature_loads(
     Some((axial, force.norm(), stiffness))
 }
 
-fn write_literature(md: &mut String, exp: &Experiment, results: &RunResults, cp20: usize) {
-    let Some((axial, resultant, stiffness)) = literature_loads(exp, results, cp20) else {
+fn write_literature(md: &mut String, exp: &Experiment, results: &SampleSeries, cp: usize) {
+    let Some((axial, resultant, stiffness)) = literature_loads(exp, results, cp) else {
         return;
     };
-    let stretch_mm = exp.checkpoints[cp20].progress * 1e3;
+    let stretch_mm = exp.checkpoints[cp].progress * 1e3;
     let _ = writeln!(
         md,
         "\n## Measured loads from the literature\n\n\
@@ -506,15 +532,15 @@ fn write_literature(md: &mut String, exp: &Experiment, results: &RunResults, cp2
     );
 }
 
-fn write_sensitivity(md: &mut String, exp: &Experiment, cp20: usize) -> Result<(), Error> {
-    let nominal = peaks_at(exp, cp20)?;
+fn write_sensitivity(md: &mut String, exp: &Experiment, cp: usize) -> Result<(), Error> {
+    let nominal = peaks_at(exp, cp)?;
     let _ = writeln!(
         md,
         "\n## Sensitivity (one at a time, ±10%)\n\n\
          Change of the peak rod and peak muscle force at `{}` (nominal {:.1} N and {:.1} N) when one\n\
          parameter group is scaled by 0.9 or 1.1, the rest held at the calibrated values.\n\n\
          | group | what is scaled | rod -10% | rod +10% | muscle -10% | muscle +10% |\n|---|---|---|---|---|---|",
-        exp.checkpoints.get(cp20).map(|c| c.name.as_str()).unwrap_or("-"),
+        exp.checkpoints[cp].name,
         nominal.rod_n,
         nominal.muscle_n
     );
@@ -526,7 +552,7 @@ fn write_sensitivity(md: &mut String, exp: &Experiment, cp20: usize) -> Result<(
         for s in [0.9, 1.1] {
             let mut e = exp.clone();
             perturb(&mut e, s);
-            match peaks_at(&e, cp20) {
+            match peaks_at(&e, cp) {
                 Ok(p) => {
                     rods.push(pct(rel(p.rod_n, nominal.rod_n)));
                     mus.push(pct(rel(p.muscle_n, nominal.muscle_n)));
@@ -547,7 +573,8 @@ fn write_sensitivity(md: &mut String, exp: &Experiment, cp20: usize) -> Result<(
     }
     let _ = writeln!(
         md,
-        "\nThe group that moves the 20 mm rod peak most: **{}** ({}).",
+        "\nThe group that moves the rod peak at `{}` most: **{}** ({}).",
+        exp.checkpoints[cp].name,
         largest.0,
         pct(largest.1)
     );
@@ -562,7 +589,7 @@ fn write_variants(
     out_dir: &Path,
     exp: &Experiment,
     checks: &[runner::CheckOutcome],
-    results: &RunResults,
+    results: &SampleSeries,
     cp20: usize,
     variants: &[PathBuf],
     files: &mut Vec<PathBuf>,
@@ -578,14 +605,11 @@ fn write_variants(
         loads: Option<(f64, f64, f64)>,
         offset_mm: Option<f64>,
     }
-    let column = |e: &Experiment, c: &[runner::CheckOutcome], r: &RunResults| Column {
+    let column = |e: &Experiment, c: &[runner::CheckOutcome], r: &SampleSeries| Column {
         name: e.name.clone(),
-        fitted: match &e.calibration {
-            Some(cal) if cal.writes == e.model_file => {
-                cal.targets.iter().map(|&k| c[k].name.clone()).collect()
-            }
-            _ => Vec::new(),
-        },
+        fitted: e.model.calibration.as_ref().map_or(Vec::new(), |rec| {
+            rec.residuals.iter().map(|r| r.check.clone()).collect()
+        }),
         params: e.model.calibration.as_ref().map_or("none".into(), |rec| {
             format!(
                 "{}: {}",
@@ -608,20 +632,19 @@ fn write_variants(
     let mut columns = vec![column(exp, checks, results)];
     let mut setups = Vec::new();
     for v in variants {
-        let ve = load_experiment(v)?;
+        let ve = Experiment::load(v)?;
         let dir = out_dir.join(format!("run-{}", ve.name));
-        let run = cli::run_experiment(v, Some(&dir))?;
-        files.extend(run.files);
-        let vr = runner::run_inverse(&ve, |_, _| {})?;
-        let va = runner::summarize_actions(&ve, &vr);
-        let vc = runner::evaluate_checks(&ve, &vr, &va);
+        let vrun = ve.run()?;
+        files.extend(vrun.write(&dir)?);
+        let vr = &vrun.series;
+        let vc = &vrun.summary.checks;
         let cp = ve
             .checkpoints
             .iter()
             .position(|c| c.name == "stretch-20mm")
             .unwrap_or(cp20);
-        let mut col = column(&ve, &vc, &vr);
-        col.loads = literature_loads(&ve, &vr, cp);
+        let mut col = column(&ve, vc, vr);
+        col.loads = literature_loads(&ve, vr, cp);
         columns.push(col);
         let from = dir.join("setup.png");
         if from.is_file() {

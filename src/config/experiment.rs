@@ -132,7 +132,11 @@ pub struct SolverSpec {
     /// Absolute tolerance (m, rad, m/s; leg forces use 1000x), > 0.
     #[serde(default)]
     pub atol: Option<Spanned<f64>>,
-    /// Maximum number of steps over the run.
+    /// Step budget per second of simulated time (default 5000): the cap is
+    /// `1000 + ceil(max_steps_per_s * duration)` steps over the run.
+    #[serde(default)]
+    pub max_steps_per_s: Option<Spanned<f64>>,
+    /// An absolute cap on the steps over the run, replacing the per-second budget.
     #[serde(default)]
     pub max_steps: Option<Spanned<usize>>,
 }
@@ -168,7 +172,7 @@ pub enum ResolvedDrive {
         csv: PathBuf,
         /// The table.
         #[serde(skip)]
-        table: crate::system::LegForceTable,
+        table: crate::input::LegForceTable,
     },
 }
 
@@ -853,7 +857,7 @@ fn resolve_forward(
                     format!("leg force file {} not found", file.display()),
                 ));
             }
-            let table = crate::system::LegForceTable::from_csv(&file)?;
+            let table = crate::input::LegForceTable::from_csv(&file)?;
             ResolvedDrive::LegForces { csv: file, table }
         }
     };
@@ -888,11 +892,20 @@ fn resolve_forward(
         if let Some(v) = &s.atol {
             solver.atol = c.positive("forward.solver.atol", v, 1.0)?;
         }
+        if let Some(v) = &s.max_steps_per_s {
+            solver.max_steps_per_s = c.in_range(
+                "forward.solver.max_steps_per_s",
+                v,
+                f64::MIN_POSITIVE,
+                1e9,
+                1.0,
+            )?;
+        }
         if let Some(v) = &s.max_steps {
             if v.value == 0 {
                 return Err(c.error_at("forward.solver.max_steps", v, "expected at least 1"));
             }
-            solver.max_steps = v.value;
+            solver.max_steps = Some(v.value);
         }
     }
     Ok(ForwardSettings { drive, solver })
