@@ -581,6 +581,13 @@ pub fn synthetic_experiment(exp: &Experiment, muscles: usize, factor: usize) -> 
                         *p += 2e-3 * perturbation(j, c);
                         *d += 2e-3 * perturbation(j, c + 3);
                     }
+                    // A wrapped path moves fragment by fragment with the same offsets.
+                    if let Some(w) = &mut m.wrapped_path {
+                        w.shift_fragments(
+                            std::array::from_fn(|c| 2e-3 * perturbation(j, c)),
+                            std::array::from_fn(|c| 2e-3 * perturbation(j, c + 3)),
+                        );
+                    }
                 }
                 m.parameters.max_isometric_force_n *= scale;
                 m
@@ -921,6 +928,19 @@ pub fn run_bench(
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("out").join(&exp.name).join("bench"));
+    let outputs: Vec<PathBuf> = [
+        "work-precision.csv",
+        "work-precision.txt",
+        "work-precision.svg",
+        "work-precision.png",
+        "cost-growth.csv",
+        "cost-growth.svg",
+        "cost-growth.png",
+    ]
+    .iter()
+    .map(|f| out_dir.join(f))
+    .collect();
+    crate::output::refuse_overwrite(&outputs, &exp.input_files())?;
     let mut text = String::new();
     let mut files = Vec::new();
     let mut work_precision_result = None;

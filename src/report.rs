@@ -56,7 +56,8 @@ pub fn collect_figures(
             let from = run_dir.join(format!("{fig}.{ext}"));
             if from.is_file() {
                 let to = out_dir.join(format!("{fig}.{ext}"));
-                std::fs::copy(&from, &to).map_err(|e| Error::output(&to, e))?;
+                let bytes = std::fs::read(&from).map_err(|e| Error::output(&from, e))?;
+                write_atomic(&to, &bytes)?;
                 copied.push(to);
                 found = true;
             }
@@ -110,10 +111,10 @@ fn perturbations() -> Vec<(&'static str, &'static str, Perturb)> {
             "the transverse (Y, Z) coordinates of every load point, i.e. the moment arms about the bone axis",
             |e, s| {
                 muscles(e, |m| {
-                    for p in [&mut m.proximal_in_b_m, &mut m.distal_in_a_m] {
+                    m.map_points(|p| {
                         p[1] *= s;
                         p[2] *= s;
-                    }
+                    })
                 })
             },
         ),
@@ -156,6 +157,13 @@ pub fn write_report(
     variants: &[PathBuf],
 ) -> Result<ReportOutcome, Error> {
     let exp = Experiment::load(path)?;
+    let mut outputs = vec![out_dir.join("README.md")];
+    for fig in FIGURES {
+        for ext in ["png", "svg"] {
+            outputs.push(out_dir.join(format!("{fig}.{ext}")));
+        }
+    }
+    crate::output::refuse_overwrite(&outputs, &exp.input_files())?;
     let run_dir = out_dir.join("run");
     let run = exp.run()?;
     let run_files = run.write(&run_dir)?;

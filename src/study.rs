@@ -133,9 +133,13 @@ impl RunResults {
     ///
     /// # Errors
     /// [`Error::Output`] when a file cannot be written, [`Error::Plot`] when a figure fails.
+    /// Refuses (before writing anything) when one of the files it may write is an input of the
+    /// experiment (see [`output::refuse_overwrite`]).
     pub fn write(&self, dir: impl AsRef<Path>) -> Result<Vec<PathBuf>, Error> {
         let dir = dir.as_ref();
         let exp = &self.experiment;
+        let outputs: Vec<PathBuf> = RUN_OUTPUTS.iter().map(|f| dir.join(f)).collect();
+        output::refuse_overwrite(&outputs, &exp.input_files())?;
         let csv = timeseries::render(exp, &self.series)?;
         let summary_json = serde_json::to_vec_pretty(&self.summary)
             .map_err(|e| Error::output("summary.json", e))?;
@@ -321,3 +325,18 @@ fn figure_options(exp: &Experiment) -> crate::plots::FigureOptions {
         title_prefix: String::new(),
     }
 }
+
+/// Every file [`RunResults::write`] may write in its folder.
+pub const RUN_OUTPUTS: [&str; 11] = [
+    "timeseries.csv",
+    "summary.json",
+    "resolved.json",
+    "fig4.svg",
+    "fig4.png",
+    "fig5.svg",
+    "fig5.png",
+    "fig6.svg",
+    "fig6.png",
+    "fig7.svg",
+    "fig7.png",
+];

@@ -110,8 +110,12 @@ fn support_robot_static_equilibrium_about_b_origin() {
             scale = scale.max(f.norm());
         }
         for (k, muscle) in m.muscles.iter().enumerate() {
-            let at = pose.transform_point(&muscle.path.distal);
-            let f = -id.muscles.outputs[k].tension * (at - muscle.path.proximal).normalize();
+            // The test mechanism's muscles are straight: proximal point in B, distal in A.
+            let [proximal, distal] = muscle.path.points() else {
+                panic!("a straight path has two points");
+            };
+            let at = pose.transform_point(&distal.location);
+            let f = -id.muscles.outputs[k].tension * (at - proximal.location).normalize();
             force += f;
             moment += at.cross(&f);
             scale = scale.max(f.norm());

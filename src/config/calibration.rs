@@ -266,7 +266,7 @@ pub fn resolve_calibration(
         ));
     }
     let writes = super::relative_to(experiment_file, &spec.writes.value);
-    if writes == base_model_file {
+    if crate::files::same_file(&writes, &base_model_file) {
         return Err(c.error_at(
             "calibration.writes",
             &spec.writes,
@@ -395,7 +395,7 @@ pub fn resolve_calibration(
     let has_robot = parameters.iter().any(|p| p.kind.is_robot());
     let robot =
         match (&spec.base_robot, &spec.writes_robot, has_robot) {
-            (Some(base), Some(writes), true) => {
+            (Some(base), Some(robot_writes), true) => {
                 let base_robot_file = super::relative_to(experiment_file, &base.value);
                 if !base_robot_file.is_file() {
                     return Err(c.error_at(
@@ -404,12 +404,16 @@ pub fn resolve_calibration(
                         format!("robot file {} not found", base_robot_file.display()),
                     ));
                 }
-                let writes_path = super::relative_to(experiment_file, &writes.value);
-                if writes_path == base_robot_file || writes.value.trim().is_empty() {
+                let writes_path = super::relative_to(experiment_file, &robot_writes.value);
+                if robot_writes.value.trim().is_empty()
+                    || crate::files::same_file(&writes_path, &base_robot_file)
+                    || crate::files::same_file(&writes_path, &writes)
+                {
                     return Err(c.error_at(
                         "calibration.writes_robot",
-                        writes,
-                        "expected a robot file to write, other than the base robot",
+                        robot_writes,
+                        "expected a robot file to write, other than the base robot and the fitted \
+                         model",
                     ));
                 }
                 let base_robot = load_robot(&base_robot_file)?;

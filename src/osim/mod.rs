@@ -103,9 +103,38 @@ pub enum OsimError {
     /// An import option is out of range.
     #[error("invalid import option: {0}")]
     InvalidOption(String),
+    /// A muscle whose values the reductio model cannot hold (missing or duplicate name,
+    /// non-finite or out-of-range parameters), named with its element and line.
+    #[error("muscle {muscle} (<{element}> at line {line}): {reason}")]
+    InvalidMuscle {
+        muscle: String,
+        element: String,
+        line: u32,
+        reason: String,
+    },
+    /// No muscle to write.
+    #[error("no muscle to import: {0}")]
+    NoMuscles(String),
+    /// A wrap object of a selected muscle cannot be used (bad radius, quadrant, range, type, or a
+    /// body on neither fragment).
+    #[error("{}: muscle {muscle}, wrap object {object}: {reason}", file.display())]
+    Wrap {
+        file: PathBuf,
+        muscle: String,
+        object: String,
+        reason: String,
+    },
 }
 
 impl OsimError {
+    /// Whether the message already names the model file (the command line adds it otherwise).
+    pub fn names_file(&self) -> bool {
+        matches!(
+            self,
+            Self::FileNotFound { .. } | Self::Io { .. } | Self::Xml { .. }
+        )
+    }
+
     /// Replaces the context of an `InvalidValue` error by a more precise one.
     fn within(self, context: &str) -> Self {
         match self {
@@ -211,12 +240,59 @@ pub struct ImportedMuscle {
     pub span_points: (String, String),
     /// Number of active path points at the import posture.
     pub active_points: usize,
+    /// Line of the muscle's element in the .osim file.
+    pub line: u32,
+    /// For a muscle with a wrap object: the whole active path and the cylinder, in B and A.
+    pub wrapping: Option<ImportedWrapping>,
+}
+
+/// A wrapped muscle's active path (at the import posture) and its wrap cylinder, in B and A.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportedWrapping {
+    /// Active path points in order: name, fragment, location in B (proximal) or A (distal), m.
+    pub points: Vec<(String, crate::mechanics::wrap::Fragment, Vector3<f64>)>,
+    /// The cylinder; `range` holds 0-based indices into `points`.
+    pub cylinder: crate::mechanics::wrap::WrapCylinder,
+    /// The body carrying it in the .osim.
+    pub body: String,
+    /// The .osim `translation` (m) and `xyz_body_rotation` (rad) in that body.
+    pub translation_body_m: Vector3<f64>,
+    pub xyz_body_rotation_rad: Vector3<f64>,
+    /// The .osim `range` of the PathWrap.
+    pub osim_range: [i64; 2],
+}
+
+impl ImportedWrapping {
+    /// The mechanics-layer path.
+    pub fn path(&self) -> crate::mechanics::muscle_path::MusclePath {
+        let points = self
+            .points
+            .iter()
+            .map(
+                |(_, fragment, location)| crate::mechanics::muscle_path::PathPoint {
+                    fragment: *fragment,
+                    location: *location,
+                },
+            )
+            .collect();
+        crate::mechanics::muscle_path::MusclePath::new(points, Some(self.cylinder.clone()), 0.0)
+            .unwrap_or_else(|e| unreachable!("checked on import: {e}"))
+    }
 }
 
 impl ImportedMuscle {
-    /// Musculotendon path length at the reduced pose, m (`fixed + |span|`).
+    /// Musculotendon path length at the reduced pose, m (`fixed + |span|`, or the wrapped path).
     pub fn path_length_m(&self) -> f64 {
-        self.fixed_path_length_m + (self.distal_a_m - self.proximal_b_m).norm()
+        match &self.wrapping {
+            Some(w) => w
+                .path()
+                .evaluate(
+                    &crate::mechanics::pose::Pose::identity(),
+                    &crate::mechanics::pose::Twist::zero(),
+                )
+                .map_or(f64::NAN, |s| s.length),
+            None => self.fixed_path_length_m + (self.distal_a_m - self.proximal_b_m).norm(),
+        }
     }
 }
 
@@ -249,6 +325,61 @@ pub struct ImportedModel {
 }
 
 impl ImportedModel {
+    /// The model's YAML ([`ImportedModel::to_yaml`]) after it has passed the same checks as a
+    /// hand-written model file (read back by the model loader). A value that fails them (an F0
+    /// that rounds to 0, a negative slack length, a coordinate that overflows, a name with a
+    /// comma) is refused, naming the muscle's .osim element and line.
+    pub fn to_checked_yaml(&self, command_line: &str) -> Result<String, OsimError> {
+        if self.muscles.is_empty() {
+            return Err(OsimError::NoMuscles(format!(
+                "none selected of the muscles that cross the fracture plane y_{} = {} mm \
+                 (crossing: {})",
+                self.femur_body,
+                crate::config::num(self.level_y_femur_m * 1e3),
+                if self.crossing_not_selected.is_empty() {
+                    "none".to_string()
+                } else {
+                    self.crossing_not_selected.join(", ")
+                }
+            )));
+        }
+        let yaml = self.to_yaml(command_line);
+        let as_file = Path::new(&self.name);
+        let checked = crate::config::parse_yaml(as_file, &yaml)
+            .and_then(|file| crate::config::model::resolve_model(as_file, file));
+        match checked {
+            Ok(_) => Ok(yaml),
+            Err(e) => {
+                let index = e
+                    .field
+                    .strip_prefix("muscles[")
+                    .and_then(|r| r.split(']').next())
+                    .and_then(|i| i.parse::<usize>().ok());
+                let field = e
+                    .field
+                    .split_once("].")
+                    .map_or(e.field.as_str(), |(_, f)| f);
+                match index.and_then(|i| self.muscles.get(i)) {
+                    Some(m) => Err(OsimError::InvalidMuscle {
+                        muscle: m.name.clone(),
+                        element: m.element.clone(),
+                        line: m.line,
+                        reason: format!(
+                            "it would be written as {field} that a reductio model refuses: {}",
+                            e.message
+                        ),
+                    }),
+                    None => Err(OsimError::InvalidOption(format!(
+                        "the imported model fails the model checks: {}{}{}",
+                        e.field,
+                        if e.field.is_empty() { "" } else { ": " },
+                        e.message
+                    ))),
+                }
+            }
+        }
+    }
+
     /// Hip-knee (mechanical axis) length, m.
     pub fn hip_knee_length_m(&self) -> f64 {
         (self.knee_centre_femur_m - self.hip_centre_femur_m).norm()
@@ -257,6 +388,8 @@ impl ImportedModel {
 
 /// A muscle's active path at the import posture, classified by fragment.
 struct ActivePath {
+    /// 0-based indices of the active points in the muscle's `PathPointSet`.
+    indices: Vec<usize>,
     names: Vec<String>,
     femur: Vec<Vector3<f64>>,
     sides: Vec<Fragment>,
@@ -278,14 +411,16 @@ fn active_path(
 ) -> Result<ActivePath, OsimError> {
     let q = |c: &str| posture.coordinate(c);
     let mut path = ActivePath {
+        indices: Vec::new(),
         names: Vec::new(),
         femur: Vec::new(),
         sides: Vec::new(),
     };
-    for point in &muscle.points {
+    for (index, point) in muscle.points.iter().enumerate() {
         let Some(local) = point.active_location(&q) else {
             continue;
         };
+        path.indices.push(index);
         let context = format!("path point {} of muscle {}", point.name, muscle.name);
         let p = posture.point_in_femur(&point.body, &local, &context)?;
         let side = match posture.fragment(&point.body) {
@@ -300,18 +435,164 @@ fn active_path(
     Ok(path)
 }
 
+fn to_mechanics(side: Fragment) -> crate::mechanics::wrap::Fragment {
+    match side {
+        Fragment::Proximal => crate::mechanics::wrap::Fragment::Proximal,
+        Fragment::Distal => crate::mechanics::wrap::Fragment::Distal,
+    }
+}
+
+/// The wrap cylinder of a selected muscle, in B or A, with the whole active path (see
+/// [`crate::mechanics::wrap`] for OpenSim's semantics). `None` for a muscle without wrap
+/// objects. Only `WrapCylinder` is implemented; `WrapSphere`, `WrapEllipsoid`, `WrapTorus` (and
+/// any other type) are rejected naming the muscle and the object, as is a second wrap object on
+/// one path.
+fn wrapping(
+    file: &Path,
+    model: &Model,
+    muscle: &model::Muscle,
+    path: &ActivePath,
+    posture: &Posture,
+    frame: &FractureFrame,
+) -> Result<Option<ImportedWrapping>, OsimError> {
+    let Some(first) = muscle.wraps.first() else {
+        return Ok(None);
+    };
+    let err = |object: &str, reason: String| OsimError::Wrap {
+        file: file.to_path_buf(),
+        muscle: muscle.name.clone(),
+        object: object.to_string(),
+        reason,
+    };
+    if let Some(second) = muscle.wraps.get(1) {
+        return Err(err(
+            &second.object,
+            format!(
+                "more than one wrap object on one path ({} wrap objects) is not supported",
+                muscle.wraps.len()
+            ),
+        ));
+    }
+    let object = first.object.as_str();
+    let w = model
+        .wrap_objects
+        .iter()
+        .find(|w| w.name == object)
+        .ok_or_else(|| err(object, "no wrap object of that name on any body".into()))?;
+    if w.kind != "WrapCylinder" {
+        return Err(err(
+            object,
+            format!(
+                "wrap object type <{}> is not supported (only WrapCylinder is implemented;                  WrapSphere, WrapEllipsoid and WrapTorus are rejected)",
+                w.kind
+            ),
+        ));
+    }
+    let dimension = |what: &str, v: Option<f64>| match v {
+        Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+        Some(x) => Err(err(object, format!("{what} must be > 0, got {x} m"))),
+        None => Err(err(object, format!("missing <{what}>"))),
+    };
+    let radius = dimension("radius", w.radius)?;
+    let length = dimension("length", w.length)?;
+    let quadrant =
+        crate::mechanics::wrap::Quadrant::parse(&w.quadrant).map_err(|m| err(object, m))?;
+    // Range: 1-based PathPointSet indices, < 1 for the first / last point (OpenSim).
+    let n = muscle.points.len() as i64;
+    let [a, b] = first.range;
+    let start = if a < 1 { 0 } else { a - 1 };
+    let end = if b < 1 { n - 1 } else { b - 1 };
+    if start >= n || end >= n || start > end {
+        return Err(err(
+            object,
+            format!("range {a} {b} is outside the path of {n} path points"),
+        ));
+    }
+    // The active points OpenSim scans: the first active at or after `start`, the last at or
+    // before `end`.
+    let inside: Vec<usize> = (0..path.indices.len())
+        .filter(|&k| (start..=end).contains(&(path.indices[k] as i64)))
+        .collect();
+    let (Some(&lo), Some(&hi)) = (inside.first(), inside.last()) else {
+        return Err(err(
+            object,
+            format!("range {a} {b} holds no active path point"),
+        ));
+    };
+    if hi == lo {
+        return Err(err(
+            object,
+            format!("range {a} {b} holds one active path point: no segment to wrap"),
+        ));
+    }
+    let context = format!("wrap object {object} of muscle {}", muscle.name);
+    let body_pose = posture
+        .body_in_femur(&w.body, &context)
+        .map_err(|e| match e {
+            OsimError::UnknownBody { body, .. } => err(
+                object,
+                format!("its body {body} is on neither fragment (not connected to the femur)"),
+            ),
+            other => other,
+        })?;
+    let centre_femur = (body_pose * nalgebra::Point3::from(w.translation)).coords;
+    let side = match posture.fragment(&w.body) {
+        Some(side) => side,
+        None if centre_femur.y >= frame.origin_femur_m.y => Fragment::Proximal,
+        None => Fragment::Distal,
+    };
+    let axes_femur = (body_pose.rotation * w.rotation())
+        .to_rotation_matrix()
+        .into_inner();
+    let cylinder = crate::mechanics::wrap::WrapCylinder {
+        name: w.name.clone(),
+        fragment: to_mechanics(side),
+        centre: frame.from_femur(&centre_femur),
+        axes: FractureFrame::rotation() * axes_femur,
+        radius,
+        length,
+        quadrant,
+        active: w.active,
+        range: (lo, hi),
+    };
+    let points = (0..path.femur.len())
+        .map(|k| {
+            (
+                path.names[k].clone(),
+                to_mechanics(path.sides[k]),
+                frame.from_femur(&path.femur[k]),
+            )
+        })
+        .collect();
+    Ok(Some(ImportedWrapping {
+        points,
+        cylinder,
+        body: w.body.clone(),
+        translation_body_m: w.translation,
+        xyz_body_rotation_rad: w.xyz_body_rotation,
+        osim_range: first.range,
+    }))
+}
+
 fn read_model(path: &Path) -> Result<Model, OsimError> {
-    let text = std::fs::read_to_string(path).map_err(|source| {
-        if source.kind() == std::io::ErrorKind::NotFound {
+    let bytes = crate::files::read_input(path, crate::files::MAX_INPUT_BYTES).map_err(|why| {
+        if why == "not found" {
             OsimError::FileNotFound {
                 path: path.to_path_buf(),
             }
         } else {
             OsimError::Io {
                 path: path.to_path_buf(),
-                source,
+                source: std::io::Error::other(why),
             }
         }
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| OsimError::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )),
     })?;
     let doc = roxmltree::Document::parse(&text).map_err(|e| OsimError::Xml {
         path: path.to_path_buf(),
@@ -320,6 +601,40 @@ fn read_model(path: &Path) -> Result<Model, OsimError> {
         message: e.to_string(),
     })?;
     Model::from_document(&doc)
+}
+
+/// Every value of an imported muscle, in the units it is written in, must be finite (a
+/// `<location>` of 1e308 overflows when moved to the fracture frame or converted to mm).
+fn check_finite(m: &ImportedMuscle) -> Result<(), OsimError> {
+    let values = [
+        ("max_isometric_force_n", m.max_isometric_force_n),
+        ("optimal_fibre_length_mm", m.optimal_fibre_length_m * 1e3),
+        ("tendon_slack_length_mm", m.tendon_slack_length_m * 1e3),
+        ("pennation_angle_deg", m.pennation_angle_rad.to_degrees()),
+        ("fixed_path_length_mm", m.fixed_path_length_m * 1e3),
+    ];
+    let points = [("proximal_mm", m.proximal_b_m), ("distal_mm", m.distal_a_m)];
+    let bad = values
+        .iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(f, _)| *f)
+        .or_else(|| {
+            points
+                .iter()
+                .find(|(_, p)| !(p * 1e3).iter().all(|x| x.is_finite()))
+                .map(|(f, _)| *f)
+        });
+    match bad {
+        None => Ok(()),
+        Some(field) => Err(OsimError::InvalidMuscle {
+            muscle: m.name.clone(),
+            element: m.element.clone(),
+            line: m.line,
+            reason: format!(
+                "{field} is not a finite number after the import (a value in the file overflows)"
+            ),
+        }),
+    }
 }
 
 /// Imports the muscles that cross the fracture from an OpenSim 4 model file.
@@ -335,6 +650,21 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
     }
     let model = read_model(path)?;
     let posture = Posture::new(&model, &opts.femur_body, opts.knee_angle_rad)?;
+    if let Some((name, [lo, hi], line)) = model
+        .coordinate_ranges
+        .iter()
+        .find(|(n, _, _)| n == posture.knee_coordinate())
+    {
+        if !(*lo..=*hi).contains(&opts.knee_angle_rad) {
+            return Err(OsimError::InvalidOption(format!(
+                "knee angle {} deg is outside the range [{}, {}] deg of coordinate {name} \
+                 (line {line}); its splines would be extrapolated",
+                crate::config::num(opts.knee_angle_rad.to_degrees()),
+                crate::config::num(lo.to_degrees()),
+                crate::config::num(hi.to_degrees()),
+            )));
+        }
+    }
     let (hip, knee) = (posture.hip_centre, posture.knee_centre);
     let axial = knee.y - hip.y;
     if axial >= 0.0 || !axial.is_finite() {
@@ -348,10 +678,17 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
         FractureLevel::YFemur(y) => (y - hip.y) / axial,
     };
     if !(level_fraction > 0.0 && level_fraction < 1.0) {
+        let level = match opts.fracture {
+            FractureLevel::Fraction(f) => format!("--fracture-fraction {}", crate::config::num(f)),
+            FractureLevel::YFemur(y) => {
+                format!("--fracture-y-mm {}", crate::config::num(y * 1e3))
+            }
+        };
         return Err(OsimError::InvalidOption(format!(
-            "fracture level {:?} is not strictly between the hip (y = {:.6} m) and the knee \
-             (y = {:.6} m)",
-            opts.fracture, hip.y, knee.y
+            "fracture level {level} is not strictly between the hip (y = {} mm) and the knee \
+             (y = {} mm), fraction 0 to 1 of the hip-knee length",
+            crate::config::num(hip.y * 1e3),
+            crate::config::num(knee.y * 1e3)
         )));
     }
     let origin = hip + (knee - hip) * level_fraction;
@@ -384,6 +721,7 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
             list.clone()
         }
     };
+    let file = path;
     let mut muscles = Vec::with_capacity(selected.len());
     for name in &selected {
         let (m, path, spans) = analysed
@@ -400,13 +738,7 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
                 }
             });
         };
-        if m.has_wrapping {
-            return Err(OsimError::Unsupported {
-                what: "wrap object (straight-line path only)",
-                kind: "PathWrapSet".into(),
-                context: format!("muscle {name}"),
-            });
-        }
+        let wrapping = wrapping(file, &model, m, path, &posture, &frame)?;
         let fixed: f64 = (0..path.femur.len() - 1)
             .filter(|&i| i != span)
             .map(|i| (path.femur[i + 1] - path.femur[i]).norm())
@@ -417,7 +749,31 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
         } else {
             (b, a)
         };
+        if name.trim().is_empty() {
+            return Err(OsimError::InvalidMuscle {
+                muscle: format!("{name:?}"),
+                element: m.kind.clone(),
+                line: m.line,
+                reason: "the element has no name attribute (a reductio muscle needs a name)".into(),
+            });
+        }
+        if let Some(other) = model
+            .muscles
+            .iter()
+            .find(|o| o.name == m.name && !std::ptr::eq(*o, &**m))
+        {
+            return Err(OsimError::InvalidMuscle {
+                muscle: name.clone(),
+                element: m.kind.clone(),
+                line: m.line,
+                reason: format!(
+                    "the name is used twice (also at line {}); muscle names must be unique",
+                    other.line
+                ),
+            });
+        }
         muscles.push(ImportedMuscle {
+            line: m.line,
             name: name.clone(),
             full_name: names::full_name(name),
             element: m.kind.clone(),
@@ -430,7 +786,11 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
             fixed_path_length_m: fixed,
             span_points: (path.names[a].clone(), path.names[b].clone()),
             active_points: path.femur.len(),
+            wrapping,
         });
+    }
+    for m in &muscles {
+        check_finite(m)?;
     }
     let crossing_not_selected = crossing
         .iter()
