@@ -375,3 +375,67 @@ fn report_writes_the_readme_with_its_tables() {
     }
     assert!(paper.join("run/timeseries.csv").is_file());
 }
+
+/// A temporary copy of the identified paper experiment (robot and model calibration), edited.
+fn identified_case(edit: impl Fn(String) -> String) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for sub in ["models", "experiments"] {
+        std::fs::create_dir_all(dir.path().join(sub)).expect("mkdir");
+    }
+    for rel in [
+        "models/hexapod-support-arm.yaml",
+        "models/femur-lower-middle-rajagopal-straight.yaml",
+        "experiments/paper-table1.yaml",
+    ] {
+        let text = std::fs::read_to_string(root().join(rel)).expect("read");
+        let text = if rel.starts_with("experiments") {
+            edit(text)
+        } else {
+            text
+        };
+        std::fs::write(dir.path().join(rel), text).expect("write");
+    }
+    let exp = dir.path().join("experiments/paper-table1.yaml");
+    (dir, exp)
+}
+
+#[test]
+fn the_fitted_robot_must_not_go_over_an_input_or_the_fitted_model() {
+    for (to, needle) in [
+        ("paper-table1.yaml", "input of this experiment"),
+        (
+            "../models/hexapod-support-arm.yaml",
+            "other than the base robot",
+        ),
+        (
+            "../models/femur-lower-middle-rajagopal-straight.yaml",
+            "input of this experiment",
+        ),
+        (
+            "../models/femur-lower-middle-rajagopal-identified.yaml",
+            "other than the base robot and the fitted model",
+        ),
+    ] {
+        let (dir, exp) = identified_case(|t| {
+            t.replace(
+                "writes_robot: ../models/hexapod-support-arm-identified.yaml",
+                &format!("writes_robot: {to}"),
+            )
+        });
+        let before = std::fs::read(&exp).expect("read");
+        let out = dir.path().join("out");
+        let (code, stdout, stderr) =
+            reductio(&[Path::new("calibrate"), &exp, Path::new("--out"), &out]);
+        assert_eq!(code, 2, "writes_robot {to}: {stdout}{stderr}");
+        assert!(
+            stderr.contains("calibration.writes_robot") && stderr.contains(needle),
+            "writes_robot {to}: {stderr}"
+        );
+        assert_eq!(std::fs::read(&exp).expect("read"), before);
+        assert!(!out.exists(), "nothing written on invalid input");
+        assert!(!dir
+            .path()
+            .join("models/femur-lower-middle-rajagopal-identified.yaml")
+            .exists());
+    }
+}

@@ -30,12 +30,21 @@ impl Fixture {
             "experiments/forward-leg-forces.yaml",
             "experiments/data/stretch-inverse-timeseries.csv",
         ] {
-            let mut text = std::fs::read_to_string(root.join(rel)).expect("read fixture");
+            // The experiment is the first reproduction attempt (gait2392 muscles on the coaxial
+            // ring), named as the paper experiment: it needs only the files copied here.
+            let source = match rel {
+                "experiments/paper-table1.yaml" => "experiments/paper-table1-gait2392.yaml",
+                other => other,
+            };
+            let mut text = std::fs::read_to_string(root.join(source)).expect("read fixture");
             if rel == "experiments/paper-table1.yaml" {
-                text = edit(text.replace(
-                    "../models/femur-lower-middle-8b-calibrated.yaml   #",
-                    "../models/femur-lower-middle-8.yaml   #",
-                ));
+                text = edit(
+                    text.replace("name: paper-table1-gait2392", "name: paper-table1")
+                        .replace(
+                            "../models/femur-lower-middle-8b-calibrated.yaml   #",
+                            "../models/femur-lower-middle-8.yaml   #",
+                        ),
+                );
             }
             std::fs::write(dir.path().join(rel), text).expect("write fixture");
         }

@@ -987,7 +987,8 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             let cal = resolve_calibration(&c, path, spec, &catalogue, load_model)?;
             // The fitted model may replace the experiment's `model:` file (that is its purpose),
             // never another input.
-            let mut inputs: Vec<&Path> = vec![path, &robot_file, &cal.base_model_file];
+            // Likewise the fitted robot may replace the experiment's `robot:` file only.
+            let mut inputs: Vec<&Path> = vec![path, &cal.base_model_file];
             if let Some(ForwardSettings {
                 drive: ResolvedDrive::LegForces { csv, .. },
                 ..
@@ -995,7 +996,12 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             {
                 inputs.push(csv);
             }
-            if let Some(input) = inputs
+            let mut model_inputs = inputs.clone();
+            model_inputs.push(&robot_file);
+            if let Some(rc) = &cal.robot {
+                model_inputs.push(&rc.base_robot_file);
+            }
+            if let Some(input) = model_inputs
                 .iter()
                 .find(|i| crate::files::same_file(&cal.writes, i))
             {
@@ -1009,6 +1015,25 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                         input.display()
                     ),
                 ));
+            }
+            if let (Some(rc), Some(writes)) = (&cal.robot, &spec.writes_robot) {
+                let mut robot_inputs = inputs;
+                robot_inputs.push(&model_file);
+                if let Some(input) = robot_inputs
+                    .iter()
+                    .find(|i| crate::files::same_file(&rc.writes, i))
+                {
+                    return Err(c.error_at(
+                        "calibration.writes_robot",
+                        writes,
+                        format!(
+                            "{} is an input of this experiment ({}); the fitted robot must go to \
+                             another file",
+                            rc.writes.display(),
+                            input.display()
+                        ),
+                    ));
+                }
             }
             Some(cal)
         }
