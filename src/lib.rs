@@ -44,6 +44,7 @@ pub mod cli;
 pub mod config;
 pub mod dae;
 pub mod error;
+pub mod feasibility;
 pub mod files;
 pub mod forward;
 pub mod input;

@@ -162,6 +162,10 @@ impl RunResults {
                 dir,
                 &figure_options(exp),
             )?);
+            files.extend(crate::plots::write_setup_figure(
+                &setup_scene(exp, &self.series),
+                &dir.join("setup"),
+            )?);
         }
         Ok(files)
     }
@@ -203,10 +207,48 @@ impl RunResults {
             l.stroke_mm[1],
             l.max_jacobian_condition
         );
-        for c in &summary.checks {
+        // Which values were fitted: the targets named in the calibration record of the model
+        // the experiment runs (written by `reductio calibrate`); every other check is predicted.
+        let exp = &self.experiment;
+        let fitted: Vec<&str> = exp
+            .model
+            .calibration
+            .as_ref()
+            .map(|rec| rec.residuals.iter().map(|r| r.check.as_str()).collect())
+            .unwrap_or_default();
+        if let Some(record) = &exp.model.calibration {
+            let params = record
+                .parameters
+                .iter()
+                .map(|p| format!("{} ({}, {}) = {:.5}", p.name, p.kind, p.muscles, p.value))
+                .collect::<Vec<_>>()
+                .join(", ");
             let _ = writeln!(
                 text,
-                "  check {}: {}: expected {}; got {}",
+                "  fitted ({} parameters, by `{}`): {params}",
+                record.parameters.len(),
+                record.command
+            );
+        }
+        if let Some(s) = &exp.robot.fixing_support {
+            let _ = writeln!(
+                text,
+                "  fixing support: offset ({:.1}, {:.1}, {:.1}) mm, |offset| {:.1} mm",
+                s.offset_m[0] * 1e3,
+                s.offset_m[1] * 1e3,
+                s.offset_m[2] * 1e3,
+                nalgebra::Vector3::from(s.offset_m).norm() * 1e3
+            );
+        }
+        for c in &summary.checks {
+            let role = if fitted.contains(&c.name.as_str()) {
+                "fitted"
+            } else {
+                "predicted"
+            };
+            let _ = writeln!(
+                text,
+                "  check {} [{role}]: {}: expected {}; got {}",
                 if c.passed { "PASS" } else { "FAIL" },
                 c.name,
                 c.expected,
@@ -235,6 +277,38 @@ impl RunResults {
             );
         }
         text
+    }
+}
+
+/// The set-up figure's scene: the robot, the muscles, and the poses of the first sample and of
+/// every checkpoint.
+fn setup_scene(exp: &Experiment, series: &SampleSeries) -> crate::plots::SetupScene {
+    let mut poses = vec![(
+        "start pose".to_string(),
+        series.samples.first().map_or(exp.path.start, |s| s.pose),
+    )];
+    for (cp, &k) in exp.checkpoints.iter().zip(&series.checkpoint_samples) {
+        if let Some(s) = series.samples.get(k) {
+            poses.push((cp.name.clone(), s.pose));
+        }
+    }
+    crate::plots::SetupScene {
+        robot: exp.robot.name.clone(),
+        geometry: exp.robot.geometry.clone(),
+        has_support: exp.robot.fixing_support.is_some(),
+        muscles: exp
+            .model
+            .muscles
+            .iter()
+            .map(|m| {
+                (
+                    m.name.clone(),
+                    nalgebra::Vector3::from(m.proximal_in_b_m),
+                    nalgebra::Vector3::from(m.distal_in_a_m),
+                )
+            })
+            .collect(),
+        poses,
     }
 }
 

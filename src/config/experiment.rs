@@ -10,6 +10,7 @@
 //! pivot_in_platform_mm: [0, 0, 0]
 //! sample_rate_hz: 100
 //! profile: {trapezoidal: {accel_time_s: 0.5}}   # default for every action
+//! sequence: cumulative                          # or independent: each action from start_pose
 //! actions:
 //!   - translate: {label: "stretch", axis: [-1, 0, 0], amount_mm: 20, speed_mm_s: 5}
 //!   - rotate: {label: "rotate about Z", axis: [0, 0, 1], amount_deg: 30, speed_deg_s: 8}
@@ -25,7 +26,7 @@ use super::robot::{load_robot, Robot};
 use super::{check_named_file, relative_to, Checker};
 use crate::error::InputError;
 use crate::mechanics::pose::Pose;
-use crate::path::{Action, Motion, PlannedPath, Profile};
+use crate::path::{Action, Motion, PlannedPath, Profile, Sequence};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use serde_saphyr::Spanned;
@@ -60,6 +61,10 @@ pub struct ExperimentFile {
     /// Default speed profile.
     #[serde(default)]
     pub profile: Option<ProfileSpec>,
+    /// `cumulative` (default: each action starts where the previous ended) or `independent`
+    /// (each action from `start_pose`; inverse analysis only).
+    #[serde(default)]
+    pub sequence: Option<Spanned<Sequence>>,
     /// The actions, in order.
     pub actions: Spanned<Vec<ActionSpec>>,
     /// Named points along the path.
@@ -641,6 +646,9 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     if for_calibration {
         if let Some(cal) = &file.calibration {
             file.model = cal.base_model.clone();
+            if let Some(robot) = &cal.base_robot {
+                file.robot = robot.clone();
+            }
         }
     }
     check_name(&c, &file.name)?;
@@ -778,7 +786,18 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         };
         actions.push(action);
     }
-    let path_plan = PlannedPath::new(start, pivot, actions);
+    let sequence = match &file.sequence {
+        None => Sequence::Cumulative,
+        Some(v) if v.value == Sequence::Independent && file.analysis == Analysis::Forward => {
+            return Err(c.error_at(
+                "sequence",
+                v,
+                "`independent` jumps back to the start pose at every action: inverse analysis only",
+            ))
+        }
+        Some(v) => v.value,
+    };
+    let path_plan = PlannedPath::with_sequence(start, pivot, actions, sequence);
     let duration = path_plan.duration();
     if !super::at_most(duration, MAX_DURATION_S) {
         return Err(c.error_at(
@@ -1025,7 +1044,8 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             let cal = resolve_calibration(&c, path, spec, &catalogue, load_model)?;
             // The fitted model may replace the experiment's `model:` file (that is its purpose),
             // never another input.
-            let mut inputs: Vec<&Path> = vec![path, &robot_file, &cal.base_model_file];
+            // Likewise the fitted robot may replace the experiment's `robot:` file only.
+            let mut inputs: Vec<&Path> = vec![path, &cal.base_model_file];
             if let Some(ForwardSettings {
                 drive: ResolvedDrive::LegForces { csv, .. },
                 ..
@@ -1033,7 +1053,12 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             {
                 inputs.push(csv);
             }
-            if let Some(input) = inputs
+            let mut model_inputs = inputs.clone();
+            model_inputs.push(&robot_file);
+            if let Some(rc) = &cal.robot {
+                model_inputs.push(&rc.base_robot_file);
+            }
+            if let Some(input) = model_inputs
                 .iter()
                 .find(|i| crate::files::same_file(&cal.writes, i))
             {
@@ -1047,6 +1072,25 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                         input.display()
                     ),
                 ));
+            }
+            if let (Some(rc), Some(writes)) = (&cal.robot, &spec.writes_robot) {
+                let mut robot_inputs = inputs;
+                robot_inputs.push(&model_file);
+                if let Some(input) = robot_inputs
+                    .iter()
+                    .find(|i| crate::files::same_file(&rc.writes, i))
+                {
+                    return Err(c.error_at(
+                        "calibration.writes_robot",
+                        writes,
+                        format!(
+                            "{} is an input of this experiment ({}); the fitted robot must go to \
+                             another file",
+                            rc.writes.display(),
+                            input.display()
+                        ),
+                    ));
+                }
             }
             Some(cal)
         }
