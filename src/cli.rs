@@ -12,8 +12,13 @@ use std::path::{Path, PathBuf};
 pub struct RunReport {
     /// Human-readable report (peaks, checkpoints, checks, files).
     pub text: String,
-    /// Whether every declared check passed.
+    /// Whether every declared check passed (false if the run stopped before the end).
     pub all_checks_passed: bool,
+    /// The process exit code: 0, 1 (a check failed), 3 (a numerical failure: the outputs up
+    /// to it are written) or 5 (stopped on a declared `stop_on` limit).
+    pub exit_code: i32,
+    /// The failure, in words, if the run failed (exit code 3).
+    pub failure: Option<String>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -39,7 +44,7 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
     let results = match exp.analysis {
         Analysis::Inverse => {
             let bar = progress_bar(0, "inverse dynamics");
-            let r = runner::run_inverse(&exp, |done, total| {
+            let r = runner::run_inverse_until_stop(&exp, |done, total| {
                 bar.set_length(total as u64);
                 bar.set_position(done as u64);
             })?;
@@ -50,13 +55,19 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
             let spinner = indicatif::ProgressBar::new_spinner();
             spinner.set_message("forward dynamics (DAE solve)");
             spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-            let r = runner::run_forward(&exp);
+            let r = runner::run_forward_until_stop(&exp);
             spinner.finish_and_clear();
             r?
         }
     };
     let actions = runner::summarize_actions(&exp, &results);
-    let checks = runner::evaluate_checks(&exp, &results, &actions);
+    // Checks need the whole path: a run that stopped early evaluates none.
+    let completed = results.stop.reason == runner::StopKind::Completed;
+    let checks = if completed && results.has_all_checkpoints() {
+        runner::evaluate_checks(&exp, &results, &actions)
+    } else {
+        Vec::new()
+    };
     let mut summary = summary::summarize(&exp, &results, actions, checks);
     if let Some(f) = &results.forward {
         summary.forward =
@@ -83,6 +94,33 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
     }
     let mut text = String::new();
     let _ = writeln!(text, "{}: {} samples", exp.name, summary.samples);
+    if !completed {
+        let _ = writeln!(
+            text,
+            "  STOPPED at t = {:.9} s ({}): {}; outputs end there, checks not evaluated",
+            results.stop.time_s,
+            serde_json::to_value(results.stop.reason)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default(),
+            results.stop.message
+        );
+    }
+    for e in &results.events {
+        let leg = e.leg.map(|l| format!(" leg {l}")).unwrap_or_default();
+        let _ = writeln!(
+            text,
+            "  safety event: {}{leg} {} {} {} crossed at t = {:.9} s (value {:.6} {}){}",
+            e.limit.name(),
+            e.side,
+            e.bound,
+            e.unit,
+            e.time_s,
+            e.value,
+            e.unit,
+            if e.stopped_run { ", run stopped" } else { "" }
+        );
+    }
     for a in &summary.actions {
         let _ = writeln!(
             text,
@@ -141,7 +179,8 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
             }
         );
     }
-    if exp.figures {
+    // Figures show whole actions: only for a run that reached the end of the path.
+    if exp.figures && completed {
         let opts = crate::plots::FigureOptions {
             action_labels: exp.path.actions.iter().map(|a| a.label.clone()).collect(),
             muscle_names: exp
@@ -163,6 +202,8 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
     Ok(RunReport {
         text,
         all_checks_passed: summary.all_checks_passed,
+        exit_code: results.stop.exit_code(summary.all_checks_passed),
+        failure: results.stop.failed.then(|| results.stop.message.clone()),
         files,
     })
 }

@@ -14,6 +14,9 @@ pub const EXIT_CHECK_FAILED: i32 = 1;
 pub const EXIT_INVALID_INPUT: i32 = 2;
 /// Exit code: numerical failure (singular Jacobian, leg out of stroke, solver failure).
 pub const EXIT_NUMERICAL: i32 = 3;
+/// Exit code: the run stopped at the first crossing of a safety limit that the experiment
+/// lists in `stop_on` (see [`crate::safety`]); the outputs up to the crossing are written.
+pub const EXIT_STOPPED_ON_LIMIT: i32 = 5;
 
 /// A place in an input file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -41,7 +44,7 @@ pub struct InputError {
 }
 
 /// A numerical failure along a run.
-#[derive(Debug, Error)]
+#[derive(Debug, Clone, Error)]
 #[non_exhaustive]
 pub enum NumericalError {
     /// The leg Jacobian (Eq. 9) is singular or too ill-conditioned to invert.

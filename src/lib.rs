@@ -34,5 +34,6 @@ pub mod plots;
 pub mod quadrature;
 pub mod report;
 pub mod runner;
+pub mod safety;
 pub mod scalar;
 pub mod system;

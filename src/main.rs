@@ -225,11 +225,10 @@ fn run(path: &Path, out: Option<&Path>) -> i32 {
     match reductio::cli::run_experiment(path, out) {
         Ok(report) => {
             print!("{}", report.text);
-            if report.all_checks_passed {
-                EXIT_OK
-            } else {
-                EXIT_CHECK_FAILED
+            if let Some(failure) = &report.failure {
+                eprintln!("error: {failure}");
             }
+            report.exit_code
         }
         Err(e) => report_error(&e),
     }

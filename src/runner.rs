@@ -7,6 +7,7 @@ use crate::mechanics::inverse::{Mechanism, PoseFault};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
 use crate::path::{Motion, Sample};
+use crate::safety::{LimitInputs, LimitKind, SafetyEvent, SafetyLimits};
 use nalgebra::{Vector3, Vector6};
 use serde::Serialize;
 
@@ -69,6 +70,147 @@ pub struct RunResults {
     pub checkpoint_samples: Vec<usize>,
     /// Forward dynamics only: tracking, consistency and solver statistics.
     pub forward: Option<ForwardReport>,
+    /// The first crossing of each safety limit, in time order ([`crate::safety`]).
+    pub events: Vec<SafetyEvent>,
+    /// How the run ended.
+    pub stop: RunStop,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopKind {
+    /// The whole path was run.
+    Completed,
+    /// A limit listed in the experiment's `stop_on` was crossed (exit code 5).
+    StopOnLimit,
+    /// The stroke or condition limit was crossed (not in `stop_on`): a numerical failure.
+    LimitCrossed,
+    /// The DAE solver failed.
+    SolverFailure,
+    /// Another numerical failure (a degenerate muscle, a muscle law without equilibrium).
+    NumericalFailure,
+}
+
+/// How a run ended, as written to `summary.json` (`stop`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunStop {
+    /// Why.
+    pub reason: StopKind,
+    /// Whether the run failed (the results end before the path does, and nothing after
+    /// `time_s` was computed; exit code 3).
+    pub failed: bool,
+    /// Time (s) the run ended: the path's end, the crossing, or the failure.
+    pub time_s: f64,
+    /// What happened, in words.
+    pub message: String,
+    /// The failure, for callers that want an error.
+    #[serde(skip)]
+    pub error: Option<NumericalError>,
+}
+
+impl RunStop {
+    /// A run that reached the end of the path at `time_s`.
+    pub fn completed(time_s: f64) -> Self {
+        RunStop {
+            reason: StopKind::Completed,
+            failed: false,
+            time_s,
+            message: "reached the end of the path".into(),
+            error: None,
+        }
+    }
+
+    /// A run that failed with `error` at `time_s`.
+    pub fn failure(reason: StopKind, time_s: f64, error: NumericalError) -> Self {
+        RunStop {
+            reason,
+            failed: true,
+            time_s,
+            message: error.to_string(),
+            error: Some(error),
+        }
+    }
+
+    /// How a run ends at `event` (which stops it): exit 5 if its kind is in `stop_on`, else
+    /// the stroke or condition failure it is.
+    pub fn at_event(exp: &Experiment, event: &SafetyEvent) -> Self {
+        let what = match event.leg {
+            Some(leg) => format!(
+                "{} of leg {leg} ({} {} {})",
+                event.limit.name(),
+                event.side,
+                event.bound,
+                event.unit
+            ),
+            None => format!("{} ({} {})", event.limit.name(), event.side, event.bound),
+        };
+        if exp.stop_on.contains(&event.limit) {
+            return RunStop {
+                reason: StopKind::StopOnLimit,
+                failed: false,
+                time_s: event.time_s,
+                message: format!(
+                    "stopped on the declared limit {what} at t = {:.9} s",
+                    event.time_s
+                ),
+                error: None,
+            };
+        }
+        let r = &exp.robot;
+        let error = match event.limit {
+            LimitKind::LegStroke => NumericalError::LegOutOfStroke {
+                time: event.time_s,
+                leg: event.leg.unwrap_or(0),
+                length_mm: event.value,
+                min_mm: r.min_leg_length_m * 1e3,
+                max_mm: r.max_leg_length_m * 1e3,
+            },
+            LimitKind::JacobianCondition | LimitKind::LegForce => {
+                NumericalError::SingularJacobian {
+                    time: event.time_s,
+                    condition: event.value,
+                    limit: r.max_jacobian_condition,
+                }
+            }
+        };
+        RunStop::failure(StopKind::LimitCrossed, event.time_s, error)
+    }
+
+    /// The exit code of a run that ended this way, given whether its checks passed: 3 if it
+    /// failed, 5 if it stopped on a declared limit, else 0 or 1.
+    pub fn exit_code(&self, all_checks_passed: bool) -> i32 {
+        use crate::error::{EXIT_CHECK_FAILED, EXIT_NUMERICAL, EXIT_OK, EXIT_STOPPED_ON_LIMIT};
+        if self.failed {
+            EXIT_NUMERICAL
+        } else if self.reason == StopKind::StopOnLimit {
+            EXIT_STOPPED_ON_LIMIT
+        } else if all_checks_passed {
+            EXIT_OK
+        } else {
+            EXIT_CHECK_FAILED
+        }
+    }
+}
+
+impl RunResults {
+    /// `Err` with the failure if the run failed, else the results.
+    ///
+    /// # Errors
+    /// The run's [`RunStop::error`] when it failed.
+    pub fn into_result(mut self) -> Result<RunResults, NumericalError> {
+        match self.stop.error.take() {
+            Some(e) if self.stop.failed => Err(e),
+            _ => Ok(self),
+        }
+    }
+
+    /// Whether every checkpoint has its sample (false when the run stopped before one).
+    pub fn has_all_checkpoints(&self) -> bool {
+        self.checkpoint_samples
+            .iter()
+            .all(|&i| i < self.samples.len())
+    }
 }
 
 /// What a forward-dynamics run adds to its samples.
@@ -233,6 +375,20 @@ pub fn solve_sample_with_states(
     let legs = exp.robot.geometry.kinematics(&state.pose);
     let condition = condition_number(&legs.jacobian);
     check_robot_limits(exp, s.time, &legs.lengths, condition)?;
+    inverse_sample(exp, mech, s, states)
+}
+
+/// Inverse dynamics at one sample of the planned path without the robot-limit checks (the
+/// safety events of a run check them, [`run_inverse_until_stop`]).
+pub fn inverse_sample(
+    exp: &Experiment,
+    mech: &Mechanism,
+    s: &Sample,
+    states: Option<&[f64]>,
+) -> Result<SampleRecord, NumericalError> {
+    let state = exp.path.state(s.action, s.time);
+    let legs = exp.robot.geometry.kinematics(&state.pose);
+    let condition = condition_number(&legs.jacobian);
     let x = match states {
         Some(x) => x.to_vec(),
         None => mech
@@ -269,7 +425,26 @@ pub fn solve_sample_with_states(
 /// sample. Differential muscle states (damped fibres, activation) must be integrated along the
 /// path, which inverse analysis does not do: such a model is refused with a clear error.
 /// `progress` is called with (done, total) samples.
+///
+/// # Errors
+/// Any numerical failure, including a crossing of the stroke or condition limit (see
+/// [`run_inverse_until_stop`] for the results up to it).
 pub fn run_inverse(
+    exp: &Experiment,
+    progress: impl FnMut(usize, usize),
+) -> Result<RunResults, NumericalError> {
+    run_inverse_until_stop(exp, progress)?.into_result()
+}
+
+/// [`run_inverse`], returning the samples up to a failure or a stop with
+/// [`RunResults::stop`] saying why, and the first crossing of every safety limit in
+/// [`RunResults::events`]: where a margin changes sign between two samples, the crossing is
+/// located by bisection on the planned path (to round-off; inverse dynamics at each trial
+/// time, for the force limits).
+///
+/// # Errors
+/// Only what stops the run before its first sample (a law with differential states).
+pub fn run_inverse_until_stop(
     exp: &Experiment,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<RunResults, NumericalError> {
@@ -290,15 +465,81 @@ pub fn run_inverse(
         });
     }
     let (plan, checkpoint_samples) = sample_plan(exp);
+    let limits = SafetyLimits::for_robot(&exp.robot, exp.stop_on.clone());
     let mut samples = Vec::with_capacity(plan.len());
-    for (n, s) in plan.iter().enumerate() {
-        samples.push(solve_sample(exp, &mech, s)?);
+    let mut events = Vec::new();
+    let mut fired = vec![false; limits.len()];
+    let mut stop = RunStop::completed(exp.path.duration());
+    // The limited quantities on the planned path at `t` in `action`.
+    let inputs_at = |action: usize, t: f64| {
+        let s = Sample { time: t, action };
+        let state = exp.path.state(action, t);
+        let legs = exp.robot.geometry.kinematics(&state.pose);
+        let forces = inverse_sample(exp, &mech, &s, None)
+            .map(|r| r.leg_forces)
+            .unwrap_or_else(|_| Vector6::from_element(f64::NAN));
+        let inputs = LimitInputs {
+            leg_lengths: legs.lengths,
+            leg_forces: forces,
+            jacobian_condition: condition_number(&legs.jacobian),
+        };
+        (state.pose, inputs)
+    };
+    let mut g_prev = vec![0.0; limits.len()];
+    let mut g = vec![0.0; limits.len()];
+    let mut prev: Option<f64> = None;
+    'samples: for (n, s) in plan.iter().enumerate() {
+        let (_, inputs) = inputs_at(s.action, s.time);
+        limits.margins(&inputs, &mut g);
+        let mut crossings: Vec<(f64, usize)> = Vec::new();
+        for i in 0..limits.len() {
+            if fired[i] || g[i] > 0.0 {
+                continue;
+            }
+            let t = match prev {
+                Some(t_prev) if g_prev[i] > 0.0 => crate::dae::bisect_crossing(
+                    t_prev.max(exp.path.action_interval(s.action).0),
+                    s.time,
+                    |t| {
+                        let mut gt = vec![0.0; limits.len()];
+                        limits.margins(&inputs_at(s.action, t).1, &mut gt);
+                        gt[i]
+                    },
+                ),
+                _ => s.time,
+            };
+            crossings.push((t, i));
+        }
+        crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (t, i) in crossings {
+            fired[i] = true;
+            let (pose, at) = inputs_at(s.action, t);
+            let stops = limits.stops(i);
+            let event = limits.event(i, t, &pose, &at, "bisection", stops);
+            if stops {
+                stop = RunStop::at_event(exp, &event);
+                events.push(event);
+                break 'samples;
+            }
+            events.push(event);
+        }
+        match inverse_sample(exp, &mech, s, None) {
+            Ok(r) => samples.push(r),
+            Err(e) => {
+                stop = RunStop::failure(StopKind::NumericalFailure, s.time, e);
+                break;
+            }
+        }
+        std::mem::swap(&mut g_prev, &mut g);
+        prev = Some(s.time);
         progress(n + 1, plan.len());
     }
     Ok(RunResults {
         samples,
         checkpoint_samples,
         forward: None,
+        events,
+        stop,
     })
 }
 
@@ -309,7 +550,23 @@ pub fn run_inverse(
 /// states are part of the DAE (initially in equilibrium at the start pose); the inverse
 /// reference at a sample uses the forward solution's muscle states at that time, so laws with
 /// differential states (which inverse analysis alone refuses) can be run forward.
+///
+/// # Errors
+/// Any numerical failure, including a crossing of the stroke or condition limit (see
+/// [`run_forward_until_stop`] for the results up to it).
 pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
+    run_forward_until_stop(exp)?.into_result()
+}
+
+/// [`run_forward`], returning the samples up to a failure or a stop with
+/// [`RunResults::stop`] saying why (and the solver statistics up to it), and the first
+/// crossing of every safety limit in [`RunResults::events`], located by the solver on its
+/// interpolant ([`crate::safety::Monitored`]).
+///
+/// # Errors
+/// Only what stops the run before the solve (no forward settings, no muscle equilibrium or
+/// no inverse dynamics at t = 0, invalid solver options).
+pub fn run_forward_until_stop(exp: &Experiment) -> Result<RunResults, NumericalError> {
     use crate::config::experiment::ResolvedDrive;
     use crate::system::{decode, muscle_states, Drive, ForwardSystem};
     let settings = exp.forward.as_ref().ok_or_else(|| NumericalError::Other {
@@ -323,7 +580,7 @@ pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
     let initial_muscle_states = mech
         .initial_muscle_states(0.0, &start.pose, &start.twist)
         .map_err(|f| pose_fault(exp, 0.0, f))?;
-    let first = solve_sample_with_states(
+    let first = inverse_sample(
         exp,
         &mech,
         &Sample {
@@ -363,7 +620,39 @@ pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
     // Strictly increasing output times: action boundaries appear once.
     let mut times: Vec<f64> = plan.iter().map(|s| s.time).collect();
     times.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-    let solution = crate::dae::solve(&system, &settings.solver, &times)?;
+    let limits = SafetyLimits::for_robot(&exp.robot, exp.stop_on.clone());
+    let monitored = crate::safety::Monitored {
+        system: &system,
+        limits: &limits,
+    };
+    let solution = crate::dae::solve_until_failure(&monitored, &settings.solver, &times)?;
+    // The safety events, with the algebraic unknowns re-solved at the crossing.
+    let mut events = Vec::with_capacity(solution.events.len());
+    let mut stop = RunStop::completed(exp.path.duration());
+    for hit in &solution.events {
+        let action = exp.path.pieces()[exp.path.piece_at(hit.time)].action;
+        let y = system.algebraic_in_action(action, hit.time, &hit.state);
+        let (pose, inputs) = crate::safety::forward_inputs(&system, &y);
+        let stops = limits.stops(hit.index);
+        let event = limits.event(
+            hit.index,
+            hit.time,
+            &pose,
+            &inputs,
+            "solver-root-finding",
+            stops,
+        );
+        if stops {
+            stop = RunStop::at_event(exp, &event);
+        }
+        events.push(event);
+    }
+    if let Some(e) = &solution.failure {
+        let time = e.time().unwrap_or(0.0);
+        stop = RunStop::failure(StopKind::SolverFailure, time, e.clone().into());
+    }
+    // Samples up to the last state computed (all of them unless the run stopped).
+    let t_reached = solution.times.last().copied().unwrap_or(f64::NEG_INFINITY);
 
     let mut samples = Vec::with_capacity(plan.len());
     let (mut pos_err, mut rot_err, mut len_err, mut force_diff, mut force_scale) =
@@ -371,6 +660,9 @@ pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
     let (mut saturated_samples, mut first_saturation_s) = (0usize, None);
     let mut k = 0;
     for s in &plan {
+        if s.time > t_reached + 1e-12 {
+            break;
+        }
         while k + 1 < solution.times.len() && solution.times[k] < s.time - 1e-12 {
             k += 1;
         }
@@ -384,12 +676,22 @@ pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
         let x = muscle_states(y);
         let legs = exp.robot.geometry.kinematics(&state.pose);
         let condition = condition_number(&legs.jacobian);
-        check_robot_limits(exp, s.time, &legs.lengths, condition)?;
-        let loads = mech
-            .muscle_loads(s.time, &state.pose, &state.twist, x)
-            .map_err(|f| pose_fault(exp, s.time, f))?;
+        let loads = match mech.muscle_loads(s.time, &state.pose, &state.twist, x) {
+            Ok(loads) => loads,
+            Err(f) => {
+                let e = pose_fault(exp, s.time, f);
+                stop = RunStop::failure(StopKind::NumericalFailure, s.time, e);
+                break;
+            }
+        };
         let reference = exp.path.state(s.action, s.time);
-        let planned = &solve_sample_with_states(exp, &mech, s, Some(x))?;
+        let planned = &match inverse_sample(exp, &mech, s, Some(x)) {
+            Ok(p) => p,
+            Err(e) => {
+                stop = RunStop::failure(StopKind::NumericalFailure, s.time, e);
+                break;
+            }
+        };
         pos_err = pos_err.max((state.pose.position - reference.pose.position).norm());
         rot_err = rot_err.max(state.pose.rotation.angle_to(&reference.pose.rotation));
         len_err = len_err.max((legs.lengths - planned.leg_lengths).amax());
@@ -434,6 +736,8 @@ pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
             saturated_samples,
             first_saturation_s,
         }),
+        events,
+        stop,
     })
 }
 
@@ -459,6 +763,8 @@ pub fn run_checkpoints(exp: &Experiment) -> Result<RunResults, NumericalError> {
         checkpoint_samples: (0..samples.len()).collect(),
         samples,
         forward: None,
+        events: Vec::new(),
+        stop: RunStop::completed(exp.checkpoints.last().map_or(0.0, |c| c.time_s)),
     })
 }
 

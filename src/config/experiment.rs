@@ -77,6 +77,11 @@ pub struct ExperimentFile {
     /// Forward dynamics settings (`analysis: forward`).
     #[serde(default)]
     pub forward: Option<ForwardSpec>,
+    /// Safety limits whose first crossing ends the run (exit code 5): any of `leg-stroke`,
+    /// `leg-force`, `jacobian-condition` (see [`crate::safety`]). Default: none (the stroke
+    /// and condition limits end a run anyway, as a numerical failure, exit code 3).
+    #[serde(default)]
+    pub stop_on: Vec<crate::safety::LimitKind>,
 }
 
 /// Forward-dynamics settings as written.
@@ -466,6 +471,8 @@ pub struct Experiment {
     pub checks: Vec<Check>,
     /// Write figures.
     pub figures: bool,
+    /// Limits whose first crossing ends the run with exit code 5 (see [`crate::safety`]).
+    pub stop_on: Vec<crate::safety::LimitKind>,
     /// Forward-dynamics settings (present when `analysis: forward`).
     pub forward: Option<ForwardSettings>,
     /// The calibration section, if declared.
@@ -798,6 +805,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         checkpoints,
         checks,
         figures: file.outputs.figures,
+        stop_on: file.stop_on,
         calibration,
     })
 }

@@ -19,7 +19,10 @@ use diffsol::{
 };
 use nalgebra::DMatrix;
 
-use super::{BackendOutput, DaeProblem, Method, Plan, Segment, SolverError, SolverStats};
+use super::{
+    bisect_crossing, BackendOutput, DaeProblem, EventLog, Method, Plan, Segment, SolverError,
+    SolverStats,
+};
 
 type Mat = NalgebraMat<f64>;
 type Lu = NalgebraLU<f64>;
@@ -96,49 +99,56 @@ impl<'p, P: DaeProblem + ?Sized> Evaluator<'p, P> {
     }
 }
 
-/// Runs the diffsol method `plan.options.method` over all segments.
+/// Runs the diffsol method `plan.options.method` over all segments, filling `result` with
+/// the outputs, events and counters reached (also when it fails).
 pub(crate) fn integrate<P: DaeProblem + ?Sized>(
     problem: &P,
     plan: &Plan<'_>,
-) -> Result<BackendOutput, SolverError> {
+    result: &mut BackendOutput,
+) -> Result<(), SolverError> {
     let n = plan.y0.len();
     let ev = Evaluator::new(problem, n);
     let mut out = Output {
         times: &plan.output_times,
         states: Vec::with_capacity(plan.output_times.len()),
+        events: EventLog::default(),
     };
-    let mut stats = SolverStats::default();
+    let outcome = integrate_segments(&ev, plan, &mut out, &mut result.stats);
+    result.states = out.states;
+    result.events = out.events;
+    result.stats.rhs_evals = ev.rhs_evals.get();
+    result.stats.jacobian_evals = ev.jac_evals.get();
+    outcome
+}
+
+fn integrate_segments<P: DaeProblem + ?Sized>(
+    ev: &Evaluator<'_, P>,
+    plan: &Plan<'_>,
+    out: &mut Output<'_>,
+    stats: &mut SolverStats,
+) -> Result<(), SolverError> {
     let mut y = plan.y0.clone();
     let mut t = plan.t0;
     if plan.segment_ends.is_empty() {
         // Only output is t0: make the state consistent and return it.
-        run_segment(&ev, plan, t, &mut y, None, &mut out, &mut stats)?;
+        run_segment(ev, plan, t, &mut y, None, out, stats)?;
     }
     for (k, &t_end) in plan.segment_ends.iter().enumerate() {
+        if out.events.stopped {
+            break;
+        }
         let last = k + 1 == plan.segment_ends.len();
-        run_segment(
-            &ev,
-            plan,
-            t,
-            &mut y,
-            Some((t_end, last)),
-            &mut out,
-            &mut stats,
-        )?;
+        run_segment(ev, plan, t, &mut y, Some((t_end, last)), out, stats)?;
         t = t_end;
     }
-    stats.rhs_evals = ev.rhs_evals.get();
-    stats.jacobian_evals = ev.jac_evals.get();
-    Ok(BackendOutput {
-        states: out.states,
-        stats,
-    })
+    Ok(())
 }
 
-/// Output times and the states written so far.
+/// Output times, the states written so far, and the events.
 struct Output<'a> {
     times: &'a [f64],
     states: Vec<Vec<f64>>,
+    events: EventLog,
 }
 
 impl Output<'_> {
@@ -210,6 +220,8 @@ fn run_segment<P: DaeProblem + ?Sized>(
         max_steps: plan.max_steps,
         end,
         ev_non_finite: &ev.non_finite,
+        problem: ev.problem,
+        first: t0 == plan.t0,
     };
     let end = match method {
         Method::Bdf => {
@@ -252,15 +264,19 @@ fn run_segment<P: DaeProblem + ?Sized>(
 }
 
 /// One segment's settings.
-struct SegmentRun<'a> {
+struct SegmentRun<'a, P: ?Sized> {
     method: Method,
     max_steps: usize,
     /// End time and whether this is the last segment; `None`: no integration.
     end: Option<(f64, bool)>,
     ev_non_finite: &'a Cell<Option<(f64, usize)>>,
+    /// The problem, for its event functions.
+    problem: &'a P,
+    /// Whether this segment starts at t0 (events already past at the start are recorded).
+    first: bool,
 }
 
-impl SegmentRun<'_> {
+impl<P: DaeProblem + ?Sized> SegmentRun<'_, P> {
     /// Maps a diffsol error raised at `time` to a [`SolverError`].
     fn error(&self, e: DiffsolError, time: f64) -> SolverError {
         let method = self.method;
@@ -325,6 +341,15 @@ impl SegmentRun<'_> {
             out.states
                 .push(solver.state().y.inner().as_slice().to_vec());
         }
+        let n_events = self.problem.event_count();
+        let (mut g_prev, mut g_now) = (vec![0.0; n_events], vec![0.0; n_events]);
+        if n_events > 0 {
+            let y0 = solver.state().y.inner().as_slice().to_vec();
+            if self.first && out.events.check_start(self.problem, t_start, &y0) {
+                return Ok(());
+            }
+            self.problem.events(t_start, &y0, &mut g_prev);
+        }
         let Some((t_end, last_segment)) = self.end else {
             return Ok(());
         };
@@ -332,6 +357,7 @@ impl SegmentRun<'_> {
             .set_stop_time(t_end)
             .map_err(|e| self.error(e, t_start))?;
         let mut buf = solver.state().y.clone();
+        let mut t_prev = t_start;
         loop {
             let reason = solver.step().map_err(|e| self.error(e, solver.state().t))?;
             let t_now = solver.state().t;
@@ -346,21 +372,83 @@ impl SegmentRun<'_> {
                     })
                 }
             };
-            let pending = |t: f64| t <= t_now && (t < t_end || last_segment);
-            while let Some(t) = out.next().filter(|&t| pending(t)) {
-                if t >= t_now {
-                    out.states
-                        .push(solver.state().y.inner().as_slice().to_vec());
-                } else {
-                    solver
-                        .interpolate_inplace(t, &mut buf)
-                        .map_err(|e| self.error(e, t_now))?;
-                    out.states.push(buf.inner().as_slice().to_vec());
+            if n_events > 0 {
+                self.problem
+                    .events(t_now, solver.state().y.inner().as_slice(), &mut g_now);
+                // Functions that crossed zero in this step, each located on the interpolant.
+                let mut crossings: Vec<(f64, usize)> = Vec::new();
+                for i in 0..n_events {
+                    let crossed = g_prev[i] > 0.0 && (g_now[i] <= 0.0 || g_now[i].is_nan());
+                    if crossed && out.events.armed(i) {
+                        let mut g = vec![0.0; n_events];
+                        let mut y = solver.state().y.clone();
+                        let t_root = bisect_crossing(t_prev, t_now, |t| {
+                            if solver.interpolate_inplace(t, &mut y).is_err() {
+                                return f64::NAN;
+                            }
+                            self.problem.events(t, y.inner().as_slice(), &mut g);
+                            g[i]
+                        });
+                        crossings.push((t_root, i));
+                    }
                 }
+                crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
+                for (t_root, i) in crossings {
+                    // Outputs up to the event first, so that a stop leaves them in order.
+                    self.write_outputs(solver, out, &mut buf, t_root, t_now, t_end, last_segment)?;
+                    if t_root < t_now {
+                        solver
+                            .interpolate_inplace(t_root, &mut buf)
+                            .map_err(|e| self.error(e, t_now))?;
+                    } else {
+                        buf = solver.state().y.clone();
+                    }
+                    if out
+                        .events
+                        .record(self.problem, i, t_root, buf.inner().as_slice())
+                    {
+                        return Ok(());
+                    }
+                }
+                std::mem::swap(&mut g_prev, &mut g_now);
             }
+            t_prev = t_now;
+            self.write_outputs(solver, out, &mut buf, t_now, t_now, t_end, last_segment)?;
             if last {
                 return Ok(());
             }
         }
+    }
+
+    /// Writes the pending outputs at times `<= upto` (never past `t_now`, the solver's
+    /// time; an output at `t_end` only in the last segment), interpolating inside the step.
+    #[allow(clippy::too_many_arguments)]
+    fn write_outputs<'a, Eqn, S>(
+        &self,
+        solver: &S,
+        out: &mut Output<'_>,
+        buf: &mut NalgebraVec<f64>,
+        upto: f64,
+        t_now: f64,
+        t_end: f64,
+        last_segment: bool,
+    ) -> Result<(), SolverError>
+    where
+        Eqn: OdeEquationsImplicit<T = f64, V = NalgebraVec<f64>, M = Mat> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let pending = |t: f64| t <= upto && t <= t_now && (t < t_end || last_segment);
+        while let Some(t) = out.next().filter(|&t| pending(t)) {
+            if t >= t_now {
+                out.states
+                    .push(solver.state().y.inner().as_slice().to_vec());
+            } else {
+                solver
+                    .interpolate_inplace(t, buf)
+                    .map_err(|e| self.error(e, t_now))?;
+                out.states.push(buf.inner().as_slice().to_vec());
+            }
+        }
+        Ok(())
     }
 }

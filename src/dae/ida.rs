@@ -116,6 +116,30 @@ unsafe extern "C" fn residual<P: DaeProblem + ?Sized>(
     }
 }
 
+/// IDA root-function callback: the problem's event functions.
+///
+/// # Safety
+/// Called by IDA only, with `user_data` the `UserData<P>` registered in [`integrate`], a
+/// serial `yy` of the problem size and `gout` of [`DaeProblem::event_count`] entries.
+unsafe extern "C" fn roots<P: DaeProblem + ?Sized>(
+    t: f64,
+    yy: sun::N_Vector,
+    _yp: sun::N_Vector,
+    gout: *mut f64,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: see the function's contract.
+    unsafe {
+        let ud = &*(user_data as *const UserData<P>);
+        let y = as_slice(yy, ud.mass.len());
+        let g = std::slice::from_raw_parts_mut(gout, ud.problem.event_count());
+        ud.guarded(|| {
+            ud.problem.events(t, y, g);
+            0
+        })
+    }
+}
+
 /// IDA dense Jacobian callback: `Jac = dF/dy + cj dF/dy' = cj M - J`.
 ///
 /// # Safety
@@ -338,11 +362,13 @@ fn initial_yp_guess<P: DaeProblem + ?Sized>(
     }
 }
 
-/// Runs IDA over all segments.
+/// Runs IDA over all segments, filling `result` with the outputs, events and counters
+/// reached (also when it fails).
 pub(crate) fn integrate<P: DaeProblem + ?Sized>(
     problem: &P,
     plan: &Plan<'_>,
-) -> Result<BackendOutput, SolverError> {
+    result: &mut BackendOutput,
+) -> Result<(), SolverError> {
     let method = Method::Ida;
     let n = plan.y0.len();
     let first_end = plan.segment_ends.first().copied().unwrap_or(plan.t0);
@@ -370,8 +396,13 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
             resume_unwind(payload);
         }
     };
-    let mut states: Vec<Vec<f64>> = Vec::with_capacity(plan.output_times.len());
-    let mut stats = SolverStats::default();
+    let BackendOutput {
+        states,
+        stats,
+        events,
+    } = result;
+    let n_events = problem.event_count();
+    let mut rootsfound: Vec<c_int> = vec![0; n_events];
     let mut t_start = plan.t0;
     let n_seg = plan.segment_ends.len();
     for k in 0..n_seg.max(1) {
@@ -391,6 +422,26 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
                     method,
                     time: t_start,
                     cause: format!("IDAReInit failed: {}", flag_name(flag)),
+                });
+            }
+        }
+        if n_events > 0 {
+            // Only decreasing crossings (a margin going from > 0 to <= 0) are events.
+            let mut directions: Vec<c_int> = vec![-1; n_events];
+            // SAFETY: live IDA memory; `directions` has `n_events` entries, copied by IDA.
+            let flag = unsafe {
+                let f = sun::IDARootInit(ida.mem, n_events as c_int, Some(roots::<P>));
+                if f >= 0 {
+                    sun::IDASetRootDirection(ida.mem, directions.as_mut_ptr())
+                } else {
+                    f
+                }
+            };
+            if flag < 0 {
+                return Err(SolverError::InitialConditions {
+                    method,
+                    time: t_start,
+                    cause: format!("IDARootInit failed: {}", flag_name(flag)),
                 });
             }
         }
@@ -424,6 +475,9 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
         while states.len() < plan.output_times.len() && plan.output_times[states.len()] <= t_start {
             states.push(y_now.to_vec());
         }
+        if k == 0 && events.check_start(problem, t_start, y_now) {
+            break;
+        }
         if n_seg == 0 {
             break;
         }
@@ -440,6 +494,7 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
                 .saturating_sub(stats.steps + ida.counters().steps);
             let time_now = ida.current_time(t_start);
             if remaining == 0 {
+                stats.accumulate(&ida.counters());
                 return Err(SolverError::TooManySteps {
                     method,
                     time: time_now,
@@ -455,6 +510,8 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
             };
             reraise();
             if flag < 0 {
+                // The failing segment's work counts too.
+                stats.accumulate(&ida.counters());
                 let time = ida.current_time(tret);
                 // A non-finite rhs makes IDA shrink the step until it gives up, possibly
                 // by running out of steps: report the cause.
@@ -478,6 +535,24 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
                     }
                 });
             }
+            if flag == sun::IDA_ROOT_RETURN {
+                // SAFETY: live IDA memory; `rootsfound` has `n_events` entries; `yy` is
+                // y(tret), interpolated by IDA.
+                let y_root = unsafe {
+                    sun::IDAGetRootInfo(ida.mem, rootsfound.as_mut_ptr());
+                    as_slice(ida.yy, n)
+                };
+                let mut stop = false;
+                for (i, &r) in rootsfound.iter().enumerate() {
+                    if r != 0 {
+                        stop = events.record(problem, i, tret, y_root);
+                    }
+                }
+                if stop {
+                    break;
+                }
+                continue;
+            }
             if is_output {
                 // SAFETY: `yy` is live with length n.
                 states.push(unsafe { as_slice(ida.yy, n) }.to_vec());
@@ -486,11 +561,14 @@ pub(crate) fn integrate<P: DaeProblem + ?Sized>(
                 break;
             }
         }
+        if events.stopped {
+            break;
+        }
         t_start = t_end;
     }
     stats.accumulate(&ida.counters());
     drop(ida);
     stats.rhs_evals = ud.rhs_evals.get();
     stats.jacobian_evals = ud.jac_evals.get();
-    Ok(BackendOutput { states, stats })
+    Ok(())
 }

@@ -61,6 +61,27 @@ pub trait DaeProblem {
         self.rhs(t, y, f);
     }
 
+    /// Number of event functions that [`Self::events`] writes (default 0).
+    fn event_count(&self) -> usize {
+        0
+    }
+
+    /// Event functions g(t, y), written into `g` (length [`Self::event_count`]): positive
+    /// where the integration may go on. An event is the first time a component becomes
+    /// `<= 0`; the back-ends locate it on their interpolant (diffsol: a sign check after every
+    /// accepted step, refined by bisection to round-off; IDA: its own root finding) and
+    /// record it in [`DaeSolution::events`]. Default: none.
+    fn events(&self, t: f64, y: &[f64], g: &mut [f64]) {
+        let _ = (t, y);
+        g.fill(1.0);
+    }
+
+    /// Whether event `index` ends the integration (default: every event does).
+    fn event_stops(&self, index: usize) -> bool {
+        let _ = index;
+        true
+    }
+
     /// df/dy as [`Self::jacobian`], on the piece of `segment` (see [`Self::rhs_on`]).
     /// Default: [`Self::jacobian`].
     fn jacobian_on(&self, segment: Segment, t: f64, y: &[f64], jac: &mut DMatrix<f64>) {
@@ -259,6 +280,23 @@ impl SolverStats {
 pub enum StopReason {
     /// The last output time was reached.
     ReachedFinalTime,
+    /// An event that stops the integration ([`DaeProblem::event_stops`]) fired: the last
+    /// entry of [`DaeSolution::events`].
+    Event,
+    /// The integration failed ([`DaeSolution::failure`]); the states are those computed
+    /// before the failure.
+    Failed,
+}
+
+/// One event: the first time an event function became `<= 0`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EventHit {
+    /// Index of the event function.
+    pub index: usize,
+    /// Time (s), located to round-off on the back-end's interpolant.
+    pub time: f64,
+    /// The state at that time (the interpolant's; algebraic components to its accuracy).
+    pub state: Vec<f64>,
 }
 
 /// The result of [`solve`].
@@ -274,6 +312,11 @@ pub struct DaeSolution {
     pub stop: StopReason,
     /// The method that produced the solution.
     pub method: Method,
+    /// Every event, in time order, each function at most once (its first crossing).
+    pub events: Vec<EventHit>,
+    /// What failed, when `stop` is [`StopReason::Failed`].
+    #[serde(skip)]
+    pub failure: Option<SolverError>,
 }
 
 /// A failed integration. Every variant raised while integrating carries the time (s).
@@ -372,12 +415,76 @@ pub(crate) struct Plan<'a> {
     pub segment_ends: Vec<f64>,
 }
 
-/// What a back-end returns.
+/// What a back-end fills in, also when it fails part-way.
+#[derive(Default)]
 pub(crate) struct BackendOutput {
-    /// One state per output time.
+    /// One state per output time reached.
     pub states: Vec<Vec<f64>>,
     /// Counters summed over segments (wall time and restarts are filled in by [`solve`]).
     pub stats: SolverStats,
+    /// The events so far, and whether one of them stopped the integration.
+    pub events: EventLog,
+}
+
+/// The events recorded by a back-end: each function at most once.
+#[derive(Default)]
+pub(crate) struct EventLog {
+    /// Events in time order.
+    pub hits: Vec<EventHit>,
+    /// `fired[i]`: event function i has fired.
+    fired: Vec<bool>,
+    /// An event that stops the integration has fired.
+    pub stopped: bool,
+}
+
+impl EventLog {
+    /// Whether function `i` has not fired yet.
+    pub fn armed(&self, i: usize) -> bool {
+        !self.fired.get(i).copied().unwrap_or(false)
+    }
+
+    /// Records the first crossing of function `index`; returns whether the integration
+    /// must stop.
+    pub fn record<P: DaeProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        index: usize,
+        time: f64,
+        state: &[f64],
+    ) -> bool {
+        if self.fired.len() < problem.event_count() {
+            self.fired.resize(problem.event_count(), false);
+        }
+        if self.armed(index) {
+            self.fired[index] = true;
+            self.hits.push(EventHit {
+                index,
+                time,
+                state: state.to_vec(),
+            });
+            if problem.event_stops(index) {
+                self.stopped = true;
+            }
+        }
+        self.stopped
+    }
+
+    /// Records every armed function that is already `<= 0` at `(t, y)` (the start of the
+    /// integration); returns whether the integration must stop.
+    pub fn check_start<P: DaeProblem + ?Sized>(&mut self, problem: &P, t: f64, y: &[f64]) -> bool {
+        let n = problem.event_count();
+        if n == 0 {
+            return false;
+        }
+        let mut g = vec![0.0; n];
+        problem.events(t, y, &mut g);
+        for (i, &gi) in g.iter().enumerate() {
+            if gi <= 0.0 || gi.is_nan() {
+                self.record(problem, i, t, y);
+            }
+        }
+        self.stopped
+    }
 }
 
 /// Integrates `problem` and returns the states at `output_times`.
@@ -398,14 +505,36 @@ pub fn solve<P: DaeProblem + ?Sized>(
     options: &SolverOptions,
     output_times: &[f64],
 ) -> Result<DaeSolution, SolverError> {
+    let solution = solve_until_failure(problem, options, output_times)?;
+    match solution.failure {
+        Some(e) => Err(e),
+        None => Ok(solution),
+    }
+}
+
+/// [`solve`], but an integration failure returns what was computed before it: the states at
+/// the output times reached, the statistics and the events, with `stop` =
+/// [`StopReason::Failed`] and the error in [`DaeSolution::failure`]. `times` then holds only
+/// the output times reached. An event that stops the integration ends it the same way with
+/// `stop` = [`StopReason::Event`].
+///
+/// # Errors
+/// Only the failures before any integration: [`SolverError::InvalidOptions`] and
+/// [`SolverError::Unavailable`].
+pub fn solve_until_failure<P: DaeProblem + ?Sized>(
+    problem: &P,
+    options: &SolverOptions,
+    output_times: &[f64],
+) -> Result<DaeSolution, SolverError> {
     let start = Instant::now();
     let plan = make_plan(problem, options, output_times)?;
-    let mut out = match options.method {
+    let mut out = BackendOutput::default();
+    let result = match options.method {
         Method::Bdf | Method::TrBdf2 | Method::Esdirk34 => {
-            diffsol_backend::integrate(problem, &plan)?
+            diffsol_backend::integrate(problem, &plan, &mut out)
         }
         #[cfg(feature = "sundials")]
-        Method::Ida => ida::integrate(problem, &plan)?,
+        Method::Ida => ida::integrate(problem, &plan, &mut out),
         #[cfg(not(feature = "sundials"))]
         Method::Ida => {
             return Err(SolverError::Unavailable {
@@ -416,23 +545,41 @@ pub fn solve<P: DaeProblem + ?Sized>(
             })
         }
     };
-    for (&t, state) in output_times.iter().zip(&out.states) {
-        if let Some(component) = state.iter().position(|v| !v.is_finite()) {
-            return Err(SolverError::NonFinite {
-                method: options.method,
-                time: t,
-                component,
-            });
-        }
+    let mut failure = result.err();
+    if let Some(k) = out
+        .states
+        .iter()
+        .position(|s| s.iter().any(|v| !v.is_finite()))
+    {
+        let component = out.states[k]
+            .iter()
+            .position(|v| !v.is_finite())
+            .unwrap_or(0);
+        out.states.truncate(k);
+        failure.get_or_insert(SolverError::NonFinite {
+            method: options.method,
+            time: output_times[k],
+            component,
+        });
     }
+    out.states.truncate(output_times.len());
+    let stop = if failure.is_some() {
+        StopReason::Failed
+    } else if out.events.stopped {
+        StopReason::Event
+    } else {
+        StopReason::ReachedFinalTime
+    };
     out.stats.restarts = plan.segment_ends.len().saturating_sub(1);
     out.stats.wall_time_s = start.elapsed().as_secs_f64();
     Ok(DaeSolution {
-        times: output_times.to_vec(),
+        times: output_times[..out.states.len()].to_vec(),
         states: out.states,
         stats: out.stats,
-        stop: StopReason::ReachedFinalTime,
+        stop,
         method: options.method,
+        events: out.events.hits,
+        failure,
     })
 }
 
@@ -559,6 +706,26 @@ fn segment_ends(t0: f64, t_end: f64, mut breakpoints: Vec<f64>) -> Vec<f64> {
     breakpoints
 }
 
+/// The time in `[t_lo, t_hi]` where `margin` first reaches zero, by bisection, given
+/// `margin(t_lo) > 0 >= margin(t_hi)` (a NaN margin counts as `<= 0`): the smallest time
+/// found with a non-positive margin, to within `4 ulp(t_hi)` (about 1e-15 s on a 20 s
+/// path), at most 200 halvings.
+pub fn bisect_crossing(mut t_lo: f64, mut t_hi: f64, mut margin: impl FnMut(f64) -> f64) -> f64 {
+    let tol = 4.0 * f64::EPSILON * t_hi.abs().max(1.0);
+    for _ in 0..200 {
+        if t_hi - t_lo <= tol {
+            break;
+        }
+        let mid = 0.5 * (t_lo + t_hi);
+        if margin(mid) > 0.0 {
+            t_lo = mid;
+        } else {
+            t_hi = mid;
+        }
+    }
+    t_hi
+}
+
 /// Checks [`DaeProblem::jacobian`] against central finite differences of
 /// [`DaeProblem::rhs`] at `(t, y)`.
 ///
@@ -636,6 +803,12 @@ mod tests {
             ..SolverOptions::default()
         };
         assert_eq!(fixed.step_cap(0.0, 1e6), 20);
+    }
+
+    #[test]
+    fn dae_bisection_finds_a_linear_crossing() {
+        let t = bisect_crossing(0.0, 2.0, |t| 0.7 - 0.5 * t);
+        assert!((t - 1.4).abs() < 1e-14, "{t}");
     }
 
     #[test]

@@ -72,6 +72,25 @@ pub struct Summary {
     /// Analysis-specific extras (forward dynamics: tracking errors and solver statistics).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub forward: Option<serde_json::Value>,
+    /// How the run ended: `reason` (`completed`, `stop-on-limit`, `limit-crossed`,
+    /// `solver-failure`, `numerical-failure`), `failed`, `time_s` and `message`.
+    pub stop: StopSummary,
+    /// The first crossing of each safety limit: kind, leg, bound, time and pose
+    /// ([`crate::safety::SafetyEvent`]).
+    pub safety_events: Vec<crate::safety::SafetyEvent>,
+}
+
+/// `summary.json`'s `stop`: see [`crate::runner::RunStop`].
+#[derive(Debug, Clone, Serialize)]
+pub struct StopSummary {
+    /// Why the run ended.
+    pub reason: crate::runner::StopKind,
+    /// Whether it failed (exit code 3): nothing after `time_s` was computed.
+    pub failed: bool,
+    /// When it ended (s).
+    pub time_s: f64,
+    /// What happened.
+    pub message: String,
 }
 
 /// Build the summary of a run.
@@ -82,10 +101,12 @@ pub fn summarize(
     checks: Vec<CheckOutcome>,
 ) -> Summary {
     let names: Vec<String> = exp.model.muscles.iter().map(|m| m.name.clone()).collect();
+    // A run that stopped early has no sample for the checkpoints after the stop.
     let checkpoints = exp
         .checkpoints
         .iter()
         .zip(&results.checkpoint_samples)
+        .filter(|&(_, &i)| i < results.samples.len())
         .map(|(cp, &i)| {
             let s = &results.samples[i];
             let (_, unit, scale) = progress_unit(&exp.path.actions[cp.action].motion);
@@ -139,12 +160,20 @@ pub fn summarize(
         experiment: exp.name.clone(),
         analysis: format!("{:?}", exp.analysis).to_lowercase(),
         samples: results.samples.len(),
-        all_checks_passed: checks.iter().all(|c| c.passed),
+        all_checks_passed: results.stop.reason == crate::runner::StopKind::Completed
+            && checks.iter().all(|c| c.passed),
         actions,
         checkpoints,
         checks,
         limits,
         forward: None,
+        stop: StopSummary {
+            reason: results.stop.reason,
+            failed: results.stop.failed,
+            time_s: results.stop.time_s,
+            message: results.stop.message.clone(),
+        },
+        safety_events: results.events.clone(),
     }
 }
 
