@@ -2,7 +2,8 @@
 //! robot limits, and evaluates the declared checks. Writes nothing: see [`crate::output`].
 
 use crate::config::experiment::{Check, Experiment};
-use crate::error::NumericalError;
+use crate::error::{Error, NumericalError};
+use crate::forward::ForwardProblem;
 use crate::mechanics::inverse::{Mechanism, PoseFault};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
@@ -61,9 +62,10 @@ impl SampleRecord {
     }
 }
 
-/// The samples of a run, in time order.
+/// The samples of a run, in time order (the study-level result with the summary is
+/// [`crate::study::RunResults`]).
 #[derive(Debug, Clone)]
-pub struct RunResults {
+pub struct SampleSeries {
     /// One record per sample.
     pub samples: Vec<SampleRecord>,
     /// Index into `samples` of each checkpoint, in declaration order.
@@ -90,6 +92,19 @@ pub enum StopKind {
     SolverFailure,
     /// Another numerical failure (a degenerate muscle, a muscle law without equilibrium).
     NumericalFailure,
+}
+
+impl StopKind {
+    /// The name written to `summary.json` (`completed`, `stop-on-limit`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            StopKind::Completed => "completed",
+            StopKind::StopOnLimit => "stop-on-limit",
+            StopKind::LimitCrossed => "limit-crossed",
+            StopKind::SolverFailure => "solver-failure",
+            StopKind::NumericalFailure => "numerical-failure",
+        }
+    }
 }
 
 /// How a run ended, as written to `summary.json` (`stop`).
@@ -193,16 +208,21 @@ impl RunStop {
     }
 }
 
-impl RunResults {
-    /// `Err` with the failure if the run failed, else the results.
+impl SampleSeries {
+    /// `Err` with the failure if the run failed, else the samples.
     ///
     /// # Errors
     /// The run's [`RunStop::error`] when it failed.
-    pub fn into_result(mut self) -> Result<RunResults, NumericalError> {
+    pub fn into_result(mut self) -> Result<SampleSeries, NumericalError> {
         match self.stop.error.take() {
             Some(e) if self.stop.failed => Err(e),
             _ => Ok(self),
         }
+    }
+
+    /// Whether the run reached the end of the path.
+    pub fn completed(&self) -> bool {
+        self.stop.reason == StopKind::Completed
     }
 
     /// Whether every checkpoint has its sample (false when the run stopped before one).
@@ -348,7 +368,7 @@ pub fn pose_fault(exp: &Experiment, time: f64, fault: PoseFault) -> NumericalErr
         PoseFault::MuscleLaw(k, e) => NumericalError::MuscleLaw {
             time,
             muscle: exp.model.muscles[k].name.clone(),
-            reason: e.to_string(),
+            source: e,
         },
     }
 }
@@ -423,7 +443,7 @@ pub fn inverse_sample(
 ///
 /// Laws whose states are all algebraic (`elastic-tendon`) are put in equilibrium at every
 /// sample. Differential muscle states (damped fibres, activation) must be integrated along the
-/// path, which inverse analysis does not do: such a model is refused with a clear error.
+/// path, which inverse analysis does not do: such a model is refused with [`Error::Usage`].
 /// `progress` is called with (done, total) samples.
 ///
 /// # Errors
@@ -432,13 +452,13 @@ pub fn inverse_sample(
 pub fn run_inverse(
     exp: &Experiment,
     progress: impl FnMut(usize, usize),
-) -> Result<RunResults, NumericalError> {
-    run_inverse_until_stop(exp, progress)?.into_result()
+) -> Result<SampleSeries, Error> {
+    Ok(run_inverse_until_stop(exp, progress)?.into_result()?)
 }
 
 /// [`run_inverse`], returning the samples up to a failure or a stop with
-/// [`RunResults::stop`] saying why, and the first crossing of every safety limit in
-/// [`RunResults::events`]: where a margin changes sign between two samples, the crossing is
+/// [`SampleSeries::stop`] saying why, and the first crossing of every safety limit in
+/// [`SampleSeries::events`]: where a margin changes sign between two samples, the crossing is
 /// located by bisection on the planned path (to round-off; inverse dynamics at each trial
 /// time, for the force limits).
 ///
@@ -447,7 +467,7 @@ pub fn run_inverse(
 pub fn run_inverse_until_stop(
     exp: &Experiment,
     mut progress: impl FnMut(usize, usize),
-) -> Result<RunResults, NumericalError> {
+) -> Result<SampleSeries, Error> {
     let mech = mechanism(exp);
     if let Some(m) = mech.muscles.iter().find(|m| {
         m.law
@@ -455,14 +475,12 @@ pub fn run_inverse_until_stop(
             .iter()
             .any(|s| s.kind == crate::muscle::StateKind::Differential)
     }) {
-        return Err(NumericalError::MuscleLaw {
-            time: 0.0,
-            muscle: m.name.clone(),
-            reason: format!(
-                "law '{}' has differential states, which inverse analysis cannot integrate",
-                m.law.kind()
-            ),
-        });
+        return Err(Error::Usage(format!(
+            "muscle '{}': law '{}' has differential states, which inverse analysis cannot \
+             integrate (use `analysis: forward`)",
+            m.name,
+            m.law.kind()
+        )));
     }
     let (plan, checkpoint_samples) = sample_plan(exp);
     let limits = SafetyLimits::for_robot(&exp.robot, exp.stop_on.clone());
@@ -489,11 +507,24 @@ pub fn run_inverse_until_stop(
     let mut g = vec![0.0; limits.len()];
     let mut prev: Option<f64> = None;
     'samples: for (n, s) in plan.iter().enumerate() {
-        let (_, inputs) = inputs_at(s.action, s.time);
+        // Inverse dynamics once per sample: its leg forces are the force margins' input.
+        let record = inverse_sample(exp, &mech, s, None);
+        let state = exp.path.state(s.action, s.time);
+        let legs = exp.robot.geometry.kinematics(&state.pose);
+        let inputs = LimitInputs {
+            leg_lengths: legs.lengths,
+            leg_forces: record
+                .as_ref()
+                .map_or_else(|_| Vector6::from_element(f64::NAN), |r| r.leg_forces),
+            jacobian_condition: condition_number(&legs.jacobian),
+        };
         limits.margins(&inputs, &mut g);
         let mut crossings: Vec<(f64, usize)> = Vec::new();
         for i in 0..limits.len() {
-            if fired[i] || g[i] > 0.0 {
+            // Without inverse dynamics at the sample the force margins are unknown, not
+            // crossed: the failure itself ends the run below.
+            let unknown = record.is_err() && limits.limits[i].kind == LimitKind::LegForce;
+            if fired[i] || g[i] > 0.0 || unknown {
                 continue;
             }
             let t = match prev {
@@ -523,7 +554,7 @@ pub fn run_inverse_until_stop(
             }
             events.push(event);
         }
-        match inverse_sample(exp, &mech, s, None) {
+        match record {
             Ok(r) => samples.push(r),
             Err(e) => {
                 stop = RunStop::failure(StopKind::NumericalFailure, s.time, e);
@@ -534,7 +565,7 @@ pub fn run_inverse_until_stop(
         prev = Some(s.time);
         progress(n + 1, plan.len());
     }
-    Ok(RunResults {
+    Ok(SampleSeries {
         samples,
         checkpoint_samples,
         forward: None,
@@ -543,96 +574,63 @@ pub fn run_inverse_until_stop(
     })
 }
 
+/// Tracking and consistency of a forward run, accumulated sample by sample.
+#[derive(Debug, Default)]
+struct ForwardErrors {
+    /// Largest distance of A's origin from the plan (m).
+    position: f64,
+    /// Largest rotation from the planned orientation (rad).
+    rotation: f64,
+    /// Largest leg-length error (m).
+    leg_length: f64,
+    /// Largest leg-force difference from inverse dynamics (N).
+    force_diff: f64,
+    /// Largest inverse-dynamics leg force (N).
+    force_scale: f64,
+    /// Samples with the servo command in the saturation.
+    saturated_samples: usize,
+    /// First saturated time (s).
+    first_saturation_s: Option<f64>,
+}
+
 /// Forward dynamics of the full Kane equation along the experiment's drive (`analysis: forward`).
 ///
-/// The DAE is solved at the sample times; its leg forces are compared with inverse dynamics on
-/// the planned path at the same times, and its pose with the planned pose. The muscle-law
-/// states are part of the DAE (initially in equilibrium at the start pose); the inverse
-/// reference at a sample uses the forward solution's muscle states at that time, so laws with
-/// differential states (which inverse analysis alone refuses) can be run forward.
+/// The DAE ([`ForwardProblem`]) is solved at the sample times; its leg forces are compared with
+/// inverse dynamics on the planned path at the same times, and its pose with the planned pose.
+/// The muscle-law states are part of the DAE (initially in equilibrium at the start pose); the
+/// inverse reference at a sample uses the forward solution's muscle states at that time, so laws
+/// with differential states (which inverse analysis alone refuses) can be run forward.
 ///
 /// # Errors
 /// Any numerical failure, including a crossing of the stroke or condition limit (see
 /// [`run_forward_until_stop`] for the results up to it).
-pub fn run_forward(exp: &Experiment) -> Result<RunResults, NumericalError> {
-    run_forward_until_stop(exp)?.into_result()
+pub fn run_forward(exp: &Experiment) -> Result<SampleSeries, Error> {
+    Ok(run_forward_until_stop(exp)?.into_result()?)
 }
 
 /// [`run_forward`], returning the samples up to a failure or a stop with
-/// [`RunResults::stop`] saying why (and the solver statistics up to it), and the first
-/// crossing of every safety limit in [`RunResults::events`], located by the solver on its
+/// [`SampleSeries::stop`] saying why (and the solver statistics up to it), and the first
+/// crossing of every safety limit in [`SampleSeries::events`], located by the solver on its
 /// interpolant ([`crate::safety::Monitored`]).
 ///
 /// # Errors
-/// Only what stops the run before the solve (no forward settings, no muscle equilibrium or
-/// no inverse dynamics at t = 0, invalid solver options).
-pub fn run_forward_until_stop(exp: &Experiment) -> Result<RunResults, NumericalError> {
-    use crate::config::experiment::ResolvedDrive;
-    use crate::system::{decode, muscle_states, Drive, ForwardSystem};
-    let settings = exp.forward.as_ref().ok_or_else(|| NumericalError::Other {
-        time: 0.0,
-        reason: "forward analysis without forward settings".into(),
-    })?;
-    let mech = mechanism(exp);
-    let (plan, checkpoint_samples) = sample_plan(exp);
-    // Muscle states in equilibrium at the start, and the initial leg forces from inverse dynamics.
-    let start = exp.path.state(0, 0.0);
-    let initial_muscle_states = mech
-        .initial_muscle_states(0.0, &start.pose, &start.twist)
-        .map_err(|f| pose_fault(exp, 0.0, f))?;
-    let first = inverse_sample(
-        exp,
-        &mech,
-        &Sample {
-            time: 0.0,
-            action: 0,
-        },
-        Some(&initial_muscle_states),
-    )?;
-    let (drive, drive_name) = match &settings.drive {
-        ResolvedDrive::PrescribedLegs {
-            baumgarte_rate_rad_s,
-        } => (
-            Drive::PrescribedLegs {
-                baumgarte_rate: *baumgarte_rate_rad_s,
-            },
-            "prescribed-legs",
-        ),
-        ResolvedDrive::Servo {
-            kp_n_per_m,
-            kd_n_s_per_m,
-        } => (
-            Drive::Servo {
-                kp: *kp_n_per_m,
-                kd: *kd_n_s_per_m,
-                max_force: exp.robot.max_leg_force_n,
-            },
-            "servo",
-        ),
-        ResolvedDrive::LegForces { table, .. } => (Drive::LegForces(table.clone()), "leg-forces"),
-    };
-    let system = ForwardSystem {
-        mechanism: &mech,
-        path: &exp.path,
-        drive,
-        initial_leg_forces: first.leg_forces,
-    };
-    // Strictly increasing output times: action boundaries appear once.
-    let mut times: Vec<f64> = plan.iter().map(|s| s.time).collect();
-    times.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+/// Only what stops the run before the solve: no forward settings ([`Error::Usage`]), no
+/// muscle equilibrium or no inverse dynamics at t = 0, invalid solver options.
+pub fn run_forward_until_stop(exp: &Experiment) -> Result<SampleSeries, Error> {
+    use crate::system::{decode, muscle_states};
+    let problem = ForwardProblem::from_experiment(exp)?;
+    let mech = &problem.mechanism;
     let limits = SafetyLimits::for_robot(&exp.robot, exp.stop_on.clone());
-    let monitored = crate::safety::Monitored {
-        system: &system,
-        limits: &limits,
-    };
-    let solution = crate::dae::solve_until_failure(&monitored, &settings.solver, &times)?;
+    let solution = problem.solve_monitored(&problem.solver, &limits)?;
     // The safety events, with the algebraic unknowns re-solved at the crossing.
-    let mut events = Vec::with_capacity(solution.events.len());
+    let mut events = Vec::with_capacity(solution.events().len());
     let mut stop = RunStop::completed(exp.path.duration());
-    for hit in &solution.events {
+    for hit in solution.events() {
         let action = exp.path.pieces()[exp.path.piece_at(hit.time)].action;
-        let y = system.algebraic_in_action(action, hit.time, &hit.state);
-        let (pose, inputs) = crate::safety::forward_inputs(&system, &y);
+        let y = solution
+            .system()
+            .algebraic_in_action(action, hit.time, &hit.state);
+        let (pose, inputs) = crate::safety::forward_inputs(solution.system(), &y);
         let stops = limits.stops(hit.index);
         let event = limits.event(
             hit.index,
@@ -647,60 +645,51 @@ pub fn run_forward_until_stop(exp: &Experiment) -> Result<RunResults, NumericalE
         }
         events.push(event);
     }
-    if let Some(e) = &solution.failure {
+    if let Some(e) = solution.failure() {
         let time = e.time().unwrap_or(0.0);
         stop = RunStop::failure(StopKind::SolverFailure, time, e.clone().into());
     }
+    let mut samples = Vec::with_capacity(problem.samples.len());
+    let mut e = ForwardErrors::default();
     // Samples up to the last state computed (all of them unless the run stopped).
-    let t_reached = solution.times.last().copied().unwrap_or(f64::NEG_INFINITY);
-
-    let mut samples = Vec::with_capacity(plan.len());
-    let (mut pos_err, mut rot_err, mut len_err, mut force_diff, mut force_scale) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let (mut saturated_samples, mut first_saturation_s) = (0usize, None);
-    let mut k = 0;
-    for s in &plan {
-        if s.time > t_reached + 1e-12 {
-            break;
-        }
-        while k + 1 < solution.times.len() && solution.times[k] < s.time - 1e-12 {
-            k += 1;
-        }
-        // The algebraic unknowns (accelerations, leg forces) are re-solved from the solver's
-        // differential state at every output: diffsol's SDIRK interpolants are only ~3e-4
-        // accurate in algebraic components just after a restart, and at the end of an action
-        // the sample needs the left limit (the solver holds the right limit there).
-        let consistent = system.algebraic_in_action(s.action, s.time, &solution.states[k]);
-        let y: &[f64] = &consistent;
-        let state = decode(y);
-        let x = muscle_states(y);
+    for (s, y) in solution.samples() {
+        let state = decode(&y);
+        let x = muscle_states(&y);
         let legs = exp.robot.geometry.kinematics(&state.pose);
         let condition = condition_number(&legs.jacobian);
         let loads = match mech.muscle_loads(s.time, &state.pose, &state.twist, x) {
             Ok(loads) => loads,
             Err(f) => {
-                let e = pose_fault(exp, s.time, f);
-                stop = RunStop::failure(StopKind::NumericalFailure, s.time, e);
+                let err = pose_fault(exp, s.time, f);
+                stop = RunStop::failure(StopKind::NumericalFailure, s.time, err);
                 break;
             }
         };
         let reference = exp.path.state(s.action, s.time);
-        let planned = &match inverse_sample(exp, &mech, s, Some(x)) {
+        let planned = &match inverse_sample(exp, mech, &s, Some(x)) {
             Ok(p) => p,
-            Err(e) => {
-                stop = RunStop::failure(StopKind::NumericalFailure, s.time, e);
+            Err(err) => {
+                stop = RunStop::failure(StopKind::NumericalFailure, s.time, err);
                 break;
             }
         };
-        pos_err = pos_err.max((state.pose.position - reference.pose.position).norm());
-        rot_err = rot_err.max(state.pose.rotation.angle_to(&reference.pose.rotation));
-        len_err = len_err.max((legs.lengths - planned.leg_lengths).amax());
-        force_diff = force_diff.max((state.leg_forces - planned.leg_forces).amax());
-        force_scale = force_scale.max(planned.leg_forces.amax());
-        if let Some(command) = system.servo_command(s.time, y) {
+        e.position = e
+            .position
+            .max((state.pose.position - reference.pose.position).norm());
+        e.rotation = e
+            .rotation
+            .max(state.pose.rotation.angle_to(&reference.pose.rotation));
+        e.leg_length = e
+            .leg_length
+            .max((legs.lengths - planned.leg_lengths).amax());
+        e.force_diff = e
+            .force_diff
+            .max((state.leg_forces - planned.leg_forces).amax());
+        e.force_scale = e.force_scale.max(planned.leg_forces.amax());
+        if let Some(command) = solution.system().servo_command(s.time, &y) {
             if command.amax() > crate::system::SATURATION_KNEE * exp.robot.max_leg_force_n {
-                saturated_samples += 1;
-                first_saturation_s.get_or_insert(s.time);
+                e.saturated_samples += 1;
+                e.first_saturation_s.get_or_insert(s.time);
             }
         }
         samples.push(SampleRecord {
@@ -717,24 +706,24 @@ pub fn run_forward_until_stop(exp: &Experiment) -> Result<RunResults, NumericalE
             muscle_wrench: loads.wrench,
         });
     }
-    Ok(RunResults {
+    Ok(SampleSeries {
         samples,
-        checkpoint_samples,
+        checkpoint_samples: problem.checkpoint_samples.clone(),
         forward: Some(ForwardReport {
-            drive: drive_name,
-            method: solution.method.to_string(),
-            solver: settings.solver.clone(),
-            stats: solution.stats,
-            max_position_error_mm: pos_err * 1e3,
-            max_orientation_error_deg: rot_err.to_degrees(),
-            max_leg_length_error_mm: len_err * 1e3,
-            inverse_consistency_rel: if force_scale > 0.0 {
-                force_diff / force_scale
+            drive: problem.drive_name,
+            method: solution.method().to_string(),
+            solver: problem.solver.clone(),
+            stats: solution.stats().clone(),
+            max_position_error_mm: e.position * 1e3,
+            max_orientation_error_deg: e.rotation.to_degrees(),
+            max_leg_length_error_mm: e.leg_length * 1e3,
+            inverse_consistency_rel: if e.force_scale > 0.0 {
+                e.force_diff / e.force_scale
             } else {
-                force_diff
+                e.force_diff
             },
-            saturated_samples,
-            first_saturation_s,
+            saturated_samples: e.saturated_samples,
+            first_saturation_s: e.first_saturation_s,
         }),
         events,
         stop,
@@ -743,7 +732,7 @@ pub fn run_forward_until_stop(exp: &Experiment) -> Result<RunResults, NumericalE
 
 /// Inverse dynamics at the checkpoints only (one sample each, in declaration order): enough for
 /// the checkpoint value checks, and what each calibration evaluation runs.
-pub fn run_checkpoints(exp: &Experiment) -> Result<RunResults, NumericalError> {
+pub fn run_checkpoints(exp: &Experiment) -> Result<SampleSeries, NumericalError> {
     let mech = mechanism(exp);
     let samples = exp
         .checkpoints
@@ -759,7 +748,7 @@ pub fn run_checkpoints(exp: &Experiment) -> Result<RunResults, NumericalError> {
             )
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(RunResults {
+    Ok(SampleSeries {
         checkpoint_samples: (0..samples.len()).collect(),
         samples,
         forward: None,
@@ -772,7 +761,7 @@ pub fn run_checkpoints(exp: &Experiment) -> Result<RunResults, NumericalError> {
 /// (1-based, as text) or muscle that carries it; `None` for the other kinds.
 pub fn measure_value_check(
     exp: &Experiment,
-    results: &RunResults,
+    results: &SampleSeries,
     check: &Check,
 ) -> Option<(f64, String)> {
     match check {
@@ -834,7 +823,7 @@ pub fn progress_unit(motion: &Motion) -> (&'static str, &'static str, f64) {
 }
 
 /// Statistics per action.
-pub fn summarize_actions(exp: &Experiment, results: &RunResults) -> Vec<ActionSummary> {
+pub fn summarize_actions(exp: &Experiment, results: &SampleSeries) -> Vec<ActionSummary> {
     exp.path
         .actions
         .iter()
@@ -913,7 +902,7 @@ fn value_outcome(
 /// Evaluate every declared check.
 pub fn evaluate_checks(
     exp: &Experiment,
-    results: &RunResults,
+    results: &SampleSeries,
     actions: &[ActionSummary],
 ) -> Vec<CheckOutcome> {
     let muscle_name = |k: usize| exp.model.muscles[k].name.clone();

@@ -4,7 +4,7 @@
 
 use reductio::config::experiment::{load_experiment, Experiment};
 use reductio::dae::{Method, SolverOptions};
-use reductio::error::NumericalError;
+use reductio::error::{Error, NumericalError};
 use reductio::path::PlannedPath;
 use reductio::runner::{run_forward, run_forward_until_stop, run_inverse_until_stop, StopKind};
 use reductio::safety::LimitKind;
@@ -80,7 +80,7 @@ fn a_forward_stroke_crossing_stops_at_its_analytic_time() {
         let last = r.samples.last().expect("samples before the crossing").time;
         assert!(last <= e.time_s && last > t_star - 0.011, "{last}");
         match run_forward(&exp) {
-            Err(NumericalError::LegOutOfStroke { time, .. }) => {
+            Err(Error::Numerical(NumericalError::LegOutOfStroke { time, .. })) => {
                 assert!((time - t_star).abs() < 1e-6)
             }
             other => panic!("{method}: expected a stroke failure, got {other:?}"),
