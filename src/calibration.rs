@@ -1,4 +1,5 @@
-//! `reductio calibrate`: fit declared muscle-parameter factors to declared force targets.
+//! `reductio calibrate`: fit declared muscle-parameter and robot (fixing-support offset) factors
+//! to declared force targets.
 //!
 //! Each evaluation applies the factors to the base model (see
 //! [`crate::config::calibration::apply_parameters`]), solves inverse dynamics at the experiment's
@@ -24,9 +25,10 @@
 //! The fit is *reached* when every |residual| is at most the declared tolerance; the simplex stops
 //! earlier than that only by its iteration cap, or when its cost spread falls below 1e-20.
 
-use crate::config::calibration::{apply_parameters, Parameter};
+use crate::config::calibration::{apply_parameters, apply_robot_parameters, Parameter};
 use crate::config::experiment::{Check, Experiment};
 use crate::config::model::{CalibrationRecord, FittedParameter, Model, TargetResidual};
+use crate::config::robot::Robot;
 use crate::error::{Error, NumericalError};
 use crate::output::{self, write_atomic};
 use crate::runner;
@@ -48,6 +50,8 @@ pub struct FitProblem<'a> {
     pub experiment: &'a Experiment,
     /// The model the factors apply to.
     pub base_model: &'a Model,
+    /// The robot the robot factors apply to (`None`: the experiment's robot, no robot factor).
+    pub base_robot: Option<&'a Robot>,
     /// The fitted factors.
     pub parameters: &'a [Parameter],
     /// Indices of the target checks in `experiment.checks` (value checks only).
@@ -169,6 +173,9 @@ pub fn residuals(
 ) -> Result<Vec<TargetResidual>, NumericalError> {
     let mut exp = problem.experiment.clone();
     exp.model = apply_parameters(problem.base_model, problem.parameters, values);
+    if let Some(robot) = problem.base_robot {
+        exp.robot = apply_robot_parameters(robot, problem.parameters, values);
+    }
     let results = runner::run_checkpoints(&exp)?;
     Ok(problem
         .targets
@@ -367,6 +374,7 @@ pub fn calibrate_experiment(path: &Path, out: Option<&Path>) -> Result<Calibrate
     let problem = FitProblem {
         experiment: &exp,
         base_model: &cal.base_model,
+        base_robot: cal.robot.as_ref().map(|r| &r.base_robot),
         parameters: &cal.parameters,
         targets: &cal.targets,
         tolerance: cal.tolerance,
@@ -414,10 +422,55 @@ pub fn calibrate_experiment(path: &Path, out: Option<&Path>) -> Result<Calibrate
     if let Some(dir) = cal.writes.parent() {
         output::ensure_dir(dir)?;
     }
+    let robot_yaml = match &cal.robot {
+        None => None,
+        Some(rc) => {
+            let mut robot = apply_robot_parameters(&rc.base_robot, &cal.parameters, &fit.values());
+            robot.name = format!("{}-calibrated", rc.base_robot.name);
+            robot.source = format!(
+                "{} Fixing-support offset fitted by `reductio calibrate {}` (base robot {}).",
+                rc.base_robot.source,
+                display(path),
+                display(&rc.base_robot_file)
+            );
+            let record = fit.record(
+                format!("reductio calibrate {}", display(path)),
+                &display(path),
+                &display(&cal.base_model_file),
+            );
+            let robot_header = header.replace(
+                &format!("Base model: {}.", display(&cal.base_model_file)),
+                &format!(
+                    "Base robot: {} (joints below in its robot frame S, unchanged; only \
+                     fixing_support.offset_mm is fitted).",
+                    display(&rc.base_robot_file)
+                ),
+            );
+            let text = robot
+                .to_yaml(
+                    &robot_header,
+                    &format!(
+                        "{} with the fixing-support offset fitted by reductio calibrate",
+                        rc.base_robot.name
+                    ),
+                    Some(&record),
+                )
+                .map_err(|e| Error::output(&rc.writes, e))?;
+            Some((rc.writes.clone(), text))
+        }
+    };
     write_atomic(&cal.writes, yaml.as_bytes())?;
+    let mut files = vec![cal.writes.clone()];
+    if let Some((file, text)) = &robot_yaml {
+        if let Some(dir) = file.parent() {
+            output::ensure_dir(dir)?;
+        }
+        write_atomic(file, text.as_bytes())?;
+        files.push(file.clone());
+    }
     write_atomic(&json_path, &json)?;
     let mut text = fit.text();
-    let files = vec![cal.writes.clone(), json_path];
+    files.push(json_path);
     for f in &files {
         let _ = writeln!(text, "  wrote {}", f.display());
     }
