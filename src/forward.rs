@@ -7,11 +7,12 @@
 //! through this module, so they see the same problem and the same samples.
 
 use crate::config::experiment::{Experiment, ResolvedDrive};
-use crate::dae::{self, DaeSolution, Method, SolverOptions, SolverStats};
+use crate::dae::{self, DaeSolution, EventHit, Method, SolverError, SolverOptions, SolverStats};
 use crate::error::{Error, NumericalError};
 use crate::mechanics::inverse::Mechanism;
 use crate::path::{PlannedPath, Sample};
 use crate::runner;
+use crate::safety::{Monitored, SafetyLimits};
 use crate::system::{Drive, ForwardSystem};
 use nalgebra::Vector6;
 
@@ -80,7 +81,9 @@ impl<'e> ForwardProblem<'e> {
         let initial_muscle_states = mechanism
             .initial_muscle_states(0.0, &start.pose, &start.twist)
             .map_err(|f| runner::pose_fault(exp, 0.0, f))?;
-        let initial_leg_forces = runner::solve_sample_with_states(
+        // No robot-limit check here: a start outside the limits is the run's first safety
+        // event ([`ForwardProblem::solve_monitored`]), with the outputs it leaves.
+        let initial_leg_forces = runner::inverse_sample(
             exp,
             &mechanism,
             &Sample {
@@ -134,6 +137,32 @@ impl<'e> ForwardProblem<'e> {
     pub fn solve(&self, options: &SolverOptions) -> Result<ForwardSolution<'_>, NumericalError> {
         let system = self.system();
         let solution = dae::solve(&system, options, &self.times)?;
+        Ok(ForwardSolution {
+            system,
+            samples: &self.samples,
+            solution,
+        })
+    }
+
+    /// Solve the DAE with the margins of `limits` as event functions
+    /// ([`crate::safety::Monitored`]): the solver stops at the first crossing of a limit that
+    /// ends the run, and records the first crossing of every other one
+    /// ([`ForwardSolution::events`]). A solver failure does not discard the solution: it holds
+    /// the states up to the failure, and [`ForwardSolution::failure`] says what failed.
+    ///
+    /// # Errors
+    /// Only a failure before the integration (invalid options, a back-end not built in).
+    pub fn solve_monitored(
+        &self,
+        options: &SolverOptions,
+        limits: &SafetyLimits,
+    ) -> Result<ForwardSolution<'_>, NumericalError> {
+        let system = self.system();
+        let monitored = Monitored {
+            system: &system,
+            limits,
+        };
+        let solution = dae::solve_until_failure(&monitored, options, &self.times)?;
         Ok(ForwardSolution {
             system,
             samples: &self.samples,
@@ -199,7 +228,20 @@ impl ForwardSolution<'_> {
         self.solution.method
     }
 
-    /// Every output sample with its state `y`.
+    /// The events (first crossings of the event functions), in time order; empty unless
+    /// solved by [`ForwardProblem::solve_monitored`].
+    pub fn events(&self) -> &[EventHit] {
+        &self.solution.events
+    }
+
+    /// The solver failure that ended the integration early, if any (only from
+    /// [`ForwardProblem::solve_monitored`]).
+    pub fn failure(&self) -> Option<&SolverError> {
+        self.solution.failure.as_ref()
+    }
+
+    /// Every output sample the solver reached, with its state `y` (all of them unless the
+    /// integration stopped early at an event or a failure).
     ///
     /// The algebraic unknowns (accelerations, leg forces) of `y` are re-solved from the
     /// solver's differential state in the sample's own action
@@ -208,8 +250,10 @@ impl ForwardSolution<'_> {
     /// sample needs the left limit (the solver holds the right limit there).
     pub fn samples(&self) -> impl Iterator<Item = (Sample, Vec<f64>)> + '_ {
         let times = &self.solution.times;
+        let reached = times.last().copied().unwrap_or(f64::NEG_INFINITY);
         let mut k = 0;
-        self.samples.iter().map(move |s| {
+        let within = move |s: &&Sample| s.time <= reached + SAME_TIME_S;
+        self.samples.iter().take_while(within).map(move |s| {
             while k + 1 < times.len() && times[k] < s.time - SAME_TIME_S {
                 k += 1;
             }

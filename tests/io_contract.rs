@@ -163,6 +163,51 @@ fn a_run_output_that_is_an_input_is_refused() {
     assert!(!out.join("timeseries.csv").exists());
 }
 
+/// A run that fails part-way writes its outputs up to the failure (issue 10), but through the
+/// same check: never over an input, and nothing at all when one output is an input.
+#[cfg(unix)]
+#[test]
+fn a_failed_run_does_not_write_over_an_input_either() {
+    let f = Fixture::new();
+    // A stroke that the stretch leaves after a few seconds: the run fails with exit 3.
+    f.replace(
+        "models/hexapod-default.yaml",
+        "max_length_mm: 310",
+        "max_length_mm: 232",
+    );
+    let out = f.path("out");
+    let (code, text) = reductio(
+        f.dir.path(),
+        &[
+            os("run"),
+            f.experiment().as_os_str(),
+            os("--out"),
+            out.as_os_str(),
+        ],
+    );
+    assert_eq!(code, 3, "{text}");
+    assert!(text.contains("out of stroke"), "{text}");
+    assert!(out.join("summary.json").is_file() && out.join("timeseries.csv").is_file());
+    // The same failing run, with summary.json a symlink to the experiment.
+    let out = f.path("out2");
+    std::fs::create_dir_all(&out).expect("mkdir");
+    std::os::unix::fs::symlink(f.experiment(), out.join("summary.json")).expect("symlink");
+    let before = std::fs::read(f.experiment()).expect("read");
+    let (code, text) = reductio(
+        f.dir.path(),
+        &[
+            os("run"),
+            f.experiment().as_os_str(),
+            os("--out"),
+            out.as_os_str(),
+        ],
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("refusing to write over an input"), "{text}");
+    assert_eq!(std::fs::read(f.experiment()).expect("read"), before);
+    assert_eq!(files_under(&out), vec![out.join("summary.json")]);
+}
+
 #[test]
 fn a_run_into_the_folder_of_its_leg_force_table_is_refused() {
     // `report --out experiments/data` would copy figures and README.md there; the leg-force
