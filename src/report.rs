@@ -605,105 +605,93 @@ fn write_variants(
     if variants.is_empty() {
         return Ok(());
     }
-    struct Column {
+    /// One experiment's row of the side-by-side table.
+    struct Row {
         name: String,
+        muscles: String,
+        robot_file: PathBuf,
         fitted: Vec<String>,
         params: String,
         checks: Vec<runner::CheckOutcome>,
         loads: Option<(f64, f64, f64)>,
         offset_mm: Option<f64>,
     }
-    let column = |e: &Experiment, c: &[runner::CheckOutcome], r: &SampleSeries| Column {
+    let row_of = |e: &Experiment, c: &[runner::CheckOutcome], loads| Row {
         name: e.name.clone(),
+        muscles: format!("{} ({})", e.model.muscles.len(), e.model.name),
+        robot_file: e.robot_file.clone(),
         fitted: e.model.calibration.as_ref().map_or(Vec::new(), |rec| {
             rec.residuals.iter().map(|r| r.check.clone()).collect()
         }),
-        params: e.model.calibration.as_ref().map_or("none".into(), |rec| {
+        params: e.model.calibration.as_ref().map_or("0".into(), |rec| {
             format!(
                 "{}: {}",
                 rec.parameters.len(),
                 rec.parameters
                     .iter()
-                    .map(|p| format!("{} ({}) = {:.4}", p.name, p.kind, p.value))
+                    .map(|p| format!("{} = {:.4}", p.name, p.value))
                     .collect::<Vec<_>>()
                     .join(", ")
             )
         }),
         checks: c.to_vec(),
-        loads: literature_loads(e, r, cp20),
+        loads,
         offset_mm: e
             .robot
             .fixing_support
             .as_ref()
             .map(|s| nalgebra::Vector3::from(s.offset_m).norm() * 1e3),
     };
-    let mut columns = vec![column(exp, checks, results)];
+    let mut rows = vec![row_of(exp, checks, literature_loads(exp, results, cp20))];
     let mut setups = Vec::new();
     for v in variants {
         let ve = Experiment::load(v)?;
         let dir = out_dir.join(format!("run-{}", ve.name));
         let vrun = ve.run()?;
         files.extend(vrun.write(&dir)?);
-        let vr = &vrun.series;
-        let vc = &vrun.summary.checks;
         let cp = ve
             .checkpoints
             .iter()
             .position(|c| c.name == "stretch-20mm")
             .unwrap_or(cp20);
-        let mut col = column(&ve, vc, vr);
-        col.loads = literature_loads(&ve, vr, cp);
-        columns.push(col);
+        let loads = literature_loads(&ve, &vrun.series, cp);
+        let row = row_of(&ve, &vrun.summary.checks, loads);
+        // One set-up figure per robot file (a variant on an already drawn robot adds nothing).
         let from = dir.join("setup.png");
-        if from.is_file() {
+        let drawn = rows
+            .iter()
+            .any(|r| crate::files::same_file(&r.robot_file, &ve.robot_file));
+        if from.is_file() && !drawn {
             let to = out_dir.join(format!("setup-{}.png", ve.name));
             std::fs::copy(&from, &to).map_err(|e| Error::output(&to, e))?;
             files.push(to.clone());
             setups.push((ve.name.clone(), ve.robot.name.clone(), to));
         }
+        rows.push(row);
     }
     let _ = writeln!(
         md,
         "\n## Variants side by side\n\n\
-         Each column is one experiment (the first is this report's). [fitted] marks a calibration\n\
-         target of that experiment; every other value is a prediction.\n"
+         Each row is one experiment (the first is this report's); each check column is one of\n\
+         its declared checks, numbered below. [fitted] marks a calibration target of that\n\
+         experiment; every other value is a prediction.\n"
     );
-    let header: Vec<String> = columns.iter().map(|c| format!("`{}`", c.name)).collect();
+    let n_checks = rows[0].checks.len();
+    let numbers: Vec<String> = (1..=n_checks).map(|i| format!("check {i}")).collect();
     let _ = writeln!(
         md,
-        "| | {} |\n|---|{}",
-        header.join(" | "),
-        "---|".repeat(columns.len())
+        "| experiment | muscles | fitted parameters | support offset (mm) | {} | passed | axial force at 20 mm, N (x Gosling's 396 N) | secant axial stiffness, N/mm (x Graham's 15 N/mm) |\n|---|---|---|---|{}---|---|---|",
+        numbers.join(" | "),
+        "---|".repeat(n_checks)
     );
-    let row = |label: &str, cells: Vec<String>| format!("| {label} | {} |", cells.join(" | "));
-    let _ = writeln!(
-        md,
-        "{}",
-        row(
-            "fitted parameters",
-            columns.iter().map(|c| c.params.clone()).collect()
-        )
-    );
-    let _ = writeln!(
-        md,
-        "{}",
-        row(
-            "support offset (mm)",
-            columns
-                .iter()
-                .map(|c| c.offset_mm.map_or("-".into(), |o| format!("{o:.1}")))
-                .collect()
-        )
-    );
-    for (i, check) in columns[0].checks.iter().enumerate() {
-        let cells = columns
-            .iter()
-            .map(|c| match c.checks.get(i) {
+    for r in &rows {
+        let cells: Vec<String> = (0..n_checks)
+            .map(|i| match r.checks.get(i) {
                 Some(o) => format!(
                     "{} {}{}",
                     if o.passed { "PASS" } else { "FAIL" },
                     o.measured,
-                    if c.fitted.contains(&o.name) {
+                    if r.fitted.contains(&o.name) {
                         " [fitted]"
                     } else {
                         ""
@@ -712,58 +700,44 @@ fn write_variants(
                 None => "-".into(),
             })
             .collect();
-        let _ = writeln!(md, "{}", row(&check.name, cells));
+        let (axial, stiffness) = r.loads.as_ref().map_or(("-".into(), "-".into()), |l| {
+            (
+                format!("{:.1} ({:.2}x)", l.0, l.0 / GOSLING_AXIAL_N),
+                format!("{:.1} ({:.2}x)", l.2, l.2 / GRAHAM_STIFFNESS_N_PER_MM),
+            )
+        });
+        let _ = writeln!(
+            md,
+            "| `{}` | {} | {} | {} | {} | {} of {} | {axial} | {stiffness} |",
+            r.name,
+            r.muscles,
+            r.params,
+            r.offset_mm.map_or("-".into(), |o| format!("{o:.1}")),
+            cells.join(" | "),
+            r.checks.iter().filter(|o| o.passed).count(),
+            r.checks.len()
+        );
     }
-    let _ = writeln!(
-        md,
-        "{}",
-        row(
-            "checks passed",
-            columns
+    let same = rows.iter().all(|r| {
+        r.checks.len() == n_checks
+            && r.checks
                 .iter()
-                .map(|c| format!(
-                    "{} of {}",
-                    c.checks.iter().filter(|o| o.passed).count(),
-                    c.checks.len()
-                ))
-                .collect()
-        )
-    );
-    let lit = |f: fn(&(f64, f64, f64)) -> (f64, f64)| -> Vec<String> {
-        columns
-            .iter()
-            .map(|c| {
-                c.loads.as_ref().map_or("-".into(), |l| {
-                    let (v, r) = f(l);
-                    format!("{v:.1} ({r:.2}x)")
-                })
-            })
-            .collect()
-    };
+                .zip(&rows[0].checks)
+                .all(|(a, b)| a.name == b.name)
+    });
     let _ = writeln!(
         md,
-        "{}",
-        row(
-            "muscle axial force at 20 mm, N (x Gosling's 396 N)",
-            lit(|l| (l.0, l.0 / GOSLING_AXIAL_N))
-        )
+        "\nChecks of `{}` ({}):\n",
+        exp.name,
+        if same {
+            "every variant declares the same ones"
+        } else {
+            "the variants declare their own; a cell is the variant's check of that number"
+        }
     );
-    let _ = writeln!(
-        md,
-        "{}",
-        row(
-            "muscle resultant at 20 mm, N (x Gosling's 411 N)",
-            lit(|l| (l.1, l.1 / GOSLING_RESULTANT_N))
-        )
-    );
-    let _ = writeln!(
-        md,
-        "{}",
-        row(
-            "secant axial stiffness, N/mm (x Graham's 15 N/mm)",
-            lit(|l| (l.2, l.2 / GRAHAM_STIFFNESS_N_PER_MM))
-        )
-    );
+    for (i, c) in rows[0].checks.iter().enumerate() {
+        let _ = writeln!(md, "{}. {}", i + 1, c.name);
+    }
     for (name, robot, file) in setups {
         let _ = writeln!(
             md,

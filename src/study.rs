@@ -301,11 +301,26 @@ fn setup_scene(exp: &Experiment, series: &SampleSeries) -> crate::plots::SetupSc
             .muscles
             .iter()
             .map(|m| {
-                (
-                    m.name.clone(),
-                    nalgebra::Vector3::from(m.proximal_in_b_m),
-                    nalgebra::Vector3::from(m.distal_in_a_m),
-                )
+                let points = match &m.wrapped_path {
+                    Some(w) => w
+                        .points
+                        .iter()
+                        .map(|p| {
+                            (
+                                p.frame == crate::config::wrap::FrameSpec::A,
+                                nalgebra::Vector3::from(p.location_m),
+                            )
+                        })
+                        .collect(),
+                    None => vec![
+                        (false, nalgebra::Vector3::from(m.proximal_in_b_m)),
+                        (true, nalgebra::Vector3::from(m.distal_in_a_m)),
+                    ],
+                };
+                crate::plots::SetupMuscle {
+                    name: m.name.clone(),
+                    points,
+                }
             })
             .collect(),
         poses,

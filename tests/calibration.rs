@@ -439,3 +439,67 @@ fn the_fitted_robot_must_not_go_over_an_input_or_the_fitted_model() {
             .exists());
     }
 }
+
+#[test]
+fn report_puts_each_variant_in_a_row_and_marks_only_its_own_fits() {
+    let dir = temp_case(|t| t);
+    let exp = dir.path().join("experiments/paper-table1-gait2392.yaml");
+    let (code, _, stderr) = reductio(&[
+        Path::new("calibrate"),
+        &exp,
+        Path::new("--out"),
+        &dir.path().join("out"),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    // The variant: the same path and checks on the uncalibrated model, nothing fitted.
+    let text = std::fs::read_to_string(&exp).expect("read");
+    let head = text.split("\ncalibration:").next().expect("text");
+    let variant_text = head
+        .replace("name: paper-table1-gait2392", "name: uncalibrated")
+        .replace(
+            "../models/femur-lower-middle-8b-calibrated.yaml",
+            "../models/femur-lower-middle-8b.yaml",
+        );
+    let variant = dir.path().join("experiments/uncalibrated.yaml");
+    std::fs::write(&variant, variant_text).expect("write");
+    let paper = dir.path().join("paper");
+    let (code, stdout, stderr) = reductio(&[
+        Path::new("report"),
+        &exp,
+        Path::new("--out"),
+        &paper,
+        Path::new("--variant"),
+        &variant,
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let md = std::fs::read_to_string(paper.join("README.md")).expect("README.md");
+    let row = |name: &str| -> String {
+        md.lines()
+            .find(|l| l.starts_with(&format!("| `{name}` |")))
+            .unwrap_or_else(|| panic!("no row for {name} in\n{md}"))
+            .to_string()
+    };
+    let fitted = row("paper-table1-gait2392");
+    let uncalibrated = row("uncalibrated");
+    assert!(fitted.contains("1: contracture = 0.9504"), "{fitted}");
+    assert_eq!(fitted.matches("[fitted]").count(), 1, "{fitted}");
+    assert!(uncalibrated.contains("| 0 |"), "{uncalibrated}");
+    assert!(!uncalibrated.contains("[fitted]"), "{uncalibrated}");
+    // Six check columns plus the passed count, in both rows.
+    for r in [&fitted, &uncalibrated] {
+        assert_eq!(
+            r.matches("PASS").count() + r.matches("FAIL").count(),
+            6,
+            "{r}"
+        );
+        assert!(r.contains(" of 6 |"), "{r}");
+    }
+    assert!(md.contains("every variant declares the same ones"), "{md}");
+    assert!(
+        md.contains("\n1. peak rod force at 10 mm of stretch"),
+        "{md}"
+    );
+    // The variant runs on the same robot file: no second set-up figure.
+    assert!(!paper.join("setup-uncalibrated.png").exists());
+    assert!(paper.join("run-uncalibrated/summary.json").is_file());
+}

@@ -6,7 +6,7 @@
 //!   muscle forces against the progress of each translation / rotation action.
 //! * [`line_chart`] is the generic multi-panel overlay line chart the paper figures are built
 //!   on; it also serves work-precision diagrams and cost-growth plots (log-log axes).
-//! * [`write_setup_figure`] draws the set-up (robot, fixing support, fragments, muscle lines) in
+//! * [`write_setup_figure`] draws the set-up (robot, fixing support, fragments, muscle paths) in
 //!   three orthographic views at chosen poses.
 //!
 //! Every chart is written twice, as `stem.svg` and `stem.png`, with the same layout. Text uses
@@ -24,7 +24,7 @@ use std::path::PathBuf;
 
 pub use chart::{line_chart, ChartSpec, Markers, Panel, Scale, Series};
 pub use paper::{write_paper_figures, FigureOptions};
-pub use setup::{write_setup_figure, SetupScene};
+pub use setup::{write_setup_figure, SetupMuscle, SetupScene};
 
 /// Everything that can go wrong while reading results or writing figures.
 #[derive(Debug, thiserror::Error)]

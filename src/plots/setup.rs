@@ -1,5 +1,5 @@
 //! The set-up figure: three orthographic views of the robot, the fixing support, the two bone
-//! fragments and every muscle line, at chosen poses of a run.
+//! fragments and every muscle path, at chosen poses of a run.
 //!
 //! Views (B's axes; X the bone's axis, superior; Y lateral; Z anterior, up for a supine
 //! patient): top (X-Y, looking down -Z), side (X-Z, looking along +Y) and axial (Y-Z, looking
@@ -10,7 +10,10 @@
 //! the fixing support (from the distal fragment's axis to the platform's joint centroid, when the
 //! robot declares one) and the base mount (from the proximal fragment's axis to the base
 //! centroid), the proximal fragment (B's origin to 250 mm along +X), the distal fragment (A's
-//! origin to 200 mm along -X of A) and each muscle's straight load line p_k -> c + R d_k.
+//! origin to 200 mm along -X of A) and each muscle's path: the straight load line p_k -> c + R d_k,
+//! or for a muscle given by its whole path (a wrapped model) the polyline through its path
+//! points, proximal ones in B and distal ones at c + R x (a wrap arc is drawn as the chord
+//! between the points it joins).
 
 use super::chart::{line_chart, ChartSpec, Markers, Panel, Series};
 use super::PlotError;
@@ -28,10 +31,20 @@ pub struct SetupScene {
     pub geometry: StewartGeometry,
     /// Whether the robot holds the bone through a fixing support (draw the support arm).
     pub has_support: bool,
-    /// Muscle name, proximal point in B, distal point in A (m).
-    pub muscles: Vec<(String, Vector3<f64>, Vector3<f64>)>,
+    /// Every muscle's path.
+    pub muscles: Vec<SetupMuscle>,
     /// The poses to draw, each with a caption.
     pub poses: Vec<(String, Pose)>,
+}
+
+/// A muscle as the figure draws it.
+#[derive(Debug, Clone)]
+pub struct SetupMuscle {
+    /// Name.
+    pub name: String,
+    /// Path points in order, each with whether it rides on A (the distal fragment; the point is
+    /// then in A, else in B), m.
+    pub points: Vec<(bool, Vector3<f64>)>,
 }
 
 const VIEWS: [(&str, usize, usize); 3] = [
@@ -105,8 +118,17 @@ pub fn write_setup_figure(scene: &SetupScene, out_stem: &Path) -> Result<Vec<Pat
                     j,
                 ));
             }
-            for (_, p, d) in &scene.muscles {
-                series.push(segment("muscle lines", p, &pose.transform_point(d), i, j));
+            for muscle in &scene.muscles {
+                let placed: Vec<Vector3<f64>> = muscle
+                    .points
+                    .iter()
+                    .map(|(on_a, x)| if *on_a { pose.transform_point(x) } else { *x })
+                    .collect();
+                series.push(Series::new(
+                    "muscle paths",
+                    placed.iter().map(|x| x[i] * 1e3).collect(),
+                    placed.iter().map(|x| x[j] * 1e3).collect(),
+                ));
             }
             panels.push(Panel::new(
                 format!("{caption}: {view}"),
@@ -119,7 +141,7 @@ pub fn write_setup_figure(scene: &SetupScene, out_stem: &Path) -> Result<Vec<Pat
     let rows = scene.poses.len().max(1) as u32;
     let spec = ChartSpec {
         title: format!(
-            "Set-up: {} with the fracture fragments and {} muscle lines (axes scaled to fit each view)",
+            "Set-up: {}, fragments, {} muscle paths (axes scaled per view)",
             scene.robot,
             scene.muscles.len()
         ),
