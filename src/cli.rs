@@ -11,14 +11,20 @@ use std::path::{Path, PathBuf};
 pub struct RunReport {
     /// Human-readable report (peaks, checkpoints, checks, files).
     pub text: String,
-    /// Whether every declared check passed.
+    /// Whether the run reached the end of the path and every declared check passed.
     pub all_checks_passed: bool,
+    /// The process exit code: 0, 1 (a check failed), 3 (a numerical failure: the outputs up
+    /// to it are written) or 5 (stopped on a declared `stop_on` limit).
+    pub exit_code: i32,
+    /// The failure, in words, if the run failed (exit code 3).
+    pub failure: Option<String>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
 
 /// Load, run and write the outputs of an experiment (`reductio run`), with a progress bar
-/// (inverse) or a spinner (forward) on stderr.
+/// (inverse) or a spinner (forward) on stderr. A run that fails part-way still writes its
+/// outputs up to the failure ([`Experiment::run_until_stop`]); the report carries exit code 3.
 pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Error> {
     let exp = Experiment::load(path)?;
     let out_dir = out
@@ -27,7 +33,7 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
     let results = match exp.analysis {
         Analysis::Inverse => {
             let bar = progress_bar(0, "inverse dynamics");
-            let r = exp.run_with_progress(|done, total| {
+            let r = exp.run_until_stop(|done, total| {
                 bar.set_length(total as u64);
                 bar.set_position(done as u64);
             });
@@ -38,7 +44,7 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
             let spinner = indicatif::ProgressBar::new_spinner();
             spinner.set_message("forward dynamics (DAE solve)");
             spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-            let r = exp.run();
+            let r = exp.run_until_stop(|_, _| {});
             spinner.finish_and_clear();
             r?
         }
@@ -48,9 +54,12 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
     for f in &files {
         let _ = writeln!(text, "  wrote {}", f.display());
     }
+    let stop = results.stop();
     Ok(RunReport {
         text,
         all_checks_passed: results.all_checks_passed(),
+        exit_code: results.exit_code(),
+        failure: stop.failed.then(|| stop.message.clone()),
         files,
     })
 }

@@ -12,6 +12,14 @@
 //! | 2 ([`EXIT_INVALID_INPUT`]) | invalid input or usage | [`Error::Input`], [`Error::Usage`] |
 //! | 3 ([`EXIT_NUMERICAL`]) | numerical failure | [`Error::Numerical`] |
 //! | 4 ([`EXIT_IO`]) | reading or writing a file failed | [`Error::Output`], [`Error::Plot`] |
+//! | 5 ([`EXIT_STOPPED_ON_LIMIT`]) | the run stopped at a limit listed in the experiment's `stop_on` | (not an error) |
+//!
+//! A run that fails part-way (exit 3) or stops on a `stop_on` limit (exit 5) still writes its
+//! outputs up to that time, and `summary.json`'s `stop` says why
+//! ([`crate::study::Experiment::run_until_stop`]). Exit 5 is kept apart from 1 and 3 on purpose:
+//! the run neither finished (so no check was evaluated, unlike 1) nor failed (the limit was
+//! met exactly where the user asked the run to end, unlike 3), and a script that drives a
+//! planner needs to tell "stopped where I asked" from both.
 
 use std::path::PathBuf;
 use thiserror::Error;
@@ -26,6 +34,10 @@ pub const EXIT_INVALID_INPUT: i32 = 2;
 pub const EXIT_NUMERICAL: i32 = 3;
 /// Exit code: an output could not be written (or a saved result read back).
 pub const EXIT_IO: i32 = 4;
+/// Exit code: the run stopped, as the experiment asked, at the first crossing of a safety limit
+/// listed in its `stop_on` (see [`crate::safety`]); the outputs up to the crossing are written.
+/// Not an error: [`crate::study::RunResults::exit_code`] returns it.
+pub const EXIT_STOPPED_ON_LIMIT: i32 = 5;
 
 /// A place in an input file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -53,7 +65,7 @@ pub struct InputError {
 }
 
 /// A numerical failure along a run.
-#[derive(Debug, Error)]
+#[derive(Debug, Clone, Error)]
 #[non_exhaustive]
 pub enum NumericalError {
     /// The leg Jacobian (Eq. 9) is singular or too ill-conditioned to invert.

@@ -56,6 +56,7 @@ pub mod progress;
 pub mod quadrature;
 pub mod report;
 pub mod runner;
+pub mod safety;
 pub mod scalar;
 pub mod study;
 pub mod system;

@@ -19,7 +19,7 @@ use crate::config::experiment::{self, Analysis, Experiment};
 use crate::error::Error;
 use crate::output::summary::{self, Summary};
 use crate::output::{self, timeseries, write_atomic};
-use crate::runner::{self, CheckOutcome, SampleSeries};
+use crate::runner::{self, CheckOutcome, RunStop, SampleSeries};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -73,6 +73,34 @@ impl Experiment {
         };
         RunResults::new(self, series)
     }
+
+    /// [`Experiment::run_with_progress`], but a numerical failure along the path (a leg out of
+    /// stroke, a singular pose, a solver failure) does not discard what was computed: the
+    /// results hold the samples up to it, and [`RunResults::stop`] says why, when and (forward)
+    /// with which solver statistics the run ended. A crossing of a limit listed in `stop_on`
+    /// ends the run the same way, not as a failure. `reductio run` runs this, writes the
+    /// outputs and exits with [`RunResults::exit_code`].
+    ///
+    /// ```
+    /// use reductio::prelude::*;
+    ///
+    /// let results = Experiment::load("experiments/stretch-inverse.yaml")?.run_until_stop(|_, _| {})?;
+    /// assert!(results.series.completed() && !results.stop().failed);
+    /// assert_eq!(results.exit_code(), 0);
+    /// # Ok::<(), reductio::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Only what stops the run before its first sample: [`Error::Usage`] as in
+    /// [`Experiment::run`], no equilibrium or inverse dynamics at t = 0 (forward), invalid
+    /// solver options.
+    pub fn run_until_stop(&self, progress: impl FnMut(usize, usize)) -> Result<RunResults, Error> {
+        let series = match self.analysis {
+            Analysis::Inverse => runner::run_inverse_until_stop(self, progress)?,
+            Analysis::Forward => runner::run_forward_until_stop(self)?,
+        };
+        RunResults::new(self, series)
+    }
 }
 
 /// What a run computed: the samples, the summary (per action, per checkpoint, the checks, the
@@ -89,13 +117,18 @@ pub struct RunResults {
 }
 
 impl RunResults {
-    /// Summarise `series`, a run of `exp`, and evaluate the experiment's checks.
+    /// Summarise `series`, a run of `exp`, and evaluate the experiment's checks (only for a
+    /// run that reached the end of the path: the checks need the whole path).
     ///
     /// # Errors
     /// [`Error::Output`] if the forward report cannot be serialised.
     pub fn new(exp: &Experiment, series: SampleSeries) -> Result<Self, Error> {
         let actions = runner::summarize_actions(exp, &series);
-        let checks = runner::evaluate_checks(exp, &series, &actions);
+        let checks = if series.completed() && series.has_all_checkpoints() {
+            runner::evaluate_checks(exp, &series, &actions)
+        } else {
+            Vec::new()
+        };
         let mut summary = summary::summarize(exp, &series, actions, checks);
         if let Some(f) = &series.forward {
             summary.forward =
@@ -113,14 +146,28 @@ impl RunResults {
         &self.summary.checks
     }
 
-    /// Whether every declared check passed (`reductio run` exits 1 when not).
+    /// Whether the run reached the end of the path and every declared check passed
+    /// (`reductio run` exits 1 when it completed and a check failed).
     pub fn all_checks_passed(&self) -> bool {
         self.summary.all_checks_passed
     }
 
+    /// How the run ended (`summary.json`'s `stop`).
+    pub fn stop(&self) -> &RunStop {
+        &self.series.stop
+    }
+
+    /// The exit code of `reductio run` for these results: 3 if the run failed part-way, 5 if it
+    /// stopped on a limit listed in `stop_on`, else 0 (every check passed) or 1.
+    pub fn exit_code(&self) -> i32 {
+        self.series.stop.exit_code(self.all_checks_passed())
+    }
+
     /// Write `timeseries.csv`, `summary.json`, `resolved.json` and, when the experiment asks
     /// for them, Figures 4-7 (from the written CSV) into `dir` (created if missing). Every file
-    /// is rendered before the first is written, and each is written atomically.
+    /// is rendered before the first is written, and each is written atomically. A run that
+    /// stopped early writes its samples up to the stop and a `summary.json` whose `stop` says
+    /// why, and no figures.
     ///
     /// ```
     /// use reductio::prelude::*;
@@ -156,7 +203,8 @@ impl RunResults {
             write_atomic(&p, bytes)?;
             files.push(p);
         }
-        if exp.figures {
+        // Figures show whole actions: only for a run that reached the end of the path.
+        if exp.figures && self.series.completed() {
             files.extend(crate::plots::write_paper_figures(
                 &dir.join("timeseries.csv"),
                 dir,
@@ -180,6 +228,31 @@ impl RunResults {
             "{}: {} samples",
             self.experiment.name, summary.samples
         );
+        let stop = &self.series.stop;
+        if !self.series.completed() {
+            let _ = writeln!(
+                text,
+                "  STOPPED at t = {:.9} s ({}): {}; outputs end there, checks not evaluated",
+                stop.time_s,
+                stop.reason.name(),
+                stop.message
+            );
+        }
+        for e in &self.series.events {
+            let leg = e.leg.map(|l| format!(" leg {l}")).unwrap_or_default();
+            let _ = writeln!(
+                text,
+                "  safety event: {}{leg} {} {} {} crossed at t = {:.9} s (value {:.6} {}){}",
+                e.limit.name(),
+                e.side,
+                e.bound,
+                e.unit,
+                e.time_s,
+                e.value,
+                e.unit,
+                if e.stopped_run { ", run stopped" } else { "" }
+            );
+        }
         for a in &summary.actions {
             let _ = writeln!(
                 text,

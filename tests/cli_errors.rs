@@ -1,6 +1,7 @@
 //! Bad input through the command line: every case exits with code 2 (invalid input) or 3
-//! (numerical failure), names the file, the field and the line, does not panic, and leaves no
-//! output behind.
+//! (numerical failure), names the file, the field and the line and does not panic. Invalid
+//! input leaves no output behind; a numerical failure (issue 10 item 4) leaves the outputs up to
+//! the failure, each a whole file, and a summary.json marked failed with the stop reason.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -79,6 +80,61 @@ impl Case {
             .unwrap_or_default();
         assert!(leftovers.is_empty(), "output left behind: {leftovers:?}");
     }
+
+    /// Runs, expects exit `code` with `needles` in stderr, and the outputs a failed run leaves:
+    /// `timeseries.csv` (the header and whole rows up to the failure, none after `time_s`),
+    /// `resolved.json`, and `summary.json` with `stop` = {`reason`, `failed`: true, `time_s`},
+    /// no checks evaluated, no figures and no temporary file. Returns the summary.
+    fn assert_fails_leaving_outputs(
+        &self,
+        code: i32,
+        reason: &str,
+        needles: &[&str],
+    ) -> serde_json::Value {
+        let (got, stderr) = self.run();
+        assert_eq!(got, code, "stderr: {stderr}");
+        for n in needles {
+            assert!(stderr.contains(n), "stderr lacks {n:?}: {stderr}");
+        }
+        let mut written: Vec<String> = std::fs::read_dir(self.out())
+            .expect("the output folder exists")
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        written.sort();
+        assert_eq!(
+            written,
+            ["resolved.json", "summary.json", "timeseries.csv"],
+            "exactly the three data files, no figure, no temporary"
+        );
+        let summary: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(self.out().join("summary.json")).expect("read summary.json"),
+        )
+        .expect("summary.json is whole JSON");
+        let stop = &summary["stop"];
+        assert_eq!(stop["reason"], reason, "{summary}");
+        assert_eq!(stop["failed"], true);
+        assert_eq!(summary["all_checks_passed"], false);
+        assert_eq!(summary["checks"].as_array().map(Vec::len), Some(0));
+        let t_stop = stop["time_s"].as_f64().expect("stop time");
+        serde_json::from_slice::<serde_json::Value>(
+            &std::fs::read(self.out().join("resolved.json")).expect("read resolved.json"),
+        )
+        .expect("resolved.json is whole JSON");
+        let csv = std::fs::read_to_string(self.out().join("timeseries.csv")).expect("read csv");
+        let mut lines = csv.lines();
+        let width = lines.next().expect("a header").split(',').count();
+        let mut rows = 0;
+        for line in lines {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), width, "a whole row: {line}");
+            let t: f64 = fields[0].parse().expect("a time");
+            assert!(t <= t_stop, "a row at {t} s after the stop at {t_stop} s");
+            rows += 1;
+        }
+        assert_eq!(summary["samples"].as_u64(), Some(rows), "{summary}");
+        summary
+    }
 }
 
 #[test]
@@ -140,22 +196,33 @@ fn nan_is_rejected_with_its_line() {
 fn collinear_legs_are_a_singular_jacobian_with_the_time() {
     // Every leg parallel to X: J has rank 3.
     let joints = "geometry:\n  joints:\n    base_mm: [[100, 150, 0], [100, 75, 130], [100, -75, 130], [100, -150, 0], [100, -75, -130], [100, 75, -130]]\n    platform_mm: [[-100, 150, 0], [-100, 75, 130], [-100, -75, 130], [-100, -150, 0], [-100, -75, -130], [-100, 75, -130]]\nlegs:";
-    Case::with("robot", |text| {
+    let summary = Case::with("robot", |text| {
         let start = text.find("geometry:").expect("geometry block");
         let end = text.find("legs:").expect("legs block");
         format!("{}{joints}{}", &text[..start], &text[end + "legs:".len()..])
     })
-    .assert_fails(3, &["singular", "t = 0.0000 s"]);
+    .assert_fails_leaving_outputs(3, "limit-crossed", &["singular", "t = 0.0000 s"]);
+    assert_eq!(summary["stop"]["time_s"], 0.0);
+    let event = &summary["safety_events"][0];
+    assert_eq!(event["limit"], "jacobian-condition", "{summary}");
+    assert_eq!(event["stopped_run"], true);
 }
 
 #[test]
 fn a_muscle_with_coincident_points_is_reported_by_name() {
-    Case::new(
+    let summary = Case::new(
         "model",
         "distal_mm: [-181.8207, 29.4300, -31.7578]",
         "distal_mm: [213.5300, -14.0600, -52.4179]",
     )
-    .assert_fails(3, &["bifemlh_r", "zero length", "t = 0.0000 s"]);
+    .assert_fails_leaving_outputs(
+        3,
+        "numerical-failure",
+        &["bifemlh_r", "zero length", "t = 0.0000 s"],
+    );
+    assert_eq!(summary["stop"]["time_s"], 0.0);
+    // The failure is no limit crossing: no force margin is read from the failed sample.
+    assert_eq!(summary["safety_events"], serde_json::json!([]), "{summary}");
 }
 
 #[test]
