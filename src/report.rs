@@ -175,11 +175,14 @@ pub fn write_report(
 
     let key_checkpoint = exp.checkpoints.len().checked_sub(1);
     let mut md = String::new();
-    let cmd = format!(
+    let mut cmd = format!(
         "cargo run --release -- report {} --out {}",
         path.display(),
         out_dir.display()
     );
+    for v in variants {
+        let _ = write!(cmd, " --variant {}", v.display());
+    }
     let _ = writeln!(
         md,
         "# Reproduction of Li et al. 2015 (robot-assisted femoral shaft fracture reduction)\n\n\
