@@ -62,7 +62,10 @@ fn every_calibrated_experiment_runs_on_the_model_its_calibration_wrote() {
             "{name}: the model was fitted by {}",
             rec.experiment
         );
-        assert!(rec.reached, "{name}: the committed fit did not reach its tolerance");
+        assert!(
+            rec.reached,
+            "{name}: the committed fit did not reach its tolerance"
+        );
         assert_eq!(rec.parameters.len(), cal.parameters.len(), "{name}");
         for (fitted, declared) in rec.parameters.iter().zip(&cal.parameters) {
             assert_eq!(fitted.name, declared.name, "{name}");
