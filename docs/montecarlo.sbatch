@@ -14,7 +14,7 @@
 #SBATCH --time=00:30:00
 #SBATCH --output=out/population/slurm-%A_%a.log
 set -euo pipefail
-STUDY=${STUDY:-experiments/paper-table1-population.yaml}
+STUDY=${STUDY:-experiments/studies/paper-table1-population.yaml}
 SAMPLES=${SAMPLES:-10000}
 OUT=${OUT:-out/population}
 REDUCTIO=${REDUCTIO:-target/release/reductio}

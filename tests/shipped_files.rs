@@ -1,20 +1,25 @@
-//! Every shipped experiment loads, and every shipped fitted model and robot is the one its
-//! experiment's `calibration:` section declares (the record names that experiment, its base
-//! model and each declared parameter within its bounds). `.ci/run` checks the bytes by
-//! regenerating them; this checks the bookkeeping on every `cargo test`.
-
+//! Every shipped experiment, study and fracture case loads, and every shipped fitted model and
+//! robot is the one its experiment's `calibration:` section declares (the record names that
+//! experiment, its base model and each declared parameter within its bounds). `.ci/run` checks
+//! the bytes by regenerating them; this checks the bookkeeping on every `cargo test`.
 use reductio::prelude::*;
 use std::path::{Path, PathBuf};
 
-fn experiments() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+/// The YAML files of `experiments/` (or of one of its folders), sorted.
+fn yaml_files(folder: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(folder);
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("experiments/")
+        .unwrap_or_else(|e| panic!("{folder}: {e}"))
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     files.sort();
     files
+}
+
+/// The shipped experiments: `experiments/*.yaml` (studies and fracture cases live in folders).
+fn experiments() -> Vec<PathBuf> {
+    yaml_files("experiments")
 }
 
 #[test]
@@ -80,4 +85,22 @@ fn every_calibrated_experiment_runs_on_the_model_its_calibration_wrote() {
         }
     }
     assert!(calibrated >= 7, "found {calibrated} calibrated experiments");
+}
+
+#[test]
+fn every_shipped_study_and_fracture_case_loads() {
+    let studies = yaml_files("experiments/studies");
+    assert!(!studies.is_empty(), "no study in experiments/studies");
+    for f in &studies {
+        if let Err(e) = reductio::variability::study::load_study(f) {
+            panic!("{}: {e}", f.display());
+        }
+    }
+    let cases = yaml_files("experiments/planning");
+    assert_eq!(cases.len(), 10, "the planning benchmark has ten cases");
+    for f in &cases {
+        if let Err(e) = reductio::planning::case::load_case(f) {
+            panic!("{}: {e}", f.display());
+        }
+    }
 }

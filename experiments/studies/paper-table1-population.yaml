@@ -1,11 +1,11 @@
 # A virtual population on the paper experiment (Table 1 path, inverse dynamics): how much the rod
 # and muscle forces spread between patients, and how likely the path is to cross a force limit.
-# `reductio montecarlo experiments/paper-table1-population.yaml --samples 10000 --out out/population`
+# `reductio montecarlo experiments/studies/paper-table1-population.yaml --samples 10000 --out out/population`
 # Spreads are assumptions, not measurements: rest lengths scale with the patient's segment
 # lengths (L0 and L_ts correlated), muscle strength varies more, and the fragment is fixed to the
 # platform within a few millimetres of the planned position.
 name: paper-table1-population
-experiment: paper-table1.yaml
+experiment: ../paper-table1.yaml
 seed: 2015
 parameters:
   - {name: lts, parameter: tendon_slack_length, draw: per-muscle,
