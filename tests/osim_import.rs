@@ -1,6 +1,8 @@
 //! Tests of the OpenSim importer: a hand-computed small model, the gait2392 cross-check against
 //! `shared/data/gait2392/muscles.csv`, the SimmSpline, and error reporting.
 
+mod common;
+use common::osim::knee_axes;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
@@ -34,34 +36,10 @@ fn muscle(name: &str, points: &[String]) -> String {
     )
 }
 
-fn axis(name: &str, coordinate: &str, axis: &str, function: &str) -> String {
-    format!(
-        "<TransformAxis name=\"{name}\"><coordinates>{coordinate}</coordinates><axis>{axis}</axis>\
-         {function}</TransformAxis>"
-    )
-}
-
-fn constant(v: f64) -> String {
-    format!("<Constant name=\"function\"><value>{v}</value></Constant>")
-}
-
 /// Pelvis (welded to ground), femur (pin hip at pelvis (-0.07, -0.07, 0.08)), tibia (knee:
 /// rotation about z by knee_angle, constant translation (0, -0.4, 0)).
 fn small_model(muscles: &str) -> String {
-    let knee = [
-        axis(
-            "rotation1",
-            "knee_angle",
-            "0 0 1",
-            "<LinearFunction name=\"function\"><coefficients>1 0</coefficients></LinearFunction>",
-        ),
-        axis("rotation2", "", "0 1 0", &constant(0.0)),
-        axis("rotation3", "", "1 0 0", &constant(0.0)),
-        axis("translation1", "", "1 0 0", &constant(0.0)),
-        axis("translation2", "", "0 1 0", &constant(-0.4)),
-        axis("translation3", "", "0 0 1", &constant(0.0)),
-    ]
-    .concat();
+    let knee = knee_axes();
     format!(
         r#"<?xml version="1.0" encoding="UTF-8" ?>
 <OpenSimDocument Version="40000">

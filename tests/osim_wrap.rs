@@ -3,6 +3,8 @@
 //! the real Rajagopal2016.osim is present (`REDUCTIO_RAJAGOPAL_OSIM`, or `data/Rajagopal2016.osim`
 //! beside the repository), OpenSim 4.6's lengths at 55 poses.
 
+mod common;
+use common::osim::knee_axes;
 use nalgebra::Vector3;
 use reductio::config::model::load_model;
 use reductio::mechanics::pose::{Pose, Twist};
@@ -19,35 +21,11 @@ fn temp_file(tag: &str, ext: &str, text: &str) -> PathBuf {
     path
 }
 
-fn constant(v: f64) -> String {
-    format!("<Constant name=\"function\"><value>{v}</value></Constant>")
-}
-
-fn axis(name: &str, coordinate: &str, axis: &str, function: &str) -> String {
-    format!(
-        "<TransformAxis name=\"{name}\"><coordinates>{coordinate}</coordinates><axis>{axis}</axis>\
-         {function}</TransformAxis>"
-    )
-}
-
 /// Pelvis, femur (hip at pelvis (-0.07, -0.07, 0.08)), tibia (knee 0.4 m below the hip), a
 /// floating body `loose` joined to nothing; `tibia_wraps` is the tibia's WrapObjectSet content,
 /// `wrap` the muscle's PathWrapSet content.
 fn model(tibia_wraps: &str, wrap: &str) -> String {
-    let knee = [
-        axis(
-            "rotation1",
-            "knee_angle",
-            "0 0 1",
-            "<LinearFunction name=\"function\"><coefficients>1 0</coefficients></LinearFunction>",
-        ),
-        axis("rotation2", "", "0 1 0", &constant(0.0)),
-        axis("rotation3", "", "1 0 0", &constant(0.0)),
-        axis("translation1", "", "1 0 0", &constant(0.0)),
-        axis("translation2", "", "0 1 0", &constant(-0.4)),
-        axis("translation3", "", "0 0 1", &constant(0.0)),
-    ]
-    .concat();
+    let knee = knee_axes();
     let point = |name: &str, body: &str, p: &str| {
         format!(
             "<PathPoint name=\"{name}\"><socket_parent_frame>/bodyset/{body}</socket_parent_frame>\

@@ -483,7 +483,7 @@ fn wrapping(
         return Err(err(
             object,
             format!(
-                "wrap object type <{}> is not supported (only WrapCylinder is implemented;                  WrapSphere, WrapEllipsoid and WrapTorus are rejected)",
+                "wrap object type <{}> is not supported (only WrapCylinder is implemented; WrapSphere, WrapEllipsoid and WrapTorus are rejected)",
                 w.kind
             ),
         ));

@@ -10,6 +10,8 @@ use reductio::mechanics::stewart::StewartGeometry;
 use reductio::muscle::zajac::ZajacPassive;
 use reductio::muscle::MuscleParameters;
 
+pub mod osim;
+
 /// A small deterministic pseudo-random generator (xorshift64*), so tests are reproducible.
 pub struct Rng(pub u64);
 
