@@ -15,6 +15,8 @@
 //! - [`system`]: the assembled forward-dynamics DAE (Kane + legs + muscles, drive modes).
 //! - [`forward`]: an experiment's forward problem, set up once, and its solution at the samples.
 //! - [`runner`]: runs inverse or forward dynamics along an experiment's path, evaluates checks.
+//! - [`safety`]: robot limits as margins, their first crossings during a run.
+//! - [`accuracy`]: a forward run's accuracy diagnostics and its automatic error estimate.
 //! - [`study`]: the entry point, `Experiment::load(path)?.run()?` and [`RunResults::write`].
 //! - [`output`]: CSV and JSON outputs, written from saved results.
 //! - [`osim`]: OpenSim model import (`reductio import-osim`).
@@ -36,6 +38,7 @@
 //! # Ok::<(), reductio::Error>(())
 //! ```
 
+pub mod accuracy;
 pub mod bench;
 pub mod calibration;
 pub mod cli;

@@ -1,7 +1,8 @@
 //! Runs an experiment: samples the planned path, solves inverse dynamics at every sample, checks
 //! robot limits, and evaluates the declared checks. Writes nothing: see [`crate::output`].
 
-use crate::config::experiment::{Check, Experiment};
+use crate::accuracy::{Diagnostics, ErrorEstimate};
+use crate::config::experiment::{Check, EstimateMode, Experiment};
 use crate::error::{Error, NumericalError};
 use crate::forward::ForwardProblem;
 use crate::mechanics::inverse::{Mechanism, PoseFault};
@@ -257,6 +258,12 @@ pub struct ForwardReport {
     pub saturated_samples: usize,
     /// Servo only: first time (s) the command saturated.
     pub first_saturation_s: Option<f64>,
+    /// The accuracy diagnostics over every output sample, each with the time of its largest
+    /// value ([`crate::accuracy`]).
+    pub diagnostics: Diagnostics,
+    /// The automatic error estimate (a second solve at rtol/10), for a run that reached the end
+    /// of the path: what was done and what it found ([`crate::accuracy::estimate`]).
+    pub error_estimate: Option<ErrorEstimate>,
 }
 
 /// Result of one declared check.
@@ -577,14 +584,8 @@ pub fn run_inverse_until_stop(
 /// Tracking and consistency of a forward run, accumulated sample by sample.
 #[derive(Debug, Default)]
 struct ForwardErrors {
-    /// Largest distance of A's origin from the plan (m).
-    position: f64,
-    /// Largest rotation from the planned orientation (rad).
-    rotation: f64,
-    /// Largest leg-length error (m).
-    leg_length: f64,
-    /// Largest leg-force difference from inverse dynamics (N).
-    force_diff: f64,
+    /// The diagnostics over every sample so far.
+    diagnostics: Diagnostics,
     /// Largest inverse-dynamics leg force (N).
     force_scale: f64,
     /// Samples with the servo command in the saturation.
@@ -673,18 +674,24 @@ pub fn run_forward_until_stop(exp: &Experiment) -> Result<SampleSeries, Error> {
                 break;
             }
         };
-        e.position = e
-            .position
-            .max((state.pose.position - reference.pose.position).norm());
-        e.rotation = e
-            .rotation
-            .max(state.pose.rotation.angle_to(&reference.pose.rotation));
-        e.leg_length = e
-            .leg_length
-            .max((legs.lengths - planned.leg_lengths).amax());
-        e.force_diff = e
-            .force_diff
-            .max((state.leg_forces - planned.leg_forces).amax());
+        let d = &mut e.diagnostics;
+        d.samples += 1;
+        d.position_error_mm.see(
+            s.time,
+            (state.pose.position - reference.pose.position).norm() * 1e3,
+        );
+        d.orientation_error_deg.see(
+            s.time,
+            state
+                .pose
+                .rotation
+                .angle_to(&reference.pose.rotation)
+                .to_degrees(),
+        );
+        d.leg_length_error_mm
+            .see(s.time, (legs.lengths - planned.leg_lengths).amax() * 1e3);
+        d.leg_force_difference_n
+            .see(s.time, (state.leg_forces - planned.leg_forces).amax());
         e.force_scale = e.force_scale.max(planned.leg_forces.amax());
         if let Some(command) = solution.system().servo_command(s.time, &y) {
             if command.amax() > crate::system::SATURATION_KNEE * exp.robot.max_leg_force_n {
@@ -706,6 +713,18 @@ pub fn run_forward_until_stop(exp: &Experiment) -> Result<SampleSeries, Error> {
             muscle_wrench: loads.wrench,
         });
     }
+    let settings = exp.forward.as_ref();
+    let error_estimate = (stop.reason == StopKind::Completed).then(|| {
+        crate::accuracy::estimate(
+            &problem,
+            settings.map_or(EstimateMode::Auto, |f| f.error_estimate),
+            settings.and_then(|f| f.max_error),
+            solution.stats().steps,
+            &samples,
+        )
+    });
+    let d = e.diagnostics;
+    let force_diff = d.leg_force_difference_n.max;
     Ok(SampleSeries {
         samples,
         checkpoint_samples: problem.checkpoint_samples.clone(),
@@ -714,16 +733,18 @@ pub fn run_forward_until_stop(exp: &Experiment) -> Result<SampleSeries, Error> {
             method: solution.method().to_string(),
             solver: problem.solver.clone(),
             stats: solution.stats().clone(),
-            max_position_error_mm: e.position * 1e3,
-            max_orientation_error_deg: e.rotation.to_degrees(),
-            max_leg_length_error_mm: e.leg_length * 1e3,
+            max_position_error_mm: d.position_error_mm.max,
+            max_orientation_error_deg: d.orientation_error_deg.max,
+            max_leg_length_error_mm: d.leg_length_error_mm.max,
             inverse_consistency_rel: if e.force_scale > 0.0 {
-                e.force_diff / e.force_scale
+                force_diff / e.force_scale
             } else {
-                e.force_diff
+                force_diff
             },
             saturated_samples: e.saturated_samples,
             first_saturation_s: e.first_saturation_s,
+            diagnostics: d,
+            error_estimate,
         }),
         events,
         stop,
@@ -1077,5 +1098,33 @@ pub fn evaluate_checks(
                 }
             }
         })
+        .chain(max_error_check(exp, results))
         .collect()
+}
+
+/// The declared `forward.max_error` as a check on the automatic error estimate: fails when the
+/// estimate exceeds it, and when no estimate could be made (the reference solve failed).
+fn max_error_check(exp: &Experiment, results: &SampleSeries) -> Option<CheckOutcome> {
+    let max = exp.forward.as_ref()?.max_error?;
+    let estimate = results.forward.as_ref()?.error_estimate.as_ref();
+    let value = estimate
+        .and_then(|e| e.estimated_error_rel)
+        .unwrap_or(f64::INFINITY);
+    Some(CheckOutcome {
+        name: "estimated solver error within forward.max_error".into(),
+        kind: "max-error",
+        expected: format!(
+            "max relative leg/muscle force difference from a rerun at rtol/10 <= {max:e}"
+        ),
+        measured: match estimate {
+            Some(e) if e.estimated_error_rel.is_some() => format!("{value:.3e}"),
+            Some(e) => format!("no estimate: {}", e.reason),
+            None => "no estimate".into(),
+        },
+        target: Some(0.0),
+        tolerance: Some(max),
+        value: Some(value),
+        relative_error: None,
+        passed: value <= max,
+    })
 }

@@ -348,6 +348,41 @@ impl RunResults {
                     None => String::new(),
                 }
             );
+            let d = &f.diagnostics;
+            let _ = writeln!(
+                text,
+                "  accuracy over {} samples: leg length error {:.3e} mm (t = {:.3} s), position error {:.3e} mm (t = {:.3} s), forward vs inverse leg forces {:.3e} N (t = {:.3} s)",
+                d.samples,
+                d.leg_length_error_mm.max,
+                d.leg_length_error_mm.at_s,
+                d.position_error_mm.max,
+                d.position_error_mm.at_s,
+                d.leg_force_difference_n.max,
+                d.leg_force_difference_n.at_s,
+            );
+            if let Some(e) = &f.error_estimate {
+                match (
+                    e.estimated_error_rel,
+                    e.leg_force_error_rel,
+                    e.muscle_force_error_rel,
+                ) {
+                    (Some(eps), Some(leg), Some(muscle)) => {
+                        let _ = writeln!(
+                            text,
+                            "  error estimate (rerun at rtol {:.1e}): {eps:.3e} (leg forces {leg:.3e}, muscle forces {muscle:.3e}, pose {:.3e} mm)",
+                            e.reference_rtol,
+                            e.position_error_mm.map_or(f64::NAN, |p| p.max),
+                        );
+                    }
+                    _ => {
+                        let _ =
+                            writeln!(text, "  error estimate {}: {}", e.status.name(), e.reason);
+                    }
+                }
+                if let Some(w) = &e.warning {
+                    let _ = writeln!(text, "  WARNING: {w}");
+                }
+            }
         }
         text
     }

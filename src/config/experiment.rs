@@ -98,6 +98,15 @@ pub struct ForwardSpec {
     /// The DAE solver.
     #[serde(default)]
     pub solver: Option<SolverSpec>,
+    /// The automatic error estimate (a second solve at rtol/10 and atol/10): `auto` (default:
+    /// when the first solve was cheap, see [`crate::accuracy::AUTO_ESTIMATE_MAX_STEPS`]),
+    /// `always` or `never`.
+    #[serde(default)]
+    pub error_estimate: Option<Spanned<String>>,
+    /// The largest admissible estimated relative error of the leg and muscle forces, in (0, 100]:
+    /// a declared check (exit 1 when exceeded); it turns the estimate on.
+    #[serde(default)]
+    pub max_error: Option<Spanned<f64>>,
 }
 
 /// A drive mode as written.
@@ -153,6 +162,23 @@ pub struct ForwardSettings {
     pub drive: ResolvedDrive,
     /// Solver options.
     pub solver: crate::dae::SolverOptions,
+    /// When to estimate the solver error by a second solve at rtol/10.
+    pub error_estimate: EstimateMode,
+    /// The declared largest estimated relative error (`max_error`), if any.
+    pub max_error: Option<f64>,
+}
+
+/// When a forward run estimates its own error (`forward.error_estimate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EstimateMode {
+    /// When the first solve was cheap ([`crate::accuracy::AUTO_ESTIMATE_MAX_STEPS`]), or when
+    /// `max_error` is declared.
+    Auto,
+    /// Always.
+    Always,
+    /// Never (refused together with `max_error`).
+    Never,
 }
 
 /// A resolved drive mode (SI).
@@ -1175,5 +1201,38 @@ fn resolve_forward(
             solver.max_steps = Some(v.value);
         }
     }
-    Ok(ForwardSettings { drive, solver })
+    let error_estimate = match &spec.error_estimate {
+        None => EstimateMode::Auto,
+        Some(v) => match v.value.as_str() {
+            "auto" => EstimateMode::Auto,
+            "always" => EstimateMode::Always,
+            "never" => EstimateMode::Never,
+            other => {
+                return Err(c.error_at(
+                    "forward.error_estimate",
+                    v,
+                    format!("expected one of auto, always, never; got `{other}`"),
+                ))
+            }
+        },
+    };
+    let max_error = match &spec.max_error {
+        None => None,
+        Some(v) => {
+            if error_estimate == EstimateMode::Never {
+                return Err(c.error_at(
+                    "forward.max_error",
+                    v,
+                    "`max_error` needs the error estimate (`error_estimate: never` turns it off)",
+                ));
+            }
+            Some(c.bounded("forward.max_error", v, BOUNDS.rel_tol, "", 1.0)?)
+        }
+    };
+    Ok(ForwardSettings {
+        drive,
+        solver,
+        error_estimate,
+        max_error,
+    })
 }
