@@ -274,7 +274,8 @@ pub fn estimate(
     let leg_rel = rel(leg.max, leg_scale);
     let muscle_rel = rel(muscle_diff, muscle_scale);
     let eps = leg_rel.max(muscle_rel);
-    let warning = (max_error.is_none() && !(eps <= WARN_ERROR_REL)).then(|| {
+    // A NaN estimate warns too.
+    let warning = (max_error.is_none() && (eps > WARN_ERROR_REL || eps.is_nan())).then(|| {
         format!(
             "the estimated solver error {eps:.3e} exceeds {WARN_ERROR_REL:e}: tighten \
              forward.solver.rtol or change the method (declare forward.max_error to make it a check)"
