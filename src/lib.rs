@@ -24,6 +24,8 @@
 //! - [`calibration`]: fits declared muscle-parameter factors to declared targets.
 //! - [`report`]: the reproduction report (`paper/README.md`).
 //! - [`bench`]: work-precision and cost-growth benchmarks (`reductio bench`).
+//! - [`variability`]: patient variability: study files, Monte Carlo populations, shards, merge.
+//! - [`planning`]: reduction-path planning (`reductio plan`): fracture cases, planners, replay checks.
 //! - [`cli`]: the command line's `run` (progress display, terminal text); nothing calls it but
 //!   the binary.
 //!
@@ -54,6 +56,7 @@ pub mod muscle;
 pub mod osim;
 pub mod output;
 pub mod path;
+pub mod planning;
 pub mod plots;
 pub mod progress;
 pub mod quadrature;
@@ -63,6 +66,7 @@ pub mod safety;
 pub mod scalar;
 pub mod study;
 pub mod system;
+pub mod variability;
 
 pub use config::experiment::Experiment;
 pub use error::Error;
