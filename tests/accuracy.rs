@@ -217,3 +217,76 @@ fn estimate_settings_are_checked_with_their_line() {
     let (code, text, _) = cli(|s| s.replace(SOLVER, &format!("{SOLVER}\n  max_error: 0")));
     assert_eq!(code, 2, "{text}");
 }
+
+/// Item 6: the constant (paper) profile steps the speed at each action's ends; prescribed legs
+/// cannot follow a velocity step (it needs an impulsive leg force), so the combination is
+/// refused, with the action and the reason, instead of drifting 0.23 mm without a warning.
+#[test]
+fn prescribed_legs_refuse_the_constant_profile_with_the_reason() {
+    let (code, text, summary) = cli(|s| {
+        s.replace(
+            "profile: {trapezoidal: {accel_time_s: 0.5}}",
+            "profile: constant",
+        )
+    });
+    assert_eq!(code, 2, "{text}");
+    assert!(summary.is_none(), "nothing is written");
+    for needle in [
+        "e.yaml:",
+        "forward.drive.prescribed-legs",
+        "action 1",
+        "impulsive leg force",
+        "trapezoidal or quintic",
+    ] {
+        assert!(text.contains(needle), "lacks {needle:?}: {text}");
+    }
+}
+
+/// The profiles prescribed legs accept are followed within a declared leg tolerance over every
+/// sample, on the Table 1 path and on a path five times as fast with short ramps.
+#[test]
+fn prescribed_legs_meet_the_declared_leg_tolerance_on_every_accepted_profile() {
+    use reductio::path::{PlannedPath, Profile};
+    // Declared: 1e-4 mm (the constant profile drifted 0.23 mm on this path).
+    const LEG_TOLERANCE_MM: f64 = 1e-4;
+    let base = experiment("forward-prescribed.yaml");
+    let cases = [
+        (
+            "trapezoidal 0.5 s",
+            Profile::Trapezoidal { accel_time_s: 0.5 },
+            1.0,
+        ),
+        ("quintic", Profile::Quintic, 1.0),
+        (
+            "trapezoidal 0.1 s, 5x speed",
+            Profile::Trapezoidal { accel_time_s: 0.1 },
+            5.0,
+        ),
+    ];
+    for (name, profile, speed_up) in cases {
+        let mut exp = base.clone();
+        let actions = exp
+            .path
+            .actions
+            .iter()
+            .cloned()
+            .map(|mut a| {
+                a.profile = profile;
+                a.speed *= speed_up;
+                a
+            })
+            .collect();
+        exp.path = PlannedPath::new(exp.path.start, exp.path.pivot, actions);
+        exp.checkpoints.clear();
+        exp.checks.clear();
+        let r = solve(&exp, Method::Bdf, 1e-8, EstimateMode::Never, None);
+        let d = &r.series.forward.as_ref().expect("forward").diagnostics;
+        assert_eq!(d.samples, r.series.samples.len());
+        assert!(
+            d.leg_length_error_mm.max <= LEG_TOLERANCE_MM,
+            "{name}: legs {:.3e} mm off at t = {} s",
+            d.leg_length_error_mm.max,
+            d.leg_length_error_mm.at_s
+        );
+    }
+}

@@ -1057,6 +1057,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         }
         (Analysis::Inverse, None) => None,
     };
+    refuse_velocity_steps_with_prescribed_legs(&c, &file, &path_plan, forward.as_ref())?;
     let calibration = match &file.calibration {
         None => None,
         Some(spec) => {
@@ -1147,6 +1148,55 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         figures: file.outputs.figures,
         stop_on: file.stop_on,
         calibration,
+    })
+}
+
+/// Refuses prescribed legs on a path with a velocity step (an action with the constant
+/// profile). The planned leg velocity jumps at such an action's ends; following it needs an
+/// impulsive leg force, which the acceleration-level (Baumgarte) constraint of the
+/// prescribed-leg drive cannot produce, so the legs would leave their prescribed lengths
+/// (measured: 0.23 mm on the Table 1 path, 2.2 mm on a fast path) while every back-end agrees
+/// to 1e-8 and nothing would warn. The trapezoidal and quintic profiles have continuous
+/// velocities and are followed to the solver tolerance; the servo drive and inverse analysis
+/// take the constant profile.
+fn refuse_velocity_steps_with_prescribed_legs(
+    c: &Checker,
+    file: &ExperimentFile,
+    path: &PlannedPath,
+    forward: Option<&ForwardSettings>,
+) -> Result<(), InputError> {
+    let Some(ForwardSettings {
+        drive: ResolvedDrive::PrescribedLegs { .. },
+        ..
+    }) = forward
+    else {
+        return Ok(());
+    };
+    let Some(k) = path
+        .actions
+        .iter()
+        .position(|a| a.profile == Profile::Constant)
+    else {
+        return Ok(());
+    };
+    let message = format!(
+        "prescribed legs cannot follow action {} ('{}'): its constant (paper) profile steps the \
+         speed at the action's ends, which needs an impulsive leg force; the acceleration-level \
+         constraint would let the legs drift from their prescribed lengths (0.23 mm on the \
+         Table 1 path) without a warning. Give the action a trapezoidal or quintic profile, or \
+         use the servo drive",
+        k + 1,
+        path.actions[k].label
+    );
+    let baumgarte = file.forward.as_ref().and_then(|f| match &f.drive {
+        DriveSpec::PrescribedLegs {
+            baumgarte_rate_rad_s,
+        } => baumgarte_rate_rad_s.as_ref(),
+        _ => None,
+    });
+    Err(match baumgarte {
+        Some(v) => c.error_at("forward.drive.prescribed-legs", v, message),
+        None => c.error("forward.drive.prescribed-legs", message),
     })
 }
 
