@@ -3,7 +3,8 @@
 # or on the committed models): the feasibility map, then paper/README.md with the identified
 # reproduction (experiments/paper-table1.yaml) and every variant side by side. The committed
 # paper/ is this script's output byte for byte (.ci/run checks that git stays clean).
-# `reductio report` exits 0 when it wrote the report, whatever the checks say.
+# `reductio report` exits 0 when it wrote the report, whatever the checks say. Last, the global
+# sensitivity of the peak forces (paper/sensitivity/, 4096 patients, about 30 s on 2 cores).
 set -eu
 R=${REDUCTIO:-target/release/reductio}
 F=${FEASIBILITY_MAP:-target/release/examples/feasibility_map}
@@ -19,3 +20,4 @@ $R report experiments/paper-table1.yaml --out paper \
   --variant experiments/paper-table1-gait2392-arm.yaml \
   --variant experiments/paper-table1-gait2392-arm-identified.yaml \
   --variant experiments/paper-table1-gait2392.yaml
+$R sobol experiments/studies/paper-table1-sensitivity.yaml --samples 512 --out paper/sensitivity

@@ -3,6 +3,7 @@
 
 use clap::Subcommand;
 use reductio::variability::montecarlo::{self, Finished, Shard};
+use reductio::variability::sobol::{self, Grouping};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -32,6 +33,30 @@ pub enum StudyCommand {
         #[arg(long)]
         shard: Option<Shard>,
     },
+    /// Global sensitivity of a study: Sobol first-order and total indices (Saltelli sampling,
+    /// Saltelli 2010 and Jansen estimators, bootstrap 95 % intervals) of the peak rod and muscle
+    /// forces at each checkpoint and in each action; writes sobol.csv, sobol.json,
+    /// sobol.svg/png and sensitivity.md. N (d + 2) patients for d factors.
+    ///
+    /// Exit code 0: written; 2: invalid input; 3: the nominal run or every row fails; 130:
+    /// stopped by Ctrl-C (nothing written).
+    Sobol {
+        /// The study YAML file (its parameters must be independent, or correlated ones are
+        /// grouped into one factor).
+        study: PathBuf,
+        /// N: base rows of Saltelli's A and B matrices.
+        #[arg(long)]
+        samples: u64,
+        /// Output directory (created whole at the end; a previous output is replaced).
+        #[arg(long)]
+        out: PathBuf,
+        /// Factors: one per declared `parameter` or one per `scalar` draw.
+        #[arg(long, default_value = "parameter")]
+        by: Grouping,
+        /// Bootstrap resamples for the intervals.
+        #[arg(long, default_value_t = sobol::DEFAULT_BOOTSTRAP)]
+        bootstrap: usize,
+    },
     /// Merge the shard directories of one study into the result of the unsharded run.
     Merge {
         /// The shard directories (any order).
@@ -53,6 +78,18 @@ fn stop_flag() -> Arc<AtomicBool> {
     flag
 }
 
+/// A progress bar counting `unit`, with rate and ETA.
+fn patient_bar(unit: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{per_sec}}, ETA {{eta}}"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
 pub fn run(command: StudyCommand) -> i32 {
     let stop = stop_flag();
     let result = match command {
@@ -62,13 +99,7 @@ pub fn run(command: StudyCommand) -> i32 {
             out,
             shard,
         } => {
-            let bar = indicatif::ProgressBar::new(0);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:40}] {pos}/{len} patients, {per_sec}, ETA {eta}",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
+            let bar = patient_bar("patients");
             let started = std::time::Instant::now();
             let r = montecarlo::run_montecarlo(&study, samples, shard, &out, &stop, &|_, total| {
                 if bar.length() != Some(total) {
@@ -88,6 +119,56 @@ pub fn run(command: StudyCommand) -> i32 {
             r
         }
         StudyCommand::Merge { dirs, out } => montecarlo::merge(&dirs, &out, &stop),
+        StudyCommand::Sobol {
+            study,
+            samples,
+            out,
+            by,
+            bootstrap,
+        } => {
+            let bar = patient_bar("design rows");
+            let by_word = match by {
+                Grouping::Parameter => "parameter",
+                Grouping::Scalar => "scalar",
+            };
+            let command = format!(
+                "reductio sobol {} --samples {samples} --by {by_word} --bootstrap {bootstrap} --out {}",
+                study.display(),
+                out.display()
+            );
+            let r = sobol::run_sobol(
+                &study,
+                samples,
+                bootstrap,
+                by,
+                &out,
+                &command,
+                &stop,
+                &|_, total| {
+                    if bar.length() != Some(total) {
+                        bar.set_length(total);
+                    }
+                    bar.inc(1);
+                },
+            );
+            bar.finish_and_clear();
+            if let Ok(Finished::Written {
+                dir,
+                samples,
+                failed,
+            }) = &r
+            {
+                println!("wrote {} ({samples} patients)", dir.display());
+                if *failed > 0 {
+                    eprintln!(
+                        "warning: {failed} design rows failed numerically and are left out \
+                         (see sobol.json)"
+                    );
+                }
+                return reductio::error::EXIT_OK;
+            }
+            r
+        }
     };
     match result {
         Ok(Finished::Written {

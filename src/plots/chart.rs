@@ -209,13 +209,13 @@ pub fn line_chart(spec: &ChartSpec, out_stem: &Path) -> Result<Vec<PathBuf>, Plo
     Ok(vec![svg_path, png_path])
 }
 
-fn remove_quietly(path: &Path) {
+pub(crate) fn remove_quietly(path: &Path) {
     // Best-effort clean-up of a temporary file; the original error is what gets reported.
     let _ = fs::remove_file(path);
 }
 
 /// `stem` + "." + `ext`, keeping any dots already in the stem's file name.
-fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
+pub(crate) fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
     let mut name = OsString::from(stem.as_os_str());
     name.push(".");
     name.push(ext);
@@ -224,7 +224,7 @@ fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
 
 /// A hidden temporary path next to `path` with the same extension (the PNG encoder picks the
 /// format from the extension).
-fn temp_sibling(path: &Path) -> PathBuf {
+pub(crate) fn temp_sibling(path: &Path) -> PathBuf {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let name = path

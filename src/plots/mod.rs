@@ -6,6 +6,7 @@
 //!   muscle forces against the progress of each translation / rotation action.
 //! * [`line_chart`] is the generic multi-panel overlay line chart the paper figures are built
 //!   on; it also serves work-precision diagrams and cost-growth plots (log-log axes).
+//! * [`bar_chart`] draws horizontal grouped bars with interval whiskers (Sobol indices).
 //! * [`write_setup_figure`] draws the set-up (robot, fixing support, fragments, muscle paths) in
 //!   three orthographic views at chosen poses.
 //!
@@ -14,6 +15,7 @@
 //! configuration is needed. Series get distinct colours, dash patterns and marker shapes, so
 //! figures stay readable in greyscale print.
 
+mod bars;
 mod chart;
 mod fonts;
 mod paper;
@@ -22,6 +24,7 @@ mod timeseries;
 
 use std::path::PathBuf;
 
+pub use bars::{bar_chart, BarChartSpec, BarGroup, BarPanel};
 pub use chart::{line_chart, ChartSpec, Markers, Panel, Scale, Series};
 pub use paper::{write_paper_figures, FigureOptions};
 pub use setup::{write_setup_figure, SetupMuscle, SetupScene};

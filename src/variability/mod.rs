@@ -7,6 +7,8 @@
 //! - [`engine`]: the lean per-patient inverse dynamics along the path.
 //! - [`sketch`]: exact mergeable histograms for the bands.
 //! - [`montecarlo`]: `reductio montecarlo` (over all cores, in shards) and `reductio merge`.
+//! - [`saltelli`], [`sobol`]: Sobol first-order and total indices by Saltelli sampling with
+//!   bootstrap intervals, and `reductio sobol`.
 //! - [`finalize`], [`figures`]: `summary.json`, `bands.csv`, Figures 4-7 with bands.
 
 pub mod distribution;
@@ -14,5 +16,7 @@ pub mod engine;
 pub mod figures;
 pub mod finalize;
 pub mod montecarlo;
+pub mod saltelli;
 pub mod sketch;
+pub mod sobol;
 pub mod study;

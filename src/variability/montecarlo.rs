@@ -447,7 +447,7 @@ pub struct OutputTarget {
 
 impl OutputTarget {
     /// Refuse an output directory that holds an input of the study, or that exists and is not a
-    /// previous study output (a directory with `study.json`) or empty.
+    /// previous study output (a directory with `study.json` or `sobol.json`) or empty.
     pub fn check(out: &Path, study: &Study) -> Result<Self, Error> {
         let parent = match out.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -472,7 +472,8 @@ impl OutputTarget {
             let empty = std::fs::read_dir(out)
                 .map(|mut d| d.next().is_none())
                 .unwrap_or(false);
-            if !out.is_dir() || (!empty && !out.join("study.json").is_file()) {
+            let previous = out.join("study.json").is_file() || out.join("sobol.json").is_file();
+            if !out.is_dir() || (!empty && !previous) {
                 return Err(usage(
                     "--out",
                     format!(
