@@ -191,12 +191,14 @@ mod tests {
             fab[0].push(f([b[0], a[1]]));
             fab[1].push(f([a[0], b[1]]));
         }
-        let ix = sobol_indices(&fa, &fb, &fab, 200, 3);
+        // Four intervals at once: each at 1 - 0.05/4 (Bonferroni) for the joint claim.
+        let ix = sobol_indices_at(&fa, &fb, &fab, 200, 3, 1.0 - 0.05 / 4.0);
         for (i, want) in [0.2, 0.8].into_iter().enumerate() {
             let f = ix.factors[i];
-            assert!((f.first_order - want).abs() < 0.05, "{f:?}");
-            assert!((f.total - want).abs() < 0.05, "{f:?}");
-            assert!(f.first_order_ci[0] <= f.first_order && f.first_order <= f.first_order_ci[1]);
+            let [a, b] = f.first_order_ci;
+            assert!(a <= want && want <= b, "S{}: {f:?}", i + 1);
+            let [a, b] = f.total_ci;
+            assert!(a <= want && want <= b, "ST{}: {f:?}", i + 1);
         }
     }
 
