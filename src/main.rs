@@ -137,7 +137,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Check a robot, model or experiment file without running it.
+    /// Check a robot, model, experiment, study or fracture-case file without running it.
     Validate {
         /// The YAML file.
         file: PathBuf,
@@ -412,9 +412,29 @@ fn validate(path: &Path) -> i32 {
     } else if keys.contains_key("muscles") {
         config::model::load_model(path)
             .map(|m| format!("model '{}': {} muscles", m.name, m.muscles.len()))
+    } else if keys.contains_key("displacement") {
+        reductio::planning::case::load_case(path).map(|c| {
+            format!(
+                "fracture case '{}': robot '{}', model '{}' ({} muscles)",
+                c.name,
+                c.robot.name,
+                c.model.name,
+                c.model.muscles.len()
+            )
+        })
+    } else if keys.contains_key("experiment") && keys.contains_key("parameters") {
+        reductio::variability::study::load_study(path).map(|s| {
+            format!(
+                "study '{}': experiment '{}', {} parameters, seed {}",
+                s.name,
+                s.experiment.name,
+                s.parameters.len(),
+                s.seed
+            )
+        })
     } else {
         eprintln!(
-            "error: {}: not a reductio file (expected an experiment with `actions`, a robot with `geometry`, or a model with `muscles`)",
+            "error: {}: not a reductio file (expected an experiment with `actions`, a robot with `geometry`, a model with `muscles`, a fracture case with `displacement`, or a study with `experiment` and `parameters`)",
             path.display()
         );
         return EXIT_INVALID_INPUT;

@@ -251,6 +251,14 @@ fn validate_reports_ok_and_errors() {
         text.contains("muscles[1].pennation_angle_deg") && text.contains("[0, 90)"),
         "{text}"
     );
+    // The shipped study and fracture-case files validate too.
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (code, text) = run(&repo.join("experiments/studies/paper-table1-population.yaml"));
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("study 'paper-table1-population'"), "{text}");
+    let (code, text) = run(&repo.join("experiments/planning/case-01.yaml"));
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("fracture case 'case-01'"), "{text}");
 }
 
 /// Run the binary with `args`; return (exit code, stderr).
