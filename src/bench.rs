@@ -102,8 +102,8 @@ impl Default for BenchOptions {
 /// The trajectory quantities the error metric compares, at the experiment's output samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
-    /// Leg forces (N) per sample.
-    pub leg_forces: Vec<Vector6<f64>>,
+    /// Leg forces (N) per sample, one entry per actuator.
+    pub leg_forces: Vec<Vec<f64>>,
     /// Position of A's origin in B (m) per sample.
     pub positions: Vec<Vector3<f64>>,
 }
@@ -119,12 +119,14 @@ impl Trajectory {
         let scale = reference
             .leg_forces
             .iter()
-            .fold(0.0_f64, |m, f| m.max(f.amax()));
+            .flatten()
+            .fold(0.0_f64, |m, f| m.max(f.abs()));
         let force = self
             .leg_forces
             .iter()
             .zip(&reference.leg_forces)
-            .fold(0.0_f64, |m, (a, b)| m.max((a - b).amax()));
+            .flat_map(|(a, b)| a.iter().zip(b))
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
         let pose = self
             .positions
             .iter()
@@ -151,7 +153,7 @@ pub fn simulate(
     };
     for (_, y) in solution.samples() {
         let state = decode(&y);
-        traj.leg_forces.push(state.leg_forces);
+        traj.leg_forces.push(state.leg_forces.as_slice().to_vec());
         traj.positions.push(state.pose.position);
     }
     Ok((traj, solution.stats().clone()))

@@ -10,6 +10,7 @@
 //!   dynamics.
 //! - [`dae`]: the generic DAE `M y' = f(t, y)` and its solver back-ends (diffsol, SUNDIALS IDA).
 //! - [`path`]: planned reduction paths and velocity profiles.
+//! - [`schema`]: the columns of `timeseries.csv`, for its writer and its readers.
 //! - [`input`]: data files besides the YAML (the leg-force table of the `leg-forces` drive).
 //! - [`config`]: YAML input files (robot, model, experiment), units converted to SI on load.
 //! - [`system`]: the assembled forward-dynamics DAE (Kane + legs + muscles, drive modes).
@@ -64,6 +65,7 @@ pub mod report;
 pub mod runner;
 pub mod safety;
 pub mod scalar;
+pub mod schema;
 pub mod study;
 pub mod system;
 pub mod variability;

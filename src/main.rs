@@ -137,6 +137,30 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Plot columns of a saved timeseries.csv (or any CSV table) against one another; writes
+    /// STEM.svg and STEM.png.
+    ///
+    /// Exit code 0: written; 2: the file, a column or a cell is invalid (an unknown column is
+    /// listed with the columns there are); 4: the figure could not be written.
+    Plot {
+        /// The CSV file (for example out/paper-table1/timeseries.csv).
+        table: PathBuf,
+        /// The x column (for example time_s).
+        #[arg(long)]
+        x: String,
+        /// The y columns, one series each (for example leg1_force_n leg2_force_n).
+        #[arg(long, num_args = 1.., required = true)]
+        y: Vec<String>,
+        /// Only the rows of this action (1-based).
+        #[arg(long)]
+        action: Option<u32>,
+        /// Figure title (default: the file's path).
+        #[arg(long, default_value = "")]
+        title: String,
+        /// Output path without extension (default: plot beside the table).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Check a robot, model, experiment, study or fracture-case file without running it.
     Validate {
         /// The YAML file.
@@ -168,6 +192,22 @@ fn main() -> ExitCode {
             variants,
         } => report(&experiment, &out, &variants),
         Command::Validate { file } => validate(&file),
+        Command::Plot {
+            table,
+            x,
+            y,
+            action,
+            title,
+            out,
+        } => {
+            let spec = reductio::plots::ColumnPlot {
+                x,
+                y,
+                action,
+                title,
+            };
+            plot(&table, &spec, out.as_deref())
+        }
         Command::Study(c) => commands_variability::run(c),
         Command::Plan { case, planner, out } => plan(&case, planner, out.as_deref()),
         Command::Bench {
@@ -329,6 +369,31 @@ fn run(path: &Path, out: Option<&Path>) -> i32 {
     }
 }
 
+fn plot(table: &Path, spec: &reductio::plots::ColumnPlot, out: Option<&Path>) -> i32 {
+    use reductio::schema::{ReadError, Table};
+    let input = |e: ReadError| report_error(&Error::Input(e.into()));
+    let stem = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| table.with_file_name("plot"));
+    let files = reductio::plots::chart_files(&stem);
+    if let Err(e) = reductio::output::refuse_overwrite(&files, &[table]) {
+        return report_error(&e);
+    }
+    let chart = match Table::read(table).and_then(|t| spec.chart(&t)) {
+        Ok(c) => c,
+        Err(e) => return input(e),
+    };
+    match reductio::plots::line_chart(&chart, &stem) {
+        Ok(written) => {
+            for f in written {
+                println!("wrote {}", f.display());
+            }
+            EXIT_OK
+        }
+        Err(e) => report_error(&Error::Plot(e)),
+    }
+}
+
 fn calibrate(path: &Path, out: Option<&Path>) -> i32 {
     match reductio::calibration::calibrate_experiment(path, out) {
         Ok(report) => {
@@ -408,7 +473,14 @@ fn validate(path: &Path) -> i32 {
         })
     } else if keys.contains_key("geometry") {
         config::robot::load_robot(path)
-            .map(|r| format!("robot '{}': 6 legs, moving mass {} kg", r.name, r.body.mass))
+            .map(|r| {
+                format!(
+                    "robot '{}': {} legs, moving mass {} kg",
+                    r.name,
+                    r.actuator_count(),
+                    r.body.mass
+                )
+            })
     } else if keys.contains_key("muscles") {
         config::model::load_model(path)
             .map(|m| format!("model '{}': {} muscles", m.name, m.muscles.len()))

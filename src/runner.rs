@@ -8,6 +8,7 @@ use crate::forward::ForwardProblem;
 use crate::mechanics::inverse::{Mechanism, PoseFault};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
+use crate::schema::ActionKind;
 use crate::path::{Motion, Sample};
 use crate::safety::{LimitInputs, LimitKind, SafetyEvent, SafetyLimits};
 use nalgebra::{Vector3, Vector6};
@@ -842,9 +843,9 @@ pub struct ActionSummary {
 /// Unit name and scale from SI for an action's progress.
 pub fn progress_unit(motion: &Motion) -> (&'static str, &'static str, f64) {
     match motion {
-        Motion::Translate(_) => ("translate", "mm", 1e3),
-        Motion::Rotate(_) => ("rotate", "deg", 1f64.to_degrees()),
-        Motion::Move { .. } => ("move", "%", 100.0),
+        Motion::Translate(_) => (ActionKind::Translate.as_str(), "mm", 1e3),
+        Motion::Rotate(_) => (ActionKind::Rotate.as_str(), "deg", 1f64.to_degrees()),
+        Motion::Move { .. } => (ActionKind::Move.as_str(), "%", 100.0),
     }
 }
 

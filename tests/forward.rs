@@ -132,7 +132,7 @@ fn energy_drift_of_free_motion_shrinks_with_the_tolerance() {
     let mech = mechanism(&exp);
     let table = LegForceTable {
         times: vec![0.0, 1.0],
-        forces: vec![Vector6::zeros(); 2],
+        forces: vec![vec![0.0; 6]; 2],
     };
     let system = ForwardSystem {
         mechanism: &mech,

@@ -476,3 +476,53 @@ fn a_failing_write_leaves_nothing_behind() {
     let left = files_under(&out);
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+#[test]
+fn plot_draws_named_columns_and_names_an_unknown_one_with_the_columns_there_are() {
+    let f = Fixture::new();
+    let table = f.path("experiments/data/stretch-inverse-timeseries.csv");
+    let out = f.path("figures/forces");
+    let plot = |y: &str| {
+        reductio(
+            f.dir.path(),
+            &[
+                os("plot"),
+                table.as_os_str(),
+                os("--x"),
+                os("time_s"),
+                os("--y"),
+                os("leg1_force_n"),
+                os(y),
+                os("--out"),
+                out.as_os_str(),
+            ],
+        )
+    };
+    let (code, text) = plot("leg9_force_n");
+    assert_eq!(code, 2, "{text}");
+    assert!(
+        text.contains("leg9_force_n") && text.contains("leg6_force_n, jacobian_condition"),
+        "{text}"
+    );
+    assert!(!f.path("figures").exists(), "nothing written on bad input");
+    let (code, text) = plot("leg6_force_n");
+    assert_eq!(code, 0, "{text}");
+    assert!(f.path("figures/forces.svg").is_file() && f.path("figures/forces.png").is_file());
+    // Never over the input: a table named t.svg plotted to the stem t.
+    std::fs::copy(&table, f.path("t.svg")).expect("copy");
+    let (code, text) = reductio(
+        f.dir.path(),
+        &[
+            os("plot"),
+            os("t.svg"),
+            os("--x"),
+            os("time_s"),
+            os("--y"),
+            os("x_mm"),
+            os("--out"),
+            os("t"),
+        ],
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("refusing to write over an input"), "{text}");
+}

@@ -9,9 +9,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use reductio::plots::{
-    line_chart, write_paper_figures, ChartSpec, FigureOptions, Markers, Panel, PlotError, Scale,
-    Series,
+    line_chart, plot_columns, write_paper_figures, ChartSpec, ColumnPlot, FigureOptions, Markers,
+    Panel, PlotError, Scale, Series,
 };
+use reductio::schema::{ReadError, Schema};
 
 const MUSCLES: [&str; 3] = ["bifemsh_r", "glmax1_r", "vasint_r"];
 
@@ -33,32 +34,16 @@ fn preview(files: &[PathBuf]) {
     }
 }
 
-/// Synthetic results: actions (kind, length) in order, `samples` rows each, 3 muscles, and an
-/// extra column the reader must ignore. Returns the CSV text.
+/// Synthetic results: actions (kind, length) in order, `samples` rows each, 6 legs, 3 muscles,
+/// and an extra column the reader must ignore. Returns the CSV text.
 fn synthetic_csv(actions: &[(&str, f64)], samples: usize) -> String {
-    let mut header = vec![
-        "time_s",
-        "action",
-        "action_kind",
-        "progress_mm",
-        "progress_deg",
-        "x_mm",
-        "y_mm",
-        "z_mm",
-        "rx_deg",
-        "ry_deg",
-        "rz_deg",
-    ]
-    .into_iter()
-    .map(String::from)
-    .collect::<Vec<_>>();
-    header.extend((1..=6).map(|l| format!("leg{l}_length_mm")));
-    header.extend((1..=6).map(|l| format!("leg{l}_force_n")));
-    for m in MUSCLES {
-        header.push(format!("{m}_mt_length_mm"));
-        header.push(format!("{m}_fibre_length_mm"));
-        header.push(format!("{m}_force_n"));
-    }
+    synthetic_csv_with_legs(actions, samples, 6)
+}
+
+/// As [`synthetic_csv`], with `legs` actuators.
+fn synthetic_csv_with_legs(actions: &[(&str, f64)], samples: usize, legs: usize) -> String {
+    let schema = Schema::new(legs, MUSCLES.iter().map(|m| m.to_string()).collect());
+    let mut header = schema.header();
     header.push("solver_steps".into());
     let mut csv = header.join(",") + "\n";
     let mut t0 = 0.0;
@@ -73,16 +58,18 @@ fn synthetic_csv(actions: &[(&str, f64)], samples: usize) -> String {
                 (String::new(), format!("{p}"))
             };
             let _ = write!(csv, "{t},{},{kind},{mm},{deg},{p},0,0,0,0,0", a + 1);
-            for l in 1..=6 {
+            for l in 1..=legs {
                 let _ = write!(csv, ",{}", 300.0 + l as f64 * 3.0 + 0.1 * p);
             }
-            for l in 1..=6 {
+            for l in 1..=legs {
                 let l = l as f64;
                 let force = (l - 3.5) * 60.0
                     + (40.0 + 15.0 * l) * f * (1.0 + 0.3 * (a as f64))
                     + 25.0 * (6.0 * f + l).sin();
                 let _ = write!(csv, ",{force}");
             }
+            // The Jacobian condition number.
+            let _ = write!(csv, ",{}", 10.0 + p);
             for (m, _) in MUSCLES.iter().enumerate() {
                 let m = m as f64;
                 let force = 20.0 + 50.0 * m + (150.0 + 120.0 * m) * f * f + 10.0 * (a as f64);
@@ -165,15 +152,18 @@ fn paper_figures_are_written_as_svg_and_png() {
         "Rod 1",
         "Rod 6",
         "Rod force (N)",
-        "Stretch along -X (mm)",
-        "Shift along +Y (mm)",
+        "(a) Stretch along -X",
+        "(b) Shift along +Y",
+        "Translation (mm)",
     ] {
         assert!(fig4.contains(text), "fig4 lacks {text:?}");
     }
+    assert!(!fig4.contains("Action 1"), "panels are titled by label");
     for text in [
         "Rod 3",
-        "Action 2: rotation (deg)",
-        "Action 4: rotation (deg)",
+        "(a) Action 2: rotation",
+        "(b) Action 4: rotation",
+        "Rotation (deg)",
     ] {
         assert!(fig5.contains(text), "fig5 lacks {text:?}");
     }
@@ -202,7 +192,7 @@ fn figures_of_an_absent_action_kind_are_skipped() {
         .collect();
     assert_eq!(names, ["fig4.svg", "fig4.png", "fig6.svg", "fig6.png"]);
     let fig4 = fs::read_to_string(dir.join("fig4.svg")).expect("read");
-    assert!(fig4.contains("Action 1: translation (mm)"));
+    assert!(fig4.contains("(a) Action 1: translation"));
     fs::remove_dir_all(&dir).expect("clean up");
 }
 
@@ -214,7 +204,7 @@ fn missing_column_is_named() {
     let err = write_paper_figures(&csv, &dir.join("out"), &FigureOptions::default())
         .expect_err("must fail");
     assert!(
-        matches!(&err, PlotError::MissingColumn { column, .. } if column == "leg3_force_n"),
+        matches!(&err, PlotError::Read(ReadError::MissingColumn { column, .. }) if column == "leg3_force_n"),
         "{err:?}"
     );
     assert!(err.to_string().contains("leg3_force_n"));
@@ -233,13 +223,13 @@ fn bad_number_names_line_and_column() {
     let csv = write_csv(&dir, &(lines.join("\n") + "\n"));
     let err = write_paper_figures(&csv, &dir, &FigureOptions::default()).expect_err("must fail");
     match &err {
-        PlotError::BadValue {
+        PlotError::Read(ReadError::BadValue {
             line,
             column,
             value,
             path,
             ..
-        } => {
+        }) => {
             assert_eq!(
                 (*line, column.as_str(), value.as_str()),
                 (6, "leg2_force_n", "12.5x")
@@ -265,7 +255,7 @@ fn non_finite_value_and_missing_file_are_reported() {
     let csv = write_csv(&dir, &(lines.join("\n") + "\n"));
     let err = write_paper_figures(&csv, &dir, &FigureOptions::default()).expect_err("must fail");
     assert!(
-        matches!(&err, PlotError::NonFinite { line: 4, column, .. } if column == "progress_mm"),
+        matches!(&err, PlotError::Read(ReadError::NonFinite { line: 4, column, .. }) if column == "progress_mm"),
         "{err:?}"
     );
 
@@ -273,7 +263,7 @@ fn non_finite_value_and_missing_file_are_reported() {
     let err =
         write_paper_figures(&missing, &dir, &FigureOptions::default()).expect_err("must fail");
     assert!(
-        matches!(&err, PlotError::MissingFile { path } if *path == missing),
+        matches!(&err, PlotError::Read(ReadError::MissingFile { path }) if *path == missing),
         "{err:?}"
     );
     fs::remove_dir_all(&dir).expect("clean up");
@@ -383,5 +373,66 @@ fn many_series_wrap_the_legend_on_a_panel_grid() {
     assert_eq!(png_size(&written[1]), (1600, 1100));
     let svg = fs::read_to_string(&written[0]).expect("read");
     assert!(svg.contains("Muscle with a long name 13"));
+    fs::remove_dir_all(&dir).expect("clean up");
+}
+
+#[test]
+fn the_leg_count_comes_from_the_header() {
+    let dir = scratch("three-legs");
+    let csv = write_csv(
+        &dir,
+        &synthetic_csv_with_legs(&[("translate", 5.0)], 30, 3),
+    );
+    write_paper_figures(&csv, &dir, &FigureOptions::default()).expect("figures");
+    let fig4 = fs::read_to_string(dir.join("fig4.svg")).expect("read");
+    assert!(fig4.contains("Rod 3") && !fig4.contains("Rod 4"));
+    fs::remove_dir_all(&dir).expect("clean up");
+}
+
+#[test]
+fn any_columns_plot_against_each_other() {
+    let dir = scratch("columns");
+    let csv = write_csv(&dir, &four_actions());
+    let spec = ColumnPlot {
+        x: "time_s".into(),
+        y: vec!["leg1_force_n".into(), "vasint_r_force_n".into()],
+        ..ColumnPlot::default()
+    };
+    let written = plot_columns(&csv, &spec, &dir.join("forces")).expect("plot");
+    preview(&written);
+    assert_eq!(written, [dir.join("forces.svg"), dir.join("forces.png")]);
+    assert_eq!(png_size(&written[1]), (1200, 800));
+    let svg = fs::read_to_string(&written[0]).expect("read");
+    for text in ["leg1_force_n", "vasint_r_force_n", "time_s (s)", "Value (N)"] {
+        assert!(svg.contains(text), "lacks {text:?}");
+    }
+
+    // The progress of rotations is empty in progress_mm: those rows are gaps, not errors; one
+    // action's rows only with `action`.
+    let spec = ColumnPlot {
+        x: "progress_mm".into(),
+        y: vec!["leg2_force_n".into()],
+        action: Some(3),
+        ..ColumnPlot::default()
+    };
+    let chart = spec
+        .chart(&reductio::schema::Table::read(&csv).expect("read"))
+        .expect("chart");
+    let series = &chart.panels[0].series[0];
+    assert_eq!(series.x.len(), 120);
+    assert_eq!(series.x[119], 15.0);
+
+    let spec = ColumnPlot {
+        x: "time_s".into(),
+        y: vec!["leg7_force_n".into()],
+        ..ColumnPlot::default()
+    };
+    let err = plot_columns(&csv, &spec, &dir.join("none")).expect_err("unknown column");
+    let text = err.to_string();
+    assert!(
+        text.contains("no column `leg7_force_n`") && text.contains("leg6_force_n, jacobian_condition"),
+        "{text}"
+    );
+    assert!(!dir.join("none.svg").exists());
     fs::remove_dir_all(&dir).expect("clean up");
 }

@@ -1045,7 +1045,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     }
 
     let forward = match (&file.analysis, &file.forward) {
-        (Analysis::Forward, Some(spec)) => Some(resolve_forward(&c, path, spec, duration)?),
+        (Analysis::Forward, Some(spec)) => Some(resolve_forward(&c, path, spec, duration, robot.actuator_count())?),
         (Analysis::Forward, None) => {
             return Err(c.error(
                 "forward",
@@ -1205,6 +1205,7 @@ fn resolve_forward(
     path: &Path,
     spec: &ForwardSpec,
     duration: f64,
+    actuators: usize,
 ) -> Result<ForwardSettings, InputError> {
     let drive = match &spec.drive {
         DriveSpec::PrescribedLegs {
@@ -1243,7 +1244,7 @@ fn resolve_forward(
         DriveSpec::LegForces { csv } => {
             let file = relative_to(path, &csv.value);
             check_named_file(c, "forward.drive.leg-forces.csv", csv, "leg force", &file)?;
-            let table = crate::input::LegForceTable::from_csv(&file)?;
+            let table = crate::input::LegForceTable::from_csv(&file, actuators)?;
             let (first, last) = (table.times[0], table.times[table.times.len() - 1]);
             if first > 0.0 || last < duration * (1.0 - 1e-12) {
                 return Err(c.error_at(

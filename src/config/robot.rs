@@ -411,6 +411,12 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
 }
 
 impl Robot {
+    /// Number of actuators (the legs of the Stewart platform): the columns per actuator in
+    /// `timeseries.csv` and a leg-force table ([`crate::schema`]).
+    pub fn actuator_count(&self) -> usize {
+        self.geometry.leg_count()
+    }
+
     /// The same robot with the fixing-support offset `offset_m` (m, in B): the joints are placed
     /// again (see the module docs); a robot without a support gets one with no rotation.
     pub fn with_support_offset(&self, offset_m: [f64; 3]) -> Robot {

@@ -58,6 +58,11 @@ impl<T: Scalar> LegKinematics<T> {
 }
 
 impl StewartGeometry {
+    /// Number of legs (actuators): 6.
+    pub fn leg_count(&self) -> usize {
+        self.base.len()
+    }
+
     /// The classic generator: joints on two circles in planes normal to X, in pairs.
     ///
     /// Base joints sit on a circle of radius `base_radius` in the plane `x = base_axial` of B, in

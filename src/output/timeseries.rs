@@ -1,86 +1,72 @@
-//! `timeseries.csv`: one row per sample; every column name carries its unit.
-//!
-//! Columns: `time_s, action, action_kind, progress_mm, progress_deg, x_mm, y_mm, z_mm, rx_deg,
-//! ry_deg, rz_deg, leg1_length_mm .. leg6_length_mm, leg1_force_n .. leg6_force_n,
-//! jacobian_condition`, then per muscle `NAME_mt_length_mm, NAME_fibre_length_mm, NAME_force_n`.
-//! `progress_mm` is empty during rotations and `progress_deg` during translations. Angles are
-//! fixed-axis X-Y-Z (see [`crate::mechanics::pose`]). Leg forces are positive when the leg pushes
-//! the platform away from the base. Action boundaries appear twice (end of k, start of k+1).
+//! `timeseries.csv`: one row per sample, in the columns of [`crate::schema`] (every column name
+//! carries its unit; numbers in shortest round-trip form, [`crate::schema::number`]).
 
 use crate::config::experiment::Experiment;
 use crate::error::Error;
 use crate::path::Motion;
 use crate::runner::SampleSeries;
+use crate::schema::{number, ActionKind, Schema};
+
+/// The layout of `exp`'s time series: the robot's actuators, the model's muscles.
+pub fn schema_of(exp: &Experiment) -> Schema {
+    Schema::new(
+        exp.robot.actuator_count(),
+        exp.model.muscles.iter().map(|m| m.name.clone()).collect(),
+    )
+}
 
 /// Column names, in order.
 pub fn header(exp: &Experiment) -> Vec<String> {
-    let mut h: Vec<String> = [
-        "time_s",
-        "action",
-        "action_kind",
-        "progress_mm",
-        "progress_deg",
-        "x_mm",
-        "y_mm",
-        "z_mm",
-        "rx_deg",
-        "ry_deg",
-        "rz_deg",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    h.extend((1..=6).map(|i| format!("leg{i}_length_mm")));
-    h.extend((1..=6).map(|i| format!("leg{i}_force_n")));
-    h.push("jacobian_condition".into());
-    for m in &exp.model.muscles {
-        h.push(format!("{}_mt_length_mm", m.name));
-        h.push(format!("{}_fibre_length_mm", m.name));
-        h.push(format!("{}_force_n", m.name));
-    }
-    h
+    schema_of(exp).header()
 }
 
 /// The whole CSV as bytes.
 pub fn render(exp: &Experiment, results: &SampleSeries) -> Result<Vec<u8>, Error> {
+    let schema = schema_of(exp);
     let mut w = csv::Writer::from_writer(Vec::new());
     let err = |e: csv::Error| Error::output("timeseries.csv", e);
-    w.write_record(header(exp)).map_err(err)?;
+    let header = schema.header();
+    w.write_record(&header).map_err(err)?;
+    let mut row: Vec<String> = Vec::with_capacity(header.len());
     for s in &results.samples {
-        let mut row: Vec<String> = Vec::with_capacity(32);
-        row.push(format!("{:.6}", s.time));
+        row.clear();
+        row.push(number(s.time));
         row.push((s.action + 1).to_string());
-        match exp.path.actions[s.action].motion {
-            Motion::Translate(_) => {
-                row.push("translate".into());
-                row.push(format!("{:.6}", s.progress * 1e3));
-                row.push(String::new());
-            }
-            Motion::Rotate(_) => {
-                row.push("rotate".into());
-                row.push(String::new());
-                row.push(format!("{:.6}", s.progress.to_degrees()));
-            }
-            Motion::Move { .. } => {
-                // Progress of a combined move is a fraction (see resolved.json), not mm or deg.
-                row.push("move".into());
-                row.push(String::new());
-                row.push(String::new());
-            }
-        }
-        for v in s.pose.position.iter() {
-            row.push(format!("{:.6}", v * 1e3));
-        }
-        for a in s.pose.fixed_xyz_angles() {
-            row.push(format!("{:.6}", a.to_degrees()));
-        }
-        row.extend(s.leg_lengths.iter().map(|l| format!("{:.6}", l * 1e3)));
-        row.extend(s.leg_forces.iter().map(|f| format!("{f:.6}")));
-        row.push(format!("{:.6}", s.jacobian_condition));
+        let (kind, mm, deg) = match exp.path.actions[s.action].motion {
+            Motion::Translate(_) => (
+                ActionKind::Translate,
+                number(s.progress * 1e3),
+                String::new(),
+            ),
+            Motion::Rotate(_) => (
+                ActionKind::Rotate,
+                String::new(),
+                number(s.progress.to_degrees()),
+            ),
+            // Progress of a combined move is a fraction (see resolved.json), not mm or deg.
+            Motion::Move { .. } => (ActionKind::Move, String::new(), String::new()),
+        };
+        row.extend([kind.as_str().to_string(), mm, deg]);
+        row.extend(s.pose.position.iter().map(|v| number(v * 1e3)));
+        row.extend(s.pose.fixed_xyz_angles().map(|a| number(a.to_degrees())));
+        row.extend(s.leg_lengths.iter().map(|l| number(l * 1e3)));
+        row.extend(s.leg_forces.iter().map(|&f| number(f)));
+        row.push(number(s.jacobian_condition));
         for k in 0..s.muscle_forces.len() {
-            row.push(format!("{:.6}", s.muscle_lengths[k] * 1e3));
-            row.push(format!("{:.6}", s.fibre_lengths[k] * 1e3));
-            row.push(format!("{:.6}", s.muscle_forces[k]));
+            row.push(number(s.muscle_lengths[k] * 1e3));
+            row.push(number(s.fibre_lengths[k] * 1e3));
+            row.push(number(s.muscle_forces[k]));
+        }
+        if row.len() != header.len() {
+            return Err(Error::output(
+                "timeseries.csv",
+                format!(
+                    "a sample has {} values for {} columns (robot with {} actuators)",
+                    row.len(),
+                    header.len(),
+                    schema.actuators
+                ),
+            ));
         }
         w.write_record(&row).map_err(err)?;
     }

@@ -214,6 +214,11 @@ pub(crate) fn remove_quietly(path: &Path) {
     let _ = fs::remove_file(path);
 }
 
+/// The two files [`line_chart`] writes for `out_stem`: `out_stem.svg` and `out_stem.png`.
+pub fn chart_files(out_stem: &Path) -> [PathBuf; 2] {
+    [with_suffix(out_stem, "svg"), with_suffix(out_stem, "png")]
+}
+
 /// `stem` + "." + `ext`, keeping any dots already in the stem's file name.
 pub(crate) fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
     let mut name = OsString::from(stem.as_os_str());

@@ -4,14 +4,15 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::chart::{line_chart, ChartSpec, Markers, Panel, Series};
-use super::timeseries::{read_timeseries, Action, ActionKind, Timeseries};
+use super::timeseries::{read_timeseries, Action, Timeseries};
+use crate::schema::ActionKind;
 use super::PlotError;
 
 /// Labels and names for [`write_paper_figures`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FigureOptions {
     /// Action labels by action index (`action_labels[0]` is action 1), e.g.
-    /// `"Stretch along -X"`; the unit is appended. Missing or empty entries fall back to
+    /// `"Stretch along -X"`: the panel titles. Missing or empty entries fall back to
     /// `"Action k: translation"` / `"Action k: rotation"`.
     pub action_labels: Vec<String>,
     /// Display names of muscles by column name, e.g. `bifemsh_r` ->
@@ -62,15 +63,16 @@ const FIGURES: [Figure; 4] = [
 /// * `fig4` / `fig5`: rod (leg) forces during the translation / rotation actions;
 /// * `fig6` / `fig7`: muscle forces during the translation / rotation actions.
 ///
-/// Each figure has one panel per action of its kind, side by side, with that action's progress
-/// (mm or deg) on x and force (N) on y, and one legend entry per rod (`Rod 1` .. `Rod 6`) or
-/// muscle. A figure with no actions of its kind (or, for `fig6`/`fig7`, no muscle columns) is
-/// skipped, not an error.
+/// Each figure has one panel per action of its kind, side by side, titled with the action's
+/// label, with that action's progress (mm or deg) on x and force (N) on y, and one legend entry
+/// per rod (`Rod 1` .. `Rod N`) or muscle. A figure with no actions of its kind (or, for
+/// `fig6`/`fig7`, no muscle columns) is skipped, not an error; so are combined moves, which have
+/// no progress in mm or deg.
 ///
-/// Required columns: `action`, `action_kind`, `progress_mm`, `progress_deg` and
-/// `leg1_force_n` .. `leg6_force_n`. Muscles are discovered from the header: every `NAME` with
-/// `NAME_mt_length_mm`, `NAME_fibre_length_mm` and `NAME_force_n` columns. Other columns are
-/// ignored.
+/// Required columns ([`crate::schema`]): `action`, `action_kind`, `progress_mm`, `progress_deg`
+/// and `leg1_force_n` .. `legN_force_n`, the legs discovered from the header. Muscles are
+/// discovered from the header: every `NAME` with `NAME_mt_length_mm`, `NAME_fibre_length_mm`
+/// and `NAME_force_n` columns. Other columns are ignored.
 pub fn write_paper_figures(
     timeseries_csv: &Path,
     out_dir: &Path,
@@ -117,21 +119,21 @@ fn action_panel(
     muscles: bool,
     opts: &FigureOptions,
 ) -> Panel {
-    let (kind_word, unit) = match action.kind {
-        ActionKind::Translate => ("translation", "mm"),
-        ActionKind::Rotate => ("rotation", "deg"),
+    let (kind_word, x_label) = match action.kind {
+        ActionKind::Rotate => ("rotation", "Rotation (deg)"),
+        _ => ("translation", "Translation (mm)"),
     };
     let label = opts
         .action_labels
         .get(action.index as usize - 1)
         .map(|l| l.trim())
         .filter(|l| !l.is_empty());
-    let x_label = match label {
-        Some(label) => format!("{label} ({unit})"),
-        None => format!("Action {}: {kind_word} ({unit})", action.index),
+    let name = match label {
+        Some(label) => label.to_string(),
+        None => format!("Action {}: {kind_word}", action.index),
     };
     let letter = char::from(b'a' + (n % 26) as u8);
-    let title = format!("({letter}) Action {}", action.index);
+    let title = format!("({letter}) {name}");
     let series = |name: String, forces: &Vec<f64>| {
         Series::new(name, action.progress.clone(), forces.clone())
     };
@@ -155,5 +157,5 @@ fn action_panel(
             .collect();
         ("Rod force (N)", series)
     };
-    Panel::new(title, x_label, y_label, series)
+    Panel::new(title, x_label.to_string(), y_label, series)
 }

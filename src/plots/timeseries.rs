@@ -1,23 +1,12 @@
-//! Reading the columns of a saved `timeseries.csv` that the paper figures need.
+//! Reading the columns of a saved `timeseries.csv` that the paper figures need (the columns are
+//! those of [`crate::schema`]; the number of legs comes from the header).
 
-use std::collections::{BTreeMap, HashMap};
-use std::fs::File;
-use std::io::ErrorKind;
-use std::path::{Path, PathBuf};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::schema::{self, ActionKind, Table};
 
 use super::PlotError;
-
-/// Number of Stewart-platform legs (rods).
-pub(crate) const LEGS: usize = 6;
-
-/// Kind of a path action.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum ActionKind {
-    /// Straight-line translation; progress in mm.
-    Translate,
-    /// Rotation; progress in degrees.
-    Rotate,
-}
 
 /// The samples of one action.
 #[derive(Debug, Clone)]
@@ -28,7 +17,7 @@ pub(crate) struct Action {
     /// Progress of the action (mm or deg), one entry per sample.
     pub progress: Vec<f64>,
     /// Leg force (N) per leg, per sample.
-    pub leg_forces: [Vec<f64>; LEGS],
+    pub leg_forces: Vec<Vec<f64>>,
     /// Muscle force (N) per muscle (in [`Timeseries::muscles`] order), per sample.
     pub muscle_forces: Vec<Vec<f64>>,
 }
@@ -42,163 +31,69 @@ pub(crate) struct Timeseries {
     pub actions: Vec<Action>,
 }
 
-const MUSCLE_FORCE: &str = "_force_n";
-const MUSCLE_MT: &str = "_mt_length_mm";
-const MUSCLE_FIBRE: &str = "_fibre_length_mm";
-
-/// Reads `path`. Muscles are the names `NAME` for which all of `NAME_mt_length_mm`,
-/// `NAME_fibre_length_mm` and `NAME_force_n` are present; other unknown columns are ignored.
+/// Reads `path`: the translation and rotation actions, with their leg and muscle forces (the
+/// rows of combined moves, which have no progress in mm or deg, are skipped). Muscles are the
+/// names `NAME` for which all of `NAME_mt_length_mm`, `NAME_fibre_length_mm` and `NAME_force_n`
+/// are present; other unknown columns are ignored.
 pub(crate) fn read_timeseries(path: &Path) -> Result<Timeseries, PlotError> {
-    let file = File::open(path).map_err(|source| match source.kind() {
-        ErrorKind::NotFound => PlotError::MissingFile {
-            path: path.to_path_buf(),
-        },
-        _ => PlotError::Io {
-            path: path.to_path_buf(),
-            source,
-        },
-    })?;
-    let csv_error = |source: csv::Error| PlotError::Csv {
-        path: path.to_path_buf(),
-        line: source.position().map(csv::Position::line),
-        source,
-    };
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(file);
-    let header = reader.headers().map_err(csv_error)?.clone();
-    let mut index: HashMap<&str, usize> = HashMap::new();
-    for (i, name) in header.iter().enumerate() {
-        index.entry(name).or_insert(i);
-    }
-    let column = |name: &str| {
-        index
-            .get(name)
-            .copied()
-            .ok_or_else(|| PlotError::MissingColumn {
-                path: path.to_path_buf(),
-                column: name.to_string(),
-            })
-    };
-
-    let action_col = column("action")?;
-    let kind_col = column("action_kind")?;
-    let mm_col = column("progress_mm")?;
-    let deg_col = column("progress_deg")?;
-    let mut leg_cols = [0; LEGS];
-    for (leg, col) in leg_cols.iter_mut().enumerate() {
-        *col = column(&format!("leg{}_force_n", leg + 1))?;
-    }
-    let mut muscles = Vec::new();
-    let mut muscle_cols = Vec::new();
-    for (i, name) in header.iter().enumerate() {
-        let Some(muscle) = name.strip_suffix(MUSCLE_FORCE) else {
-            continue;
-        };
-        let is_muscle = !muscle.is_empty()
-            && index.contains_key(format!("{muscle}{MUSCLE_MT}").as_str())
-            && index.contains_key(format!("{muscle}{MUSCLE_FIBRE}").as_str())
-            && index.get(name) == Some(&i);
-        if is_muscle {
-            muscles.push(muscle.to_string());
-            muscle_cols.push(i);
-        }
-    }
+    let table = Table::read(path)?;
+    let schema = table.schema().clone();
+    let action_col = table.column(schema::ACTION)?;
+    let kind_col = table.column(schema::ACTION_KIND)?;
+    let mm_col = table.column(schema::PROGRESS_MM)?;
+    let deg_col = table.column(schema::PROGRESS_DEG)?;
+    let leg_cols = (0..schema.actuators.max(1))
+        .map(|i| table.column(&schema::leg_force(i)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let muscle_cols = schema
+        .muscles
+        .iter()
+        .map(|m| table.column(&schema::muscle_force(m)))
+        .collect::<Result<Vec<_>, _>>()?;
 
     let mut actions: BTreeMap<u32, Action> = BTreeMap::new();
-    for record in reader.records() {
-        let record = record.map_err(csv_error)?;
-        let line = record.position().map_or(0, csv::Position::line);
-        let cell = Cell {
-            path,
-            header: &header,
-            record: &record,
-            line,
-        };
-        let action_text = cell.text(action_col);
-        let index = action_text
+    for row in 0..table.len() {
+        let index = table
+            .text(row, action_col)
             .parse::<u32>()
             .ok()
             .filter(|&a| a >= 1)
-            .ok_or_else(|| cell.bad(action_col, "a positive integer action index"))?;
-        let kind = match cell.text(kind_col) {
-            "translate" => ActionKind::Translate,
-            "rotate" => ActionKind::Rotate,
-            _ => return Err(cell.bad(kind_col, "`translate` or `rotate`")),
+            .ok_or_else(|| table.bad(row, action_col, "a positive integer action index"))?;
+        let kind = match ActionKind::parse(table.text(row, kind_col)) {
+            Some(ActionKind::Translate) => ActionKind::Translate,
+            Some(ActionKind::Rotate) => ActionKind::Rotate,
+            Some(ActionKind::Move) => continue,
+            None => return Err(table.bad(row, kind_col, "`translate`, `rotate` or `move`").into()),
         };
-        let progress = cell.number(match kind {
-            ActionKind::Translate => mm_col,
-            ActionKind::Rotate => deg_col,
-        })?;
+        let progress = table.number(
+            row,
+            match kind {
+                ActionKind::Translate => mm_col,
+                _ => deg_col,
+            },
+        )?;
         let action = actions.entry(index).or_insert_with(|| Action {
             index,
             kind,
             progress: Vec::new(),
-            leg_forces: Default::default(),
+            leg_forces: vec![Vec::new(); leg_cols.len()],
             muscle_forces: vec![Vec::new(); muscle_cols.len()],
         });
         if action.kind != kind {
-            return Err(cell.bad(kind_col, "the same kind as the first row of this action"));
+            return Err(table
+                .bad(row, kind_col, "the same kind as the first row of this action")
+                .into());
         }
         action.progress.push(progress);
         for (forces, &col) in action.leg_forces.iter_mut().zip(&leg_cols) {
-            forces.push(cell.number(col)?);
+            forces.push(table.number(row, col)?);
         }
         for (forces, &col) in action.muscle_forces.iter_mut().zip(&muscle_cols) {
-            forces.push(cell.number(col)?);
+            forces.push(table.number(row, col)?);
         }
     }
     Ok(Timeseries {
-        muscles,
+        muscles: schema.muscles,
         actions: actions.into_values().collect(),
     })
-}
-
-/// One data row, for cell access with error reporting.
-struct Cell<'a> {
-    path: &'a Path,
-    header: &'a csv::StringRecord,
-    record: &'a csv::StringRecord,
-    line: u64,
-}
-
-impl Cell<'_> {
-    fn text(&self, col: usize) -> &str {
-        self.record.get(col).unwrap_or("")
-    }
-
-    fn column_name(&self, col: usize) -> String {
-        self.header.get(col).unwrap_or("").to_string()
-    }
-
-    fn path(&self) -> PathBuf {
-        self.path.to_path_buf()
-    }
-
-    fn bad(&self, col: usize, expected: &'static str) -> PlotError {
-        PlotError::BadValue {
-            path: self.path(),
-            line: self.line,
-            column: self.column_name(col),
-            value: self.text(col).to_string(),
-            expected,
-        }
-    }
-
-    fn number(&self, col: usize) -> Result<f64, PlotError> {
-        let v: f64 = self
-            .text(col)
-            .parse()
-            .map_err(|_| self.bad(col, "a number"))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(PlotError::NonFinite {
-                path: self.path(),
-                line: self.line,
-                column: self.column_name(col),
-                value: self.text(col).to_string(),
-            })
-        }
-    }
 }

@@ -332,7 +332,11 @@ impl ForwardSystem<'_> {
                     + (r.rate.map(T::cst) - rate) * T::cst(*kd);
                 s.leg_forces - command.map(|c| soft_saturation(c, *max_force))
             }
-            Drive::LegForces(table) => s.leg_forces - table.forces_at(t).map(T::cst),
+            Drive::LegForces(table) => {
+                let mut given = Vector6::zeros();
+                table.forces_at(t, given.as_mut_slice());
+                s.leg_forces - given.map(T::cst)
+            }
         };
         f[LEG_FORCE..LEG_FORCE + 6].copy_from_slice(drive.as_slice());
 

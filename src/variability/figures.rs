@@ -3,6 +3,7 @@
 //! `bands.csv` only.
 
 use crate::plots::{line_chart, ChartSpec, Markers, Panel, PlotError, Series};
+use crate::schema::{self, ActionKind, ReadError, Table};
 use std::path::{Path, PathBuf};
 
 use super::study::Study;
@@ -17,45 +18,32 @@ struct ActionData {
 }
 
 fn read(path: &Path, channels: &[String]) -> Result<Vec<ActionData>, PlotError> {
-    let io = |e: csv::Error| PlotError::Csv {
-        path: path.to_path_buf(),
-        line: e.position().map(csv::Position::line),
-        source: e,
-    };
-    let mut r = csv::Reader::from_path(path).map_err(io)?;
-    let head = r.headers().map_err(io)?.clone();
-    let find = |name: &str| {
-        head.iter()
-            .position(|h| h == name)
-            .ok_or_else(|| PlotError::MissingColumn {
-                path: path.to_path_buf(),
-                column: name.to_string(),
-            })
-    };
-    let (a_col, k_col, p_col) = (find("action")?, find("action_kind")?, find("progress")?);
+    let table = Table::read(path)?;
+    let (a_col, k_col, p_col) = (
+        table.column(schema::ACTION)?,
+        table.column(schema::ACTION_KIND)?,
+        table.column("progress")?,
+    );
     let cols: Vec<[usize; 3]> = channels
         .iter()
         .map(|c| {
             Ok([
-                find(&format!("{c}_nominal"))?,
-                find(&format!("{c}_p5"))?,
-                find(&format!("{c}_p95"))?,
+                table.column(&format!("{c}_nominal"))?,
+                table.column(&format!("{c}_p5"))?,
+                table.column(&format!("{c}_p95"))?,
             ])
         })
-        .collect::<Result<_, PlotError>>()?;
+        .collect::<Result<_, ReadError>>()?;
     let mut actions: Vec<ActionData> = Vec::new();
-    for rec in r.records() {
-        let rec = rec.map_err(io)?;
-        let num = |i: usize| -> Result<f64, PlotError> {
-            rec.get(i)
-                .and_then(|s| s.parse().ok())
-                .ok_or_else(|| PlotError::InvalidChart(format!("bad number in {}", path.display())))
-        };
-        let index = num(a_col)? as usize;
+    for row in 0..table.len() {
+        let index = table
+            .text(row, a_col)
+            .parse::<usize>()
+            .map_err(|_| table.bad(row, a_col, "a positive integer action index"))?;
         if actions.last().is_none_or(|a| a.index != index) {
             actions.push(ActionData {
                 index,
-                rotate: rec.get(k_col) == Some("rotate"),
+                rotate: ActionKind::parse(table.text(row, k_col)) == Some(ActionKind::Rotate),
                 progress: Vec::new(),
                 channels: vec![[Vec::new(), Vec::new(), Vec::new()]; channels.len()],
             });
@@ -63,10 +51,10 @@ fn read(path: &Path, channels: &[String]) -> Result<Vec<ActionData>, PlotError> 
         let a = actions
             .last_mut()
             .ok_or_else(|| PlotError::InvalidChart("no rows".into()))?;
-        a.progress.push(num(p_col)?);
+        a.progress.push(table.number(row, p_col)?);
         for (ch, c) in a.channels.iter_mut().zip(&cols) {
             for q in 0..3 {
-                ch[q].push(num(c[q])?);
+                ch[q].push(table.number(row, c[q])?);
             }
         }
     }

@@ -302,9 +302,9 @@ pub fn finalize(dir: &Path, study: &Study) -> Result<(), Error> {
     }
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut head = vec![
-        "time_s".to_string(),
-        "action".into(),
-        "action_kind".into(),
+        crate::schema::TIME.to_string(),
+        crate::schema::ACTION.into(),
+        crate::schema::ACTION_KIND.into(),
         "progress".into(),
         "progress_unit".into(),
     ];
@@ -343,16 +343,18 @@ pub fn finalize(dir: &Path, study: &Study) -> Result<(), Error> {
     Ok(())
 }
 
-/// Band channel names: `leg1_force_n` .. `leg6_force_n`, then `NAME_force_n` per muscle.
+/// Band channel names: `leg1_force_n` .. `legN_force_n` (N the robot's actuators), then
+/// `NAME_force_n` per muscle ([`crate::schema`]).
 pub fn channel_names(study: &Study) -> Vec<String> {
-    let mut c: Vec<String> = (1..=6).map(|i| format!("leg{i}_force_n")).collect();
+    let exp = &study.experiment;
+    let mut c: Vec<String> = (0..exp.robot.actuator_count())
+        .map(crate::schema::leg_force)
+        .collect();
     c.extend(
-        study
-            .experiment
-            .model
+        exp.model
             .muscles
             .iter()
-            .map(|m| format!("{}_force_n", m.name)),
+            .map(|m| crate::schema::muscle_force(&m.name)),
     );
     c
 }
