@@ -44,7 +44,7 @@ use crate::forward::ForwardProblem;
 use crate::path::{Action, Motion, PlannedPath};
 use crate::plots::{line_chart, ChartSpec, Markers, Panel, Scale, Series};
 use crate::system::decode;
-use nalgebra::{DMatrix, Unit, Vector3, Vector6};
+use nalgebra::{DMatrix, Unit, Vector3};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
