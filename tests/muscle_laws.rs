@@ -29,23 +29,16 @@ fn muscles() -> [MuscleParameters; 3] {
     ]
 }
 
-/// One law of each kind for a muscle.
+/// Every registered law for a muscle, its parameters at their defaults (so every test over
+/// `laws` covers a law added to the registry).
 fn laws(p: MuscleParameters) -> Vec<Box<dyn MuscleLaw>> {
-    vec![
-        Box::new(ZajacPassive { params: p }),
-        Box::new(ZajacKelvinVoigt::new(
-            p,
-            KelvinVoigtParameters {
-                damping_n_s_per_m: 300.0,
-            },
-        )),
-        Box::new(ElasticTendon::new(p, ElasticTendonParameters::default())),
-        Box::new(ElasticTendonDamped::new(
-            p,
-            ElasticTendonDampedParameters::default(),
-        )),
-        Box::new(Thelen2003Active::new(p, Thelen2003Parameters::default())),
-    ]
+    reductio::muscle::registry::LAWS
+        .iter()
+        .map(|entry| {
+            let defaults: Vec<f64> = entry.parameters.iter().map(|q| q.default).collect();
+            (entry.build)(&defaults, p)
+        })
+        .collect()
 }
 
 fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {

@@ -17,15 +17,10 @@
 //!     law: {thelen2003-active: {excitation: 0.05}}   # optional, overrides default_law
 //! ```
 //!
-//! Laws (externally tagged; a law with parameters is a one-key map, `{}` for all defaults):
-//!
-//! | YAML | law | parameters (unit, default, bounds) |
-//! |---|---|---|
-//! | `zajac-passive` | [`ZajacPassive`] | none |
-//! | `kelvin-voigt` | [`ZajacKelvinVoigt`] | `damping_n_s_per_m` (N s/m, 100, [0, 1e5]) |
-//! | `elastic-tendon` | [`ElasticTendon`] | `tendon_strain_at_f0` (1, 0.04, (0, 0.2]) |
-//! | `elastic-tendon-damped` | [`ElasticTendonDamped`] | `tendon_strain_at_f0`; `fibre_damping` (1, 0.1, (0, 10]); `max_contraction_velocity_l0_per_s` (L0/s, 10, (0, 100]) |
-//! | `thelen2003-active` | [`Thelen2003Active`] | `excitation` (1, 0, [0, 1]: a number or a list of `[t_s, e]` points, piecewise linear); `activation_time_constant_s` (s, 0.010, (0, 1]); `deactivation_time_constant_s` (s, 0.040, (0, 1]); `max_contraction_velocity_l0_per_s` (L0/s, 10, (0, 100]) |
+//! Laws: a bare name (`zajac-passive`, every parameter at its default) or a one-key map of the
+//! name to its parameters (`{kelvin-voigt: {damping_n_s_per_m: 100}}`, omitted parameters take
+//! their defaults). The names, parameters, units, defaults and bounds are those of the law
+//! registry, [`crate::muscle::registry`]; this loader knows no law by name.
 //!
 //! The elastic-tendon laws need `tendon_slack_length_mm > 0`.
 
@@ -33,16 +28,11 @@ use super::Checker;
 use crate::error::InputError;
 use crate::mechanics::inverse::Muscle;
 use crate::mechanics::muscle_path::MusclePath;
-use crate::muscle::elastic_tendon::{self, ElasticTendon, ElasticTendonParameters};
-use crate::muscle::elastic_tendon_damped::{
-    self, ElasticTendonDamped, ElasticTendonDampedParameters,
-};
 use crate::muscle::excitation::Excitation;
-use crate::muscle::kelvin_voigt::{self, KelvinVoigtParameters, ZajacKelvinVoigt};
-use crate::muscle::thelen2003::{self, Thelen2003Active, Thelen2003Parameters};
-use crate::muscle::zajac::ZajacPassive;
+use crate::muscle::registry::{self, LawEntry};
 use crate::muscle::{MuscleLaw, MuscleParameters};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use serde_saphyr::Spanned;
 use std::path::Path;
 
@@ -136,113 +126,138 @@ pub struct FractureSpec {
     pub knee_angle_deg: f64,
 }
 
-/// A muscle law and its parameters as written (YAML: `zajac-passive`, or a one-key map for laws
-/// with parameters, `{kelvin-voigt: {damping_n_s_per_m: 100}}`). Omitted parameters take their
-/// defaults; see the module docs for units and bounds.
-#[derive(Debug, Deserialize, Clone)]
-#[serde(rename_all = "kebab-case", deny_unknown_fields)]
-pub enum LawSpec {
-    /// Zajac's passive law, rigid tendon (Eq. 2).
-    ZajacPassive,
-    /// Zajac's passive law with a parallel fibre damper.
-    KelvinVoigt(KelvinVoigtSpec),
-    /// Elastic tendon, algebraic fibre equilibrium.
-    ElasticTendon(ElasticTendonSpec),
-    /// Elastic tendon, damped fibre (differential).
-    ElasticTendonDamped(ElasticTendonDampedSpec),
-    /// Active Hill law with activation dynamics.
-    Thelen2003Active(Thelen2003Spec),
+/// A muscle law and its parameters as written (YAML: a registered name, `zajac-passive`, or a
+/// one-key map of the name to its parameters, `{kelvin-voigt: {damping_n_s_per_m: 100}}`).
+/// Omitted parameters take their defaults; see [`crate::muscle::registry`] for units and
+/// bounds. An unknown name is refused while parsing (at its line), an unknown parameter when
+/// resolving.
+#[derive(Debug, Clone)]
+pub struct LawSpec {
+    /// The law (a registered name).
+    pub law: &'static LawEntry,
+    /// Parameters as written, by key.
+    pub parameters: BTreeMap<String, Spanned<ParameterSpec>>,
 }
 
-/// `kelvin-voigt` parameters as written.
-#[derive(Debug, Deserialize, Clone, Default)]
-#[serde(deny_unknown_fields)]
-pub struct KelvinVoigtSpec {
-    /// Fibre damping (N s/m), default 100, in [0, 1e5].
-    #[serde(default)]
-    pub damping_n_s_per_m: Option<Spanned<f64>>,
-}
-
-/// `elastic-tendon` parameters as written.
-#[derive(Debug, Deserialize, Clone, Default)]
-#[serde(deny_unknown_fields)]
-pub struct ElasticTendonSpec {
-    /// Tendon strain at `F0` (dimensionless), default 0.04, in (0, 0.2].
-    #[serde(default)]
-    pub tendon_strain_at_f0: Option<Spanned<f64>>,
-}
-
-/// `elastic-tendon-damped` parameters as written.
-#[derive(Debug, Deserialize, Clone, Default)]
-#[serde(deny_unknown_fields)]
-pub struct ElasticTendonDampedSpec {
-    /// Tendon strain at `F0` (dimensionless), default 0.04, in (0, 0.2].
-    #[serde(default)]
-    pub tendon_strain_at_f0: Option<Spanned<f64>>,
-    /// Fibre damping `β` (dimensionless), default 0.1, in (0, 10].
-    #[serde(default)]
-    pub fibre_damping: Option<Spanned<f64>>,
-    /// Maximum contraction velocity (`L0`/s), default 10, in (0, 100].
-    #[serde(default)]
-    pub max_contraction_velocity_l0_per_s: Option<Spanned<f64>>,
-}
-
-/// `thelen2003-active` parameters as written.
-#[derive(Debug, Deserialize, Clone, Default)]
-#[serde(deny_unknown_fields)]
-pub struct Thelen2003Spec {
-    /// Excitation: a number in [0, 1] or a list of `[t_s, e]` points; default 0.
-    #[serde(default)]
-    pub excitation: Option<Spanned<ExcitationSpec>>,
-    /// Activation time constant (s), default 0.010, in (0, 1].
-    #[serde(default)]
-    pub activation_time_constant_s: Option<Spanned<f64>>,
-    /// Deactivation time constant (s), default 0.040, in (0, 1].
-    #[serde(default)]
-    pub deactivation_time_constant_s: Option<Spanned<f64>>,
-    /// Maximum contraction velocity (`L0`/s), default 10, in (0, 100].
-    #[serde(default)]
-    pub max_contraction_velocity_l0_per_s: Option<Spanned<f64>>,
-}
-
-/// An excitation as written: `0.05` or `[[0, 0.0], [0.5, 0.1]]` (`[t_s, e]` points).
+/// A law parameter as written: a number, or (an excitation) a list of `[t_s, e]` points.
 #[derive(Debug, Deserialize, Clone)]
 #[serde(untagged)]
-pub enum ExcitationSpec {
-    /// Constant.
-    Constant(f64),
-    /// Piecewise-linear time series.
+pub enum ParameterSpec {
+    /// A number.
+    Number(f64),
+    /// Piecewise-linear `[t_s, value]` points.
     Series(Vec<[f64; 2]>),
 }
 
-/// A checked law with its parameters in SI (for `resolved.json` and [`build_law`]).
-#[derive(Debug, Serialize, Clone, PartialEq)]
-#[serde(rename_all = "kebab-case")]
-pub enum ResolvedLaw {
-    /// `zajac-passive`.
-    ZajacPassive,
-    /// `kelvin-voigt`.
-    KelvinVoigt(KelvinVoigtParameters),
-    /// `elastic-tendon`.
-    ElasticTendon(ElasticTendonParameters),
-    /// `elastic-tendon-damped`.
-    ElasticTendonDamped(ElasticTendonDampedParameters),
-    /// `thelen2003-active`.
-    Thelen2003Active(Thelen2003Parameters),
+impl<'de> Deserialize<'de> for LawSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, MapAccess, Visitor};
+        struct Law;
+        fn known<E: Error>(name: &str) -> Result<&'static LawEntry, E> {
+            registry::find(name).ok_or_else(|| {
+                E::custom(format!(
+                    "unknown law `{name}`, expected one of {}",
+                    registry::names()
+                        .iter()
+                        .map(|n| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })
+        }
+        impl<'de> Visitor<'de> for Law {
+            type Value = LawSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(
+                    f,
+                    "a law name or a one-key map of a law name to its parameters ({})",
+                    registry::names().join(", ")
+                )
+            }
+            fn visit_str<E: Error>(self, name: &str) -> Result<LawSpec, E> {
+                Ok(LawSpec {
+                    law: known(name)?,
+                    parameters: BTreeMap::new(),
+                })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<LawSpec, A::Error> {
+                let Some(name) = map.next_key::<String>()? else {
+                    return Err(A::Error::custom("expected a law name as the map's one key"));
+                };
+                let law = known(&name)?;
+                let parameters = map.next_value::<Option<_>>()?.unwrap_or_default();
+                if let Some(extra) = map.next_key::<String>()? {
+                    return Err(A::Error::custom(format!(
+                        "a law is a one-key map; `{extra}` is a second key"
+                    )));
+                }
+                Ok(LawSpec { law, parameters })
+            }
+        }
+        d.deserialize_any(Law)
+    }
+}
+
+/// A checked law with its parameter values (in the units of its
+/// [`LawEntry::parameters`], which are SI) for `resolved.json` and [`build_law`]. Serialised as
+/// the law's name, or a one-key map of the name to its parameters.
+#[derive(Debug, Clone)]
+pub struct ResolvedLaw {
+    /// The law.
+    pub law: &'static LawEntry,
+    /// One value per [`LawEntry::parameters`] entry, in order.
+    pub values: Vec<f64>,
+}
+
+impl PartialEq for ResolvedLaw {
+    fn eq(&self, other: &Self) -> bool {
+        self.law.name == other.law.name && self.values == other.values
+    }
 }
 
 impl ResolvedLaw {
     /// Whether the law has an elastic tendon (and so needs `L_ts > 0`).
     fn has_elastic_tendon(&self) -> bool {
-        matches!(
-            self,
-            ResolvedLaw::ElasticTendon(_) | ResolvedLaw::ElasticTendonDamped(_)
-        )
+        self.law.elastic_tendon
+    }
+
+    /// The parameters by key, in the law's order.
+    fn named_values(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
+        self.law
+            .parameters
+            .iter()
+            .map(|p| p.key)
+            .zip(self.values.iter().copied())
+    }
+}
+
+impl Serialize for ResolvedLaw {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        if self.law.parameters.is_empty() {
+            return s.serialize_str(self.law.name);
+        }
+        struct Values<'a>(&'a ResolvedLaw);
+        impl Serialize for Values<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                let mut m = s.serialize_map(Some(self.0.values.len()))?;
+                for (k, v) in self.0.named_values() {
+                    m.serialize_entry(k, &v)?;
+                }
+                m.end()
+            }
+        }
+        let mut m = s.serialize_map(Some(1))?;
+        m.serialize_entry(self.law.name, &Values(self))?;
+        m.end()
     }
 }
 
 fn default_law() -> LawSpec {
-    LawSpec::ZajacPassive
+    LawSpec {
+        law: &crate::muscle::zajac::LAW,
+        parameters: BTreeMap::new(),
+    }
 }
 
 /// Check a written law; `prefix` names it in errors (`muscles[3].law`, `default_law`).
@@ -251,96 +266,78 @@ pub fn resolve_law(
     prefix: &str,
     spec: &LawSpec,
 ) -> Result<(ResolvedLaw, Excitation), InputError> {
-    let f = |kind: &str, key: &str| format!("{prefix}.{kind}.{key}");
-    Ok(match spec {
-        LawSpec::ZajacPassive => (ResolvedLaw::ZajacPassive, Excitation::default()),
-        LawSpec::KelvinVoigt(s) => {
-            let d = &kelvin_voigt::DAMPING;
-            let law = KelvinVoigtParameters {
-                damping_n_s_per_m: c.parameter(
-                    &f("kelvin-voigt", d.key),
-                    &s.damping_n_s_per_m,
-                    d,
-                )?,
+    let law = spec.law;
+    let field = |key: &str| format!("{prefix}.{}.{key}", law.name);
+    for (key, value) in &spec.parameters {
+        let known = law.parameters.iter().any(|p| p.key == key)
+            || (law.takes_excitation && key == EXCITATION);
+        if !known {
+            let mut keys: Vec<&str> = law.parameters.iter().map(|p| p.key).collect();
+            if law.takes_excitation {
+                keys.insert(0, EXCITATION);
+            }
+            let expected = match keys.as_slice() {
+                [] => format!("`{}` has no parameters", law.name),
+                keys => format!(
+                    "expected one of {}",
+                    keys.iter()
+                        .map(|k| format!("`{k}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             };
-            (ResolvedLaw::KelvinVoigt(law), Excitation::default())
+            return Err(c.error_at(
+                &field(key),
+                value,
+                format!("unknown field `{key}`, {expected}"),
+            ));
         }
-        LawSpec::ElasticTendon(s) => {
-            let t = &elastic_tendon::TENDON_STRAIN;
-            let law = ElasticTendonParameters {
-                tendon_strain_at_f0: c.parameter(
-                    &f("elastic-tendon", t.key),
-                    &s.tendon_strain_at_f0,
-                    t,
-                )?,
-            };
-            (ResolvedLaw::ElasticTendon(law), Excitation::default())
+    }
+    let mut values = Vec::with_capacity(law.parameters.len());
+    for info in law.parameters {
+        let number = match spec.parameters.get(info.key) {
+            None => None,
+            Some(v) => match v.value {
+                ParameterSpec::Number(x) => Some(Spanned {
+                    value: x,
+                    referenced: v.referenced,
+                    defined: v.defined,
+                }),
+                ParameterSpec::Series(_) => {
+                    return Err(c.error_at(
+                        &field(info.key),
+                        v,
+                        format!("expected a number in {} ({})", info.bounds(), info.unit),
+                    ))
+                }
+            },
+        };
+        values.push(c.parameter(&field(info.key), &number, info)?);
+    }
+    let excitation = match spec.parameters.get(EXCITATION).filter(|_| law.takes_excitation) {
+        None => Excitation::default(),
+        Some(e) => {
+            let f = field(EXCITATION);
+            match &e.value {
+                ParameterSpec::Number(x) if (0.0..=1.0).contains(x) => Excitation::Constant(*x),
+                ParameterSpec::Number(x) => {
+                    return Err(c.error_at(
+                        &f,
+                        e,
+                        format!("expected an excitation in [0, 1], got {x}"),
+                    ))
+                }
+                ParameterSpec::Series(points) => {
+                    Excitation::series(points.clone()).map_err(|m| c.error_at(&f, e, m))?
+                }
+            }
         }
-        LawSpec::ElasticTendonDamped(s) => {
-            let k = "elastic-tendon-damped";
-            let (t, b, v) = (
-                &elastic_tendon::TENDON_STRAIN,
-                &elastic_tendon_damped::DAMPING,
-                &elastic_tendon_damped::MAX_VELOCITY,
-            );
-            let law = ElasticTendonDampedParameters {
-                tendon_strain_at_f0: c.parameter(&f(k, t.key), &s.tendon_strain_at_f0, t)?,
-                fibre_damping: c.parameter(&f(k, b.key), &s.fibre_damping, b)?,
-                max_contraction_velocity_l0_per_s: c.parameter(
-                    &f(k, v.key),
-                    &s.max_contraction_velocity_l0_per_s,
-                    v,
-                )?,
-            };
-            (ResolvedLaw::ElasticTendonDamped(law), Excitation::default())
-        }
-        LawSpec::Thelen2003Active(s) => {
-            let k = "thelen2003-active";
-            let (a, d, v) = (
-                &thelen2003::ACTIVATION_TIME,
-                &thelen2003::DEACTIVATION_TIME,
-                &thelen2003::MAX_VELOCITY,
-            );
-            let law = Thelen2003Parameters {
-                activation_time_constant_s: c.parameter(
-                    &f(k, a.key),
-                    &s.activation_time_constant_s,
-                    a,
-                )?,
-                deactivation_time_constant_s: c.parameter(
-                    &f(k, d.key),
-                    &s.deactivation_time_constant_s,
-                    d,
-                )?,
-                max_contraction_velocity_l0_per_s: c.parameter(
-                    &f(k, v.key),
-                    &s.max_contraction_velocity_l0_per_s,
-                    v,
-                )?,
-            };
-            let field = f(k, "excitation");
-            let excitation = match &s.excitation {
-                None => Excitation::default(),
-                Some(e) => match &e.value {
-                    ExcitationSpec::Constant(x) if (0.0..=1.0).contains(x) => {
-                        Excitation::Constant(*x)
-                    }
-                    ExcitationSpec::Constant(x) => {
-                        return Err(c.error_at(
-                            &field,
-                            e,
-                            format!("expected an excitation in [0, 1], got {x}"),
-                        ))
-                    }
-                    ExcitationSpec::Series(points) => {
-                        Excitation::series(points.clone()).map_err(|m| c.error_at(&field, e, m))?
-                    }
-                },
-            };
-            (ResolvedLaw::Thelen2003Active(law), excitation)
-        }
-    })
+    };
+    Ok((ResolvedLaw { law, values }, excitation))
 }
+
+/// The key of a law's excitation ([`LawEntry::takes_excitation`]).
+const EXCITATION: &str = "excitation";
 
 /// One muscle as written.
 #[derive(Debug, Deserialize)]
@@ -566,24 +563,12 @@ struct MuscleOut<'a> {
     source: Option<&'a str>,
 }
 
-/// A resolved law written back in the model-file form (`zajac-passive`, or a one-key map with
-/// every parameter spelled out; the parameters are already in their YAML units).
-#[derive(Serialize)]
-#[serde(rename_all = "kebab-case")]
-enum LawOut<'a> {
-    ZajacPassive,
-    KelvinVoigt(&'a KelvinVoigtParameters),
-    ElasticTendon(&'a ElasticTendonParameters),
-    ElasticTendonDamped(&'a ElasticTendonDampedParameters),
-    Thelen2003Active(Thelen2003Out<'a>),
-}
-
-#[derive(Serialize)]
-struct Thelen2003Out<'a> {
-    excitation: ExcitationOut<'a>,
-    activation_time_constant_s: f64,
-    deactivation_time_constant_s: f64,
-    max_contraction_velocity_l0_per_s: f64,
+/// A resolved law written back in the model-file form (the name, or a one-key map with the
+/// excitation, if the law takes one, and every parameter spelled out; the parameters are
+/// already in their YAML units).
+struct LawOut<'a> {
+    law: &'a ResolvedLaw,
+    excitation: &'a Excitation,
 }
 
 #[derive(Serialize)]
@@ -595,33 +580,44 @@ enum ExcitationOut<'a> {
 
 impl<'a> LawOut<'a> {
     fn new(law: &'a ResolvedLaw, excitation: &'a Excitation) -> Self {
-        match law {
-            ResolvedLaw::ZajacPassive => LawOut::ZajacPassive,
-            ResolvedLaw::KelvinVoigt(p) => LawOut::KelvinVoigt(p),
-            ResolvedLaw::ElasticTendon(p) => LawOut::ElasticTendon(p),
-            ResolvedLaw::ElasticTendonDamped(p) => LawOut::ElasticTendonDamped(p),
-            ResolvedLaw::Thelen2003Active(p) => LawOut::Thelen2003Active(Thelen2003Out {
-                excitation: match excitation {
-                    Excitation::Constant(e) => ExcitationOut::Constant(*e),
-                    Excitation::Series(points) => ExcitationOut::Series(points),
-                },
-                activation_time_constant_s: p.activation_time_constant_s,
-                deactivation_time_constant_s: p.deactivation_time_constant_s,
-                max_contraction_velocity_l0_per_s: p.max_contraction_velocity_l0_per_s,
-            }),
+        LawOut { law, excitation }
+    }
+}
+
+impl Serialize for LawOut<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let entry = self.law.law;
+        if entry.parameters.is_empty() && !entry.takes_excitation {
+            return s.serialize_str(entry.name);
         }
+        struct Body<'a>(&'a LawOut<'a>);
+        impl Serialize for Body<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                let out = self.0;
+                let mut m = s.serialize_map(None)?;
+                if out.law.law.takes_excitation {
+                    let e = match out.excitation {
+                        Excitation::Constant(e) => ExcitationOut::Constant(*e),
+                        Excitation::Series(points) => ExcitationOut::Series(points),
+                    };
+                    m.serialize_entry(EXCITATION, &e)?;
+                }
+                for (k, v) in out.law.named_values() {
+                    m.serialize_entry(k, &v)?;
+                }
+                m.end()
+            }
+        }
+        let mut m = s.serialize_map(Some(1))?;
+        m.serialize_entry(entry.name, &Body(self))?;
+        m.end()
     }
 }
 
 /// The law object for a checked law and a muscle's constants.
 pub fn build_law(law: &ResolvedLaw, params: MuscleParameters) -> Box<dyn MuscleLaw> {
-    match law {
-        ResolvedLaw::ZajacPassive => Box::new(ZajacPassive { params }),
-        ResolvedLaw::KelvinVoigt(p) => Box::new(ZajacKelvinVoigt::new(params, *p)),
-        ResolvedLaw::ElasticTendon(p) => Box::new(ElasticTendon::new(params, *p)),
-        ResolvedLaw::ElasticTendonDamped(p) => Box::new(ElasticTendonDamped::new(params, *p)),
-        ResolvedLaw::Thelen2003Active(p) => Box::new(Thelen2003Active::new(params, *p)),
-    }
+    (law.law.build)(&law.values, params)
 }
 
 const MM: f64 = 1e-3;

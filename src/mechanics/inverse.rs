@@ -11,7 +11,7 @@ use super::pose::{Acceleration, Pose, Twist};
 use super::rigid_body::MassProperties;
 use super::stewart::{LegKinematics, StewartGeometry};
 use crate::muscle::excitation::Excitation;
-use crate::muscle::{LawError, MuscleInput, MuscleLaw, MuscleOutput, MAX_STATES};
+use crate::muscle::{LawError, MuscleInput, MuscleLaw, MuscleOutput, PerState, INLINE_STATES};
 use crate::scalar::Scalar;
 use nalgebra::{Vector3, Vector6};
 
@@ -169,18 +169,15 @@ impl Mechanism {
             let n = muscle.law.states().len();
             let x = &states[offset..offset + n];
             offset += n;
-            let mut x_re = [0.0; MAX_STATES];
-            for (r, v) in x_re.iter_mut().zip(x) {
-                *r = v.re();
-            }
-            let out = muscle.law.evaluate(&input, &x_re[..n]);
-            let mut partials = [(0.0, T::cst(0.0)); 2 + MAX_STATES];
-            partials[0] = (out.d_tension_d_length, state.length);
-            partials[1] = (out.d_tension_d_speed, state.speed);
-            for (j, &xj) in x.iter().enumerate() {
-                partials[2 + j] = (out.d_tension_d_states[j], xj);
-            }
-            let tension = T::chain(out.tension, &partials[..2 + n]);
+            let x_re: PerState = x.iter().map(|v| v.re()).collect();
+            let out = muscle.law.evaluate(&input, &x_re);
+            let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> =
+                smallvec::smallvec![
+                    (out.d_tension_d_length, state.length),
+                    (out.d_tension_d_speed, state.speed),
+                ];
+            partials.extend(out.d_tension_d_states.iter().copied().zip(x.iter().copied()));
+            let tension = T::chain(out.tension, &partials);
             wrench += state.unit_wrench() * tension;
             paths.push(state);
             outputs.push(out);

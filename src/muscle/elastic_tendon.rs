@@ -35,9 +35,10 @@
 use super::curves::{Curve, Thelen2003TendonCurve, ZajacPassiveCurve, ZAJAC_CLAMP};
 use super::equilibrium::find_root;
 use super::zajac::passive_energy;
+use super::registry::LawEntry;
 use super::{
     check_input, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo,
-    StateInfo, StateJacobian, StateKind, MAX_STATES,
+    StateInfo, StateJacobian, StateKind,
 };
 
 /// Tendon strain at `F0`, `ε0`: key `tendon_strain_at_f0`, dimensionless, default 0.04,
@@ -53,6 +54,23 @@ pub const TENDON_STRAIN: ParameterInfo = ParameterInfo {
 
 /// Slack regularisation stiffness `η` (in `F0` per `L0`), a fixed constant; see the module docs.
 pub const SLACK_STIFFNESS: f64 = 1e-3;
+
+/// The registry entry of `elastic-tendon`.
+pub const LAW: LawEntry = LawEntry {
+    name: "elastic-tendon",
+    description: "Thelen 2003 tendon in series with the fibre, algebraic fibre equilibrium",
+    parameters: &[TENDON_STRAIN],
+    takes_excitation: false,
+    elastic_tendon: true,
+    build: |v, params| {
+        Box::new(ElasticTendon::new(
+            params,
+            ElasticTendonParameters {
+                tendon_strain_at_f0: v[0],
+            },
+        ))
+    },
+};
 
 /// The fibre state of both elastic-tendon laws.
 pub const FIBRE_STATE: StateInfo = StateInfo {
@@ -113,8 +131,7 @@ impl SeriesFibre {
     /// tendon stiffness (+ for L_mt, - for w).
     pub fn output(&self, length: f64, w: f64) -> MuscleOutput {
         let s = self.at(length, w);
-        let mut d_states = [0.0; MAX_STATES];
-        d_states[0] = -s.tendon_stiffness;
+        let d_states = smallvec::smallvec![-s.tendon_stiffness];
         MuscleOutput {
             tension: s.tendon_force,
             fibre_length: s.fibre_length,
@@ -235,7 +252,7 @@ impl MuscleLaw for ElasticTendon {
 
     fn state_jacobian(&self, input: &MuscleInput, states: &[f64]) -> StateJacobian {
         let s = self.series.at(input.length, states[0]);
-        let mut j = StateJacobian::default();
+        let mut j = StateJacobian::zeros(1);
         j.d_length[0] = s.tendon_stiffness;
         j.d_states[0][0] = -s.tendon_stiffness - s.fibre_stiffness;
         j

@@ -25,6 +25,7 @@
 
 use super::curves::Thelen2003TendonCurve;
 use super::elastic_tendon::{SeriesFibre, FIBRE_STATE, TENDON_STRAIN};
+use super::registry::LawEntry;
 use super::{
     LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo, StateInfo,
     StateJacobian, StateKind,
@@ -50,6 +51,25 @@ pub const MAX_VELOCITY: ParameterInfo = ParameterInfo {
     min: 0.0,
     min_inclusive: false,
     max: 100.0,
+};
+
+/// The registry entry of `elastic-tendon-damped`.
+pub const LAW: LawEntry = LawEntry {
+    name: "elastic-tendon-damped",
+    description: "damped fibre equilibrium after Millard 2012, differential fibre state",
+    parameters: &[TENDON_STRAIN, DAMPING, MAX_VELOCITY],
+    takes_excitation: false,
+    elastic_tendon: true,
+    build: |v, params| {
+        Box::new(ElasticTendonDamped::new(
+            params,
+            ElasticTendonDampedParameters {
+                tendon_strain_at_f0: v[0],
+                fibre_damping: v[1],
+                max_contraction_velocity_l0_per_s: v[2],
+            },
+        ))
+    },
 };
 
 const DIFFERENTIAL_FIBRE: StateInfo = StateInfo {
@@ -133,7 +153,7 @@ impl MuscleLaw for ElasticTendonDamped {
     fn state_jacobian(&self, input: &MuscleInput, states: &[f64]) -> StateJacobian {
         let s = self.series.at(input.length, states[0]);
         let c = self.damping_n_s_per_m;
-        let mut j = StateJacobian::default();
+        let mut j = StateJacobian::zeros(1);
         j.d_length[0] = s.tendon_stiffness / c;
         j.d_states[0][0] = -(s.tendon_stiffness + s.fibre_stiffness) / c;
         j

@@ -19,7 +19,8 @@
 //! *Biomechanics*, ch. 7); the passive spring is Zajac's (Zajac 1989). No states.
 
 use super::zajac::ZajacPassive;
-use super::{MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo, MAX_STATES};
+use super::registry::LawEntry;
+use super::{MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo, PerState};
 
 /// The damping coefficient `c`: key `damping_n_s_per_m`, N s/m, default 100, bounds [0, 1e5].
 pub const DAMPING: ParameterInfo = ParameterInfo {
@@ -29,6 +30,23 @@ pub const DAMPING: ParameterInfo = ParameterInfo {
     min: 0.0,
     min_inclusive: true,
     max: 1e5,
+};
+
+/// The registry entry of `kelvin-voigt`.
+pub const LAW: LawEntry = LawEntry {
+    name: "kelvin-voigt",
+    description: "zajac-passive with a linear damper parallel to the fibre",
+    parameters: &[DAMPING],
+    takes_excitation: false,
+    elastic_tendon: false,
+    build: |v, params| {
+        Box::new(ZajacKelvinVoigt::new(
+            params,
+            KelvinVoigtParameters {
+                damping_n_s_per_m: v[0],
+            },
+        ))
+    },
 };
 
 /// Parameters of [`ZajacKelvinVoigt`].
@@ -89,7 +107,7 @@ impl MuscleLaw for ZajacKelvinVoigt {
             fibre_length: fibre.length,
             d_tension_d_length: d_length,
             d_tension_d_speed: d_speed,
-            d_tension_d_states: [0.0; MAX_STATES],
+            d_tension_d_states: PerState::new(),
         }
     }
 

@@ -3,7 +3,8 @@
 //!
 //! A law sees only the musculotendon length `L_mt` (m), its lengthening speed `dL_mt/dt` (m/s),
 //! an excitation `e` in [0, 1] (dimensionless; the model code evaluates excitation time series,
-//! see [`excitation`]) and its own states `x` (at most [`MAX_STATES`]). It is time-independent.
+//! see [`excitation`]) and its own states `x` (any number: per-state values are kept in a
+//! [`PerState`], inline up to [`INLINE_STATES`]). It is time-independent.
 //! The mechanics layer turns the tension into a wrench. Laws are chosen per muscle in the model
 //! YAML (`law: zajac-passive`, `law: {kelvin-voigt: {damping_n_s_per_m: 100}}`).
 //!
@@ -19,6 +20,7 @@
 //! elements (W): >= 0 for every passive law; for the active law it is the power absorbed by the
 //! contractile element, negative when that element does work on the skeleton.
 //!
+//! - [`registry`]: every law by its YAML name, with its parameters and constructor.
 //! - [`curves`]: normalised force curves with value, derivative and integral.
 //! - [`zajac`]: `zajac-passive`, Zajac's passive force with pennation, rigid tendon (Eqs. 1-2).
 //! - [`kelvin_voigt`]: `kelvin-voigt`, `zajac-passive` with a parallel fibre damper.
@@ -34,13 +36,18 @@ pub mod elastic_tendon_damped;
 pub mod equilibrium;
 pub mod excitation;
 pub mod kelvin_voigt;
+pub mod registry;
 pub mod thelen2003;
 pub mod zajac;
 
 use std::fmt::Debug;
 
-/// The largest number of states any law has (fixed-size derivative arrays, no allocation).
-pub const MAX_STATES: usize = 2;
+/// States whose per-state values a [`PerState`] holds without allocating (every law shipped
+/// has at most this many; a law with more works unchanged, its partials on the heap).
+pub const INLINE_STATES: usize = 2;
+
+/// One value per law state (`∂f_mt/∂x_j`, a row of `∂g/∂x`): inline up to [`INLINE_STATES`].
+pub type PerState = smallvec::SmallVec<[f64; INLINE_STATES]>;
 
 /// The Hill-model constants of one muscle (Li et al. 2015, Eq. 1; Delp 1990 values).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -106,7 +113,7 @@ impl MuscleInput {
 }
 
 /// What a law returns at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct MuscleOutput {
     /// Tension along the tendon `f_mt` (N), >= 0.
     pub tension: f64,
@@ -116,20 +123,30 @@ pub struct MuscleOutput {
     pub d_tension_d_length: f64,
     /// `∂f_mt/∂(dL_mt/dt)` (N s/m).
     pub d_tension_d_speed: f64,
-    /// `∂f_mt/∂x_j` (N per state unit); entries past the law's state count are zero.
-    pub d_tension_d_states: [f64; MAX_STATES],
+    /// `∂f_mt/∂x_j` (N per state unit), one entry per state (empty for a law without states).
+    pub d_tension_d_states: PerState,
 }
 
-/// Exact partial derivatives of the state residuals `g` (row `i`: `g_i`); entries past the
-/// law's state count are zero.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Exact partial derivatives of the state residuals `g` (row `i`: `g_i`), one row per state.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct StateJacobian {
     /// `∂g_i/∂L_mt`.
-    pub d_length: [f64; MAX_STATES],
+    pub d_length: PerState,
     /// `∂g_i/∂(dL_mt/dt)`.
-    pub d_speed: [f64; MAX_STATES],
+    pub d_speed: PerState,
     /// `∂g_i/∂x_j`, `[i][j]`.
-    pub d_states: [[f64; MAX_STATES]; MAX_STATES],
+    pub d_states: smallvec::SmallVec<[PerState; INLINE_STATES]>,
+}
+
+impl StateJacobian {
+    /// All partials zero, for a law with `n` states.
+    pub fn zeros(n: usize) -> Self {
+        StateJacobian {
+            d_length: smallvec::smallvec![0.0; n],
+            d_speed: smallvec::smallvec![0.0; n],
+            d_states: smallvec::smallvec![smallvec::smallvec![0.0; n]; n],
+        }
+    }
 }
 
 /// Why a law cannot provide initial states.

@@ -34,9 +34,10 @@ use super::curves::{
     Curve, DeGroote2016ForceVelocity, Thelen2003ActiveForceLength, ZajacPassiveCurve,
 };
 use super::zajac::ZajacPassive;
+use super::registry::LawEntry;
 use super::{
     check_input, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo,
-    StateInfo, StateJacobian, StateKind, MAX_STATES,
+    StateInfo, StateJacobian, StateKind,
 };
 
 /// Activation time constant `τ_act`: key `activation_time_constant_s`, s, default 0.010
@@ -70,6 +71,25 @@ pub const MAX_VELOCITY: ParameterInfo = ParameterInfo {
     min: 0.0,
     min_inclusive: false,
     max: 100.0,
+};
+
+/// The registry entry of `thelen2003-active` (its excitation is written before the parameters).
+pub const LAW: LawEntry = LawEntry {
+    name: "thelen2003-active",
+    description: "active Hill law with activation dynamics (Thelen 2003, De Groote 2016)",
+    parameters: &[ACTIVATION_TIME, DEACTIVATION_TIME, MAX_VELOCITY],
+    takes_excitation: true,
+    elastic_tendon: false,
+    build: |v, params| {
+        Box::new(Thelen2003Active::new(
+            params,
+            Thelen2003Parameters {
+                activation_time_constant_s: v[0],
+                deactivation_time_constant_s: v[1],
+                max_contraction_velocity_l0_per_s: v[2],
+            },
+        ))
+    },
 };
 
 const ACTIVATION: StateInfo = StateInfo {
@@ -137,7 +157,7 @@ impl MuscleLaw for Thelen2003Active {
             fibre_length: fibre.length,
             d_tension_d_length: 0.0,
             d_tension_d_speed: 0.0,
-            d_tension_d_states: [0.0; MAX_STATES],
+            d_tension_d_states: smallvec::smallvec![0.0],
         };
         if !fibre.taut {
             return off;
@@ -162,8 +182,7 @@ impl MuscleLaw for Thelen2003Active {
         let dx = fibre.d_length / l0;
         let dv = fibre.d_cos_pennation * input.speed / vscale;
         let d_shape = a * l_der * dx * v_val + a * l_val * v_der * dv + p_der * dx;
-        let mut d_states = [0.0; MAX_STATES];
-        d_states[0] = f0 * l_val * v_val * cos_a;
+        let d_states = smallvec::smallvec![f0 * l_val * v_val * cos_a];
         MuscleOutput {
             tension: raw,
             fibre_length: fibre.length,
@@ -187,7 +206,7 @@ impl MuscleLaw for Thelen2003Active {
     fn state_jacobian(&self, input: &MuscleInput, states: &[f64]) -> StateJacobian {
         let (e, a) = (input.excitation, states[0]);
         let k = 0.5 + 1.5 * a;
-        let mut j = StateJacobian::default();
+        let mut j = StateJacobian::zeros(1);
         j.d_states[0][0] = if e > a {
             (-k - 1.5 * (e - a)) / (self.law.activation_time_constant_s * k * k)
         } else {

@@ -20,10 +20,21 @@
 //! states. Parameters: none beyond [`MuscleParameters`].
 
 use super::curves::{Curve, ZajacPassiveCurve, ZAJAC_CLAMP};
-use super::{MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, MAX_STATES};
+use super::registry::LawEntry;
+use super::{MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, PerState};
 
 /// Normalised fibre length below which Eq. 2 is clamped to zero.
 pub const CLAMP_NORMALISED_LENGTH: f64 = ZAJAC_CLAMP;
+
+/// The registry entry of `zajac-passive` (no parameters).
+pub const LAW: LawEntry = LawEntry {
+    name: "zajac-passive",
+    description: "Zajac's passive force with pennation, rigid tendon (Li et al. 2015, Eq. 2)",
+    parameters: &[],
+    takes_excitation: false,
+    elastic_tendon: false,
+    build: |_, params| Box::new(ZajacPassive { params }),
+};
 
 /// Fibre kinematics of a rigid tendon with constant-thickness pennation at one `L_mt`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,7 +131,7 @@ impl MuscleLaw for ZajacPassive {
             fibre_length: fibre.length,
             d_tension_d_length: slope,
             d_tension_d_speed: 0.0,
-            d_tension_d_states: [0.0; MAX_STATES],
+            d_tension_d_states: PerState::new(),
         }
     }
 

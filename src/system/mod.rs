@@ -32,7 +32,7 @@
 use crate::dae::{DaeProblem, Segment};
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Pose, Twist};
-use crate::muscle::{MuscleInput, StateKind, MAX_STATES};
+use crate::muscle::{MuscleInput, PerState, StateKind, INLINE_STATES};
 use crate::path::PlannedPath;
 use crate::scalar::Scalar;
 use nalgebra::{DMatrix, Quaternion, UnitQuaternion, Vector3, Vector6};
@@ -348,26 +348,20 @@ impl ForwardSystem<'_> {
                 continue;
             }
             let xk = &x[offset..offset + n];
-            let mut x_re = [0.0; MAX_STATES];
-            for (r, v) in x_re.iter_mut().zip(xk) {
-                *r = v.re();
-            }
+            let x_re: PerState = xk.iter().map(|v| v.re()).collect();
             let input = MuscleInput {
                 length: path.length.re(),
                 speed: path.speed.re(),
                 excitation: mu.excitation.at(t),
             };
-            let mut g = [0.0; MAX_STATES];
-            mu.law.state_residuals(&input, &x_re[..n], &mut g[..n]);
-            let jac = mu.law.state_jacobian(&input, &x_re[..n]);
+            let mut g: PerState = smallvec::smallvec![0.0; n];
+            mu.law.state_residuals(&input, &x_re, &mut g);
+            let jac = mu.law.state_jacobian(&input, &x_re);
             for i in 0..n {
-                let mut partials = [(0.0, T::cst(0.0)); 2 + MAX_STATES];
-                partials[0] = (jac.d_length[i], path.length);
-                partials[1] = (jac.d_speed[i], path.speed);
-                for (j, &xj) in xk.iter().enumerate() {
-                    partials[2 + j] = (jac.d_states[i][j], xj);
-                }
-                f[MUSCLE_STATE + offset + i] = T::chain(g[i], &partials[..2 + n]);
+                let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> =
+                    smallvec::smallvec![(jac.d_length[i], path.length), (jac.d_speed[i], path.speed)];
+                partials.extend(jac.d_states[i].iter().copied().zip(xk.iter().copied()));
+                f[MUSCLE_STATE + offset + i] = T::chain(g[i], &partials);
             }
             offset += n;
         }
