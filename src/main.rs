@@ -80,6 +80,28 @@ enum Command {
         #[arg(long, default_value = "femur-shaft-fracture")]
         name: String,
     },
+    /// Export a model (and a run) for playback in OpenSim: DIR/fractured.osim, the source
+    /// model with the femur split at the model's fracture plane and a 6-DOF fracture joint;
+    /// with --run, DIR/motion.mot (the six fracture coordinates over time) and DIR/forces.sto
+    /// (leg and muscle forces), read from RUN_DIR/timeseries.csv.
+    ///
+    /// Exit code 0: written; 2: invalid input (nothing written); 4: a file cannot be written.
+    ExportOsim {
+        /// The reductio model YAML (written by import-osim, or calibrated from one).
+        model: PathBuf,
+        /// The OpenSim model it was imported from.
+        #[arg(long)]
+        osim: PathBuf,
+        /// A run's output folder (with timeseries.csv): adds motion.mot and forces.sto.
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// The femur body's name in the model.
+        #[arg(long, default_value = "femur_r")]
+        femur_body: String,
+        /// Output folder (created).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Work-precision benchmark of a forward experiment: every available method at every
     /// tolerance against a reference of a different method; writes work-precision.csv/.svg/.png
     /// (and, with --cost-muscles, cost-growth.csv/.svg/.png).
@@ -194,6 +216,19 @@ fn main() -> ExitCode {
             };
             bench(&experiment, out.as_deref(), &opts, &growth)
         }
+        Command::ExportOsim {
+            model,
+            osim,
+            run,
+            femur_body,
+            out,
+        } => export_osim(&reductio::osim::playback::ExportOptions {
+            model,
+            osim,
+            run,
+            femur_body,
+            out,
+        }),
         Command::ImportOsim {
             model,
             out,
@@ -273,6 +308,42 @@ fn import_osim(model: &Path, opts: &reductio::osim::ImportOptions, out: Option<&
             print!("{yaml}");
             EXIT_OK
         }
+    }
+}
+
+fn export_osim(opts: &reductio::osim::playback::ExportOptions) -> i32 {
+    match reductio::osim::playback::export_osim(opts) {
+        Ok(r) => {
+            let f = &r.fractured;
+            println!(
+                "fractured {} at y = {} mm: body {}, joint {} ({}), {} path points, {} markers and \
+                 {} wrap objects moved, joints {} re-parented; the model's muscles match the .osim \
+                 to {:.1e} mm and the fractured model to {:.1e} mm",
+                f.femur_body,
+                reductio::config::num(f.level_y_femur_m * 1e3),
+                f.distal_body,
+                f.joint,
+                f.coordinates.join(", "),
+                f.moved_points.len(),
+                f.moved_markers.len(),
+                f.moved_wrap_objects.len(),
+                if f.reparented_joints.is_empty() {
+                    "none".to_string()
+                } else {
+                    f.reparented_joints.join(", ")
+                },
+                r.model_difference_mm,
+                r.export_difference_mm,
+            );
+            for file in &r.files {
+                println!("wrote {}", file.display());
+            }
+            if r.rows > 0 {
+                println!("{} rows of motion and forces", r.rows);
+            }
+            EXIT_OK
+        }
+        Err(e) => report_error(&e),
     }
 }
 

@@ -6,7 +6,8 @@ use std::collections::{HashMap, VecDeque};
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use super::model::{JointKind, Model};
+use super::model::{Joint, JointKind, Model};
+use super::spline::Function;
 use super::OsimError;
 
 /// Side of the fracture a body (or a femur point) is on.
@@ -37,6 +38,29 @@ pub(crate) struct Posture<'m> {
     pub hip_centre: Vector3<f64>,
     /// Knee centre (origin of the knee joint's child frame at knee angle 0) in the femur frame, m.
     pub knee_centre: Vector3<f64>,
+    /// The fracture joint of an already fractured model: its name and the origin of its parent
+    /// frame in the femur frame (m).
+    pub fracture_joint: Option<(String, Vector3<f64>)>,
+}
+
+/// Whether `j` is a fracture joint of `femur` (see the module documentation).
+pub(crate) fn is_fracture_joint(j: &Joint, femur: &str) -> bool {
+    let JointKind::Custom(axes) = &j.kind else {
+        return false;
+    };
+    if j.parent.body != femur || j.child.body == femur {
+        return false;
+    }
+    let mut names: Vec<&str> = Vec::with_capacity(6);
+    for a in axes.iter() {
+        let identity = matches!(a.function, Function::Linear { slope, intercept }
+            if slope == 1.0 && intercept == 0.0);
+        match a.coordinate.as_deref() {
+            Some(c) if identity && !c.is_empty() && !names.contains(&c) => names.push(c),
+            _ => return false,
+        }
+    }
+    true
 }
 
 impl<'m> Posture<'m> {
@@ -51,10 +75,15 @@ impl<'m> Posture<'m> {
                 element: format!("joint with child body {femur} (the hip)"),
                 context: "JointSet".into(),
             })?;
+        let fracture = model.joints.iter().find(|j| is_fracture_joint(j, femur));
+        let distal = fracture.map(|j| j.child.body.as_str());
         let (knee, knee_coordinate) = model
             .joints
             .iter()
-            .filter(|j| j.parent.body == femur)
+            .filter(|j| {
+                (j.parent.body == femur && !is_fracture_joint(j, femur))
+                    || Some(j.parent.body.as_str()) == distal
+            })
             .find_map(|j| match &j.kind {
                 JointKind::Pin { coordinate } => Some((j, coordinate.clone())),
                 JointKind::Custom(axes) => axes[..3]
@@ -88,7 +117,13 @@ impl<'m> Posture<'m> {
                 }
                 let side = match sides.get(&body) {
                     Some(s) => *s,
-                    None if towards_parent => Fragment::Distal,
+                    // In a fractured model only the fracture joint leads to the distal fragment;
+                    // any other child of the femur is fixed to the proximal one.
+                    None if towards_parent
+                        && (fracture.is_none() || is_fracture_joint(j, femur)) =>
+                    {
+                        Fragment::Distal
+                    }
                     None => Fragment::Proximal,
                 };
                 edges.insert(
@@ -104,7 +139,10 @@ impl<'m> Posture<'m> {
         }
         let hip_centre = hip.child.offset.translation.vector;
         let zero = |_: &str| 0.0;
-        let knee_frame = knee.child_in_parent(&zero)? * knee.child.offset;
+        let mut knee_frame = knee.child_in_parent(&zero)? * knee.child.offset;
+        if let Some(j) = fracture.filter(|j| j.child.body == knee.parent.body) {
+            knee_frame = j.child_in_parent(&zero)? * knee_frame;
+        }
         Ok(Self {
             model,
             femur: femur.to_string(),
@@ -114,6 +152,7 @@ impl<'m> Posture<'m> {
             sides,
             hip_centre,
             knee_centre: knee_frame.translation.vector,
+            fracture_joint: fracture.map(|j| (j.name.clone(), j.parent.offset.translation.vector)),
         })
     }
 

@@ -31,12 +31,18 @@
 //!   (anterior). A coincides with B in the reduced pose at the import posture. See
 //!   [`FractureFrame`].
 //!
+//! * **A model already fractured** (by `reductio export-osim`, [`fracture`]): its fracture joint
+//!   is recognised (see [`kinematics`]); the femur body is then the proximal fragment, the
+//!   joint's child body the distal one, and the plane must be at the joint's level.
+//!
 //! Units: SI (m, N, rad) in the API; millimetres and degrees in the YAML.
 
 mod export;
+pub mod fracture;
 mod kinematics;
 mod model;
 mod names;
+pub mod playback;
 mod spline;
 
 use std::path::{Path, PathBuf};
@@ -281,6 +287,18 @@ impl ImportedWrapping {
 }
 
 impl ImportedMuscle {
+    /// The mechanics-layer path: the spanning segment plus the fixed length, or the wrapped path.
+    pub fn path(&self) -> crate::mechanics::muscle_path::MusclePath {
+        match &self.wrapping {
+            Some(w) => w.path(),
+            None => crate::mechanics::muscle_path::MusclePath::straight(
+                self.proximal_b_m,
+                self.distal_a_m,
+                self.fixed_path_length_m,
+            ),
+        }
+    }
+
     /// Musculotendon path length at the reduced pose, m (`fixed + |span|`, or the wrapped path).
     pub fn path_length_m(&self) -> f64 {
         match &self.wrapping {
@@ -425,7 +443,8 @@ fn active_path(
         let p = posture.point_in_femur(&point.body, &local, &context)?;
         let side = match posture.fragment(&point.body) {
             Some(side) => side,
-            None if p.y >= plane_y => Fragment::Proximal,
+            // In a fractured model the femur body is the proximal fragment.
+            None if p.y >= plane_y || posture.fracture_joint.is_some() => Fragment::Proximal,
             None => Fragment::Distal,
         };
         path.names.push(point.name.clone());
@@ -538,7 +557,9 @@ fn wrapping(
     let centre_femur = (body_pose * nalgebra::Point3::from(w.translation)).coords;
     let side = match posture.fragment(&w.body) {
         Some(side) => side,
-        None if centre_femur.y >= frame.origin_femur_m.y => Fragment::Proximal,
+        None if centre_femur.y >= frame.origin_femur_m.y || posture.fracture_joint.is_some() => {
+            Fragment::Proximal
+        }
         None => Fragment::Distal,
     };
     let axes_femur = (body_pose.rotation * w.rotation())
@@ -574,7 +595,8 @@ fn wrapping(
     }))
 }
 
-fn read_model(path: &Path) -> Result<Model, OsimError> {
+/// The text of a .osim file (at most [`crate::files::MAX_INPUT_BYTES`], UTF-8).
+pub(crate) fn read_text(path: &Path) -> Result<String, OsimError> {
     let bytes = crate::files::read_input(path, crate::files::MAX_INPUT_BYTES).map_err(|why| {
         if why == "not found" {
             OsimError::FileNotFound {
@@ -587,20 +609,26 @@ fn read_model(path: &Path) -> Result<Model, OsimError> {
             }
         }
     })?;
-    let text = String::from_utf8(bytes).map_err(|e| OsimError::Io {
+    String::from_utf8(bytes).map_err(|e| OsimError::Io {
         path: path.to_path_buf(),
         source: std::io::Error::other(format!(
             "not UTF-8 text (invalid byte at offset {})",
             e.utf8_error().valid_up_to()
         )),
-    })?;
-    let doc = roxmltree::Document::parse(&text).map_err(|e| OsimError::Xml {
+    })
+}
+
+/// The parsed XML of a .osim text; errors name `path`.
+pub(crate) fn parse_document<'t>(
+    path: &Path,
+    text: &'t str,
+) -> Result<roxmltree::Document<'t>, OsimError> {
+    roxmltree::Document::parse(text).map_err(|e| OsimError::Xml {
         path: path.to_path_buf(),
         line: e.pos().row,
         column: e.pos().col,
         message: e.to_string(),
-    })?;
-    Model::from_document(&doc)
+    })
 }
 
 /// Every value of an imported muscle, in the units it is written in, must be finite (a
@@ -637,18 +665,31 @@ fn check_finite(m: &ImportedMuscle) -> Result<(), OsimError> {
     }
 }
 
+/// How far (m) the requested plane may be from the fracture joint of an already fractured model.
+const FRACTURE_LEVEL_TOLERANCE_M: f64 = 1e-6;
+
 /// Imports the muscles that cross the fracture from an OpenSim 4 model file.
 ///
 /// See the module documentation for the posture, the fragments, the frames and the spanning
 /// segment rule. Errors name the file, element or muscle concerned; no input makes it panic.
 pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, OsimError> {
+    import_text(path, &read_text(path)?, opts)
+}
+
+/// [`import_osim`] of a .osim text already in memory (`path` names it in messages and in the
+/// model's provenance).
+pub(crate) fn import_text(
+    path: &Path,
+    text: &str,
+    opts: &ImportOptions,
+) -> Result<ImportedModel, OsimError> {
     if !opts.knee_angle_rad.is_finite() {
         return Err(OsimError::InvalidOption("knee angle is not finite".into()));
     }
     if opts.model_name.trim().is_empty() {
         return Err(OsimError::InvalidOption("empty model name".into()));
     }
-    let model = read_model(path)?;
+    let model = Model::from_document(&parse_document(path, text)?)?;
     let posture = Posture::new(&model, &opts.femur_body, opts.knee_angle_rad)?;
     if let Some((name, [lo, hi], line)) = model
         .coordinate_ranges
@@ -693,6 +734,19 @@ pub fn import_osim(path: &Path, opts: &ImportOptions) -> Result<ImportedModel, O
     }
     let origin = hip + (knee - hip) * level_fraction;
     let plane_y = origin.y;
+    if let Some((joint, site)) = &posture.fracture_joint {
+        // The fracture is already in the model: the plane must be where its joint is.
+        if (site.y - plane_y).abs() > FRACTURE_LEVEL_TOLERANCE_M {
+            return Err(OsimError::InvalidOption(format!(
+                "the model is already fractured (joint {joint}, parent frame at y_{} = {} mm); \
+                 import it at that level (--fracture-y-mm {}), not at y = {} mm",
+                opts.femur_body,
+                crate::config::num(site.y * 1e3),
+                crate::config::num(site.y * 1e3),
+                crate::config::num(plane_y * 1e3),
+            )));
+        }
+    }
     let frame = FractureFrame {
         origin_femur_m: origin,
     };

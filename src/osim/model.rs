@@ -108,6 +108,18 @@ pub(crate) struct PathPoint {
 }
 
 impl PathPoint {
+    /// Location in its body frame (m) at `q`, active or not.
+    pub fn location(&self, q: &dyn Fn(&str) -> f64) -> Vector3<f64> {
+        match &self.kind {
+            PointKind::Fixed(p) | PointKind::Conditional { location: p, .. } => *p,
+            PointKind::Moving(f) => Vector3::new(
+                f[0].1.eval(q(&f[0].0)),
+                f[1].1.eval(q(&f[1].0)),
+                f[2].1.eval(q(&f[2].0)),
+            ),
+        }
+    }
+
     /// Location in its body frame (m) if the point is active at `q`.
     pub fn active_location(&self, q: &dyn Fn(&str) -> f64) -> Option<Vector3<f64>> {
         match &self.kind {
@@ -120,11 +132,7 @@ impl PathPoint {
                 let v = q(coordinate);
                 (range[0] <= v && v <= range[1]).then_some(*location)
             }
-            PointKind::Moving(f) => Some(Vector3::new(
-                f[0].1.eval(q(&f[0].0)),
-                f[1].1.eval(q(&f[1].0)),
-                f[2].1.eval(q(&f[2].0)),
-            )),
+            PointKind::Moving(_) => Some(self.location(q)),
         }
     }
 }
@@ -196,11 +204,11 @@ pub(crate) struct Model {
     pub wrap_objects: Vec<WrapObject>,
 }
 
-fn elements<'a, 'i>(n: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>> {
+pub(crate) fn elements<'a, 'i>(n: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>> {
     n.children().filter(|c| c.is_element())
 }
 
-fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+pub(crate) fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
     elements(n).find(|c| c.has_tag_name(tag))
 }
 
@@ -216,7 +224,7 @@ fn req_child<'a, 'i>(n: Node<'a, 'i>, tag: &str, context: &str) -> Result<Node<'
 }
 
 /// All text inside an element (comments excluded), trimmed.
-fn text(n: Node) -> String {
+pub(crate) fn text(n: Node) -> String {
     let s: String = n
         .children()
         .filter(|c| c.is_text())
@@ -230,19 +238,19 @@ pub(crate) fn line(n: Node) -> u32 {
     n.document().text_pos_at(n.range().start).row
 }
 
-fn name_attr(n: Node) -> String {
+pub(crate) fn name_attr(n: Node) -> String {
     n.attribute("name").unwrap_or("").to_string()
 }
 
 /// Last non-empty segment of a component path (`/jointset/knee_r/knee_angle_r` -> `knee_angle_r`).
-fn last_segment(path: &str) -> &str {
+pub(crate) fn last_segment(path: &str) -> &str {
     path.trim()
         .rsplit('/')
         .find(|s| !s.is_empty())
         .unwrap_or("")
 }
 
-fn numbers(n: Node, context: &str) -> Result<Vec<f64>, OsimError> {
+pub(crate) fn numbers(n: Node, context: &str) -> Result<Vec<f64>, OsimError> {
     let tag = n.tag_name().name();
     text(n)
         .split_whitespace()
@@ -257,7 +265,11 @@ fn numbers(n: Node, context: &str) -> Result<Vec<f64>, OsimError> {
         .collect()
 }
 
-fn fixed_numbers<const N: usize>(n: Node, tag: &str, context: &str) -> Result<[f64; N], OsimError> {
+pub(crate) fn fixed_numbers<const N: usize>(
+    n: Node,
+    tag: &str,
+    context: &str,
+) -> Result<[f64; N], OsimError> {
     let node = req_child(n, tag, context)?;
     let v = numbers(node, context)?;
     v.as_slice()
@@ -273,7 +285,7 @@ fn number(n: Node, tag: &str, context: &str) -> Result<f64, OsimError> {
     fixed_numbers::<1>(n, tag, context).map(|[v]| v)
 }
 
-fn vec3(n: Node, tag: &str, context: &str) -> Result<Vector3<f64>, OsimError> {
+pub(crate) fn vec3(n: Node, tag: &str, context: &str) -> Result<Vector3<f64>, OsimError> {
     fixed_numbers::<3>(n, tag, context).map(Vector3::from)
 }
 
@@ -364,7 +376,7 @@ fn function_child<'a, 'i>(n: Node<'a, 'i>, context: &str) -> Result<Node<'a, 'i>
 }
 
 /// Body-fixed x-y-z rotation sequence (OpenSim `orientation`).
-fn xyz_body_fixed(o: Vector3<f64>) -> UnitQuaternion<f64> {
+pub(crate) fn xyz_body_fixed(o: Vector3<f64>) -> UnitQuaternion<f64> {
     let r = Rotation3::from_axis_angle(&Vector3::x_axis(), o.x)
         * Rotation3::from_axis_angle(&Vector3::y_axis(), o.y)
         * Rotation3::from_axis_angle(&Vector3::z_axis(), o.z);
@@ -481,7 +493,7 @@ fn joint(n: Node) -> Result<Joint, OsimError> {
     })
 }
 
-fn path_point(n: Node, muscle: &str) -> Result<PathPoint, OsimError> {
+pub(crate) fn path_point(n: Node, muscle: &str) -> Result<PathPoint, OsimError> {
     let name = name_attr(n);
     let context = format!("path point {name} of muscle {muscle} (line {})", line(n));
     let body = last_segment(&socket(n, &["socket_parent_frame", "body"], &context)?).to_string();
