@@ -64,6 +64,7 @@ pub mod report;
 pub mod runner;
 pub mod safety;
 pub mod scalar;
+pub mod show;
 pub mod study;
 pub mod system;
 pub mod variability;

@@ -137,6 +137,16 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Print what a robot, model or experiment file holds: for a model each muscle's law,
+    /// constants, length at the reduced pose and whether it is slack or taut there; for a robot
+    /// the joints, leg lengths and stroke margins; for an experiment its actions, checkpoints and
+    /// checks, and its robot and muscles at the experiment's start pose.
+    ///
+    /// Exit code 0: shown; 2: invalid input.
+    Show {
+        /// The YAML file.
+        file: PathBuf,
+    },
     /// Check a robot, model, experiment, study or fracture-case file without running it.
     Validate {
         /// The YAML file.
@@ -168,6 +178,13 @@ fn main() -> ExitCode {
             variants,
         } => report(&experiment, &out, &variants),
         Command::Validate { file } => validate(&file),
+        Command::Show { file } => match reductio::show::show(&file) {
+            Ok(text) => {
+                print!("{text}");
+                EXIT_OK
+            }
+            Err(e) => report_error(&e),
+        },
         Command::Study(c) => commands_variability::run(c),
         Command::Plan { case, planner, out } => plan(&case, planner, out.as_deref()),
         Command::Bench {

@@ -476,3 +476,334 @@ fn a_failing_write_leaves_nothing_behind() {
     let left = files_under(&out);
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+/// `validate FILE` (relative to the fixture) after replacing `from` by `to` in it; the case must
+/// exit 2 with one `error:` line, returned.
+fn validate_edited(f: &Fixture, rel: &str, from: &str, to: &str) -> String {
+    f.replace(rel, from, to);
+    let (code, text) = reductio(f.dir.path(), &[os("validate"), os(rel)]);
+    assert_eq!(code, 2, "{rel}: {text}");
+    assert!(text.starts_with("error: "), "{text}");
+    text
+}
+
+/// No Rust type name, serde-saphyr option or enum representation reaches a message.
+fn assert_no_internals(text: &str) {
+    for leak in [
+        "DuplicateKeyPolicy",
+        "untagged",
+        "Spec",
+        "struct ",
+        "enum ",
+        "f64",
+        "configured policy",
+        "Options",
+    ] {
+        assert!(!text.contains(leak), "{leak:?} leaks into {text}");
+    }
+}
+
+#[test]
+fn arrays_of_the_wrong_length_name_the_field_line_and_expected_length() {
+    let cases = [
+        (
+            "models/hexapod-default.yaml",
+            "    - [0.0, 0.0, 0.025]",
+            "    - [0.0, 0.025]",
+            "models/hexapod-default.yaml:34:7: moving_body.inertia_kg_m2[2]:",
+        ),
+        (
+            "models/hexapod-default.yaml",
+            "com_mm: [-70, 0, 0]",
+            "com_mm: [-70, 0]",
+            "models/hexapod-default.yaml:28:3: moving_body.com_mm:",
+        ),
+        (
+            "models/femur-lower-middle-8.yaml",
+            "proximal_mm: [213.5300, -14.0600, -52.4179]",
+            "proximal_mm: [213.5300, -14.0600]",
+            "models/femur-lower-middle-8.yaml:15:5: muscles[0].proximal_mm:",
+        ),
+        (
+            "experiments/paper-table1.yaml",
+            "gravity_m_s2: [0, 0, -9.81]",
+            "gravity_m_s2: [0, -9.81]",
+            ": gravity_m_s2:",
+        ),
+        (
+            "experiments/paper-table1.yaml",
+            "axis: [0, 1, 0]",
+            "axis: [0, 1]",
+            ": actions[1].translate.axis:",
+        ),
+    ];
+    for (rel, from, to, located) in cases {
+        let f = Fixture::new();
+        let text = validate_edited(&f, rel, from, to);
+        assert!(text.contains(located), "want {located:?} in {text}");
+        assert!(
+            text.contains("expected a list of exactly 3 values, got 2"),
+            "{text}"
+        );
+        assert_no_internals(&text);
+    }
+}
+
+#[test]
+fn a_robot_with_both_generator_and_joints_says_choose_one_of() {
+    let f = Fixture::new();
+    let text = validate_edited(
+        &f,
+        "models/hexapod-default.yaml",
+        "  generator:\n",
+        "  joints: {base_mm: [], platform_mm: []}\n  generator:\n",
+    );
+    assert!(
+        text.contains(": geometry: choose one of `joints` or `generator`"),
+        "{text}"
+    );
+    assert_no_internals(&text);
+}
+
+#[test]
+fn nan_inside_a_list_names_the_field_and_index() {
+    let f = Fixture::new();
+    let text = validate_edited(
+        &f,
+        "models/femur-lower-middle-8.yaml",
+        "proximal_mm: [213.5300, -14.0600, -52.4179]",
+        "proximal_mm: [213.5300, .nan, -52.4179]",
+    );
+    assert!(
+        text.contains(
+            "femur-lower-middle-8.yaml:15:29: muscles[0].proximal_mm[1]: expected a finite number, got `.nan`"
+        ),
+        "{text}"
+    );
+    let f = Fixture::new();
+    let text = validate_edited(
+        &f,
+        "models/hexapod-default.yaml",
+        "    - [0.030, 0.0, 0.0]",
+        "    - [0.030, .inf, 0.0]",
+    );
+    assert!(
+        text.contains("moving_body.inertia_kg_m2[0][1]: expected a finite number"),
+        "{text}"
+    );
+}
+
+#[test]
+fn parser_internals_do_not_reach_the_messages() {
+    // A key given twice: serde-saphyr says "set DuplicateKeyPolicy in Options".
+    let f = Fixture::new();
+    let text = validate_edited(
+        &f,
+        "models/femur-lower-middle-8.yaml",
+        "  - name: \"bifemsh_r\"\n",
+        "  - name: \"bifemsh_r\"\n    name: \"x\"\n",
+    );
+    assert!(
+        text.contains("muscles[1].name: key `name` is given twice"),
+        "{text}"
+    );
+    assert_no_internals(&text);
+    // An excitation of the wrong shape: serde says "untagged enum ExcitationSpec".
+    let f = Fixture::new();
+    let text = validate_edited(
+        &f,
+        "models/femur-lower-middle-8.yaml",
+        "default_law: zajac-passive",
+        "default_law: {thelen2003-active: {excitation: {level: 1}}}",
+    );
+    assert!(
+        text.contains("default_law.thelen2003-active.excitation: expected an excitation"),
+        "{text}"
+    );
+    assert_no_internals(&text);
+    // A list where a number belongs, a mapping where a list belongs.
+    let f = Fixture::new();
+    let text = validate_edited(
+        &f,
+        "models/hexapod-default.yaml",
+        "mass_kg: 5.0",
+        "mass_kg: [5.0]",
+    );
+    assert!(
+        text.contains("moving_body.mass_kg: expected a single value"),
+        "{text}"
+    );
+    assert_no_internals(&text);
+    let f = Fixture::new();
+    let text = validate_edited(
+        &f,
+        "experiments/paper-table1.yaml",
+        "sample_rate_hz: 100",
+        "sample_rate_hz: fast",
+    );
+    assert!(
+        text.contains("sample_rate_hz: expected a number, got `fast`"),
+        "{text}"
+    );
+    assert_no_internals(&text);
+}
+
+#[test]
+fn duplicate_check_names_are_refused() {
+    let f = Fixture::new();
+    let text = std::fs::read_to_string(f.experiment()).expect("read");
+    let first = text
+        .split("- peak-leg-force: {name: \"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .expect("a peak-leg-force check")
+        .to_string();
+    let second = text
+        .split("- peak-leg-force: {name: \"")
+        .nth(2)
+        .and_then(|s| s.split('"').next())
+        .expect("a second peak-leg-force check")
+        .to_string();
+    let text = validate_edited(
+        &f,
+        "experiments/paper-table1.yaml",
+        &format!("{{name: \"{second}\""),
+        &format!("{{name: \"{first}\""),
+    );
+    assert!(
+        text.contains("checks[1].peak-leg-force.name: duplicate check name")
+            && text.contains("checks[0]"),
+        "{text}"
+    );
+}
+
+/// `reductio show FILE` in the fixture: (exit code, stdout and stderr).
+fn show(f: &Fixture, rel: &str) -> (i32, String) {
+    reductio(f.dir.path(), &[os("show"), os(rel)])
+}
+
+/// The numbers in `[x, y, z]` at the start of `s`.
+fn triple(s: &str) -> [f64; 3] {
+    let inner = s.trim_start().trim_start_matches('[');
+    let inner = &inner[..inner.find(']').expect("]")];
+    let v: Vec<f64> = inner
+        .split(',')
+        .map(|x| x.trim().parse().expect("number"))
+        .collect();
+    [v[0], v[1], v[2]]
+}
+
+#[test]
+fn show_a_model_gives_each_law_length_and_slack_or_taut() {
+    let f = Fixture::new();
+    // A tendon slack length longer than the path makes that muscle slack at the reduced pose.
+    f.replace(
+        "models/femur-lower-middle-8.yaml",
+        "tendon_slack_length_mm: 89.0000",
+        "tendon_slack_length_mm: 300.0000",
+    );
+    let (code, text) = show(&f, "models/femur-lower-middle-8.yaml");
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("at the reduced pose"), "{text}");
+    let row = |name: &str| -> Vec<String> {
+        text.lines()
+            .find(|l| l.trim_start().starts_with(&format!("{name} ")))
+            .unwrap_or_else(|| panic!("no row for {name}: {text}"))
+            .split_whitespace()
+            .map(str::to_string)
+            .collect()
+    };
+    // bifemlh_r: L_mt = |p - d| + fixed, from the model file's numbers.
+    let p: [f64; 3] = [213.53, -14.06, -52.4179];
+    let d = [-181.8207, 29.43, -31.7578];
+    let span = ((p[0] - d[0]) * (p[0] - d[0])
+        + (p[1] - d[1]) * (p[1] - d[1])
+        + (p[2] - d[2]) * (p[2] - d[2]))
+        .sqrt();
+    let r = row("bifemlh_r");
+    assert_eq!(r[1], "zajac-passive");
+    let l_mt: f64 = r[7].parse().expect("L_mt");
+    assert!(
+        (l_mt - (span + 21.9248)).abs() < 1e-3,
+        "{l_mt} vs {}",
+        span + 21.9248
+    );
+    assert_eq!(r[10], "taut", "{r:?}");
+    let short = row("bifemsh_r");
+    let l: f64 = short[7].parse().expect("L_mt");
+    assert!(l < 300.0, "{l}");
+    assert_eq!(short[9], "0.000");
+    assert_eq!(short[10], "slack", "{short:?}");
+}
+
+#[test]
+fn show_a_robot_gives_joints_leg_lengths_and_stroke_margins() {
+    let f = Fixture::new();
+    let (code, text) = show(&f, "models/hexapod-default.yaml");
+    assert_eq!(code, 0, "{text}");
+    let mut legs = 0;
+    for line in text.lines() {
+        let t = line.trim_start();
+        let Some(rest) = t.strip_prefix(|c: char| c.is_ascii_digit()) else {
+            continue;
+        };
+        if !rest.starts_with("  ") || !rest.contains('[') {
+            continue;
+        }
+        // leg, base [x, y, z], platform [x, y, z], length, above min, below max, in stroke.
+        let b = triple(rest);
+        let after_b = &rest[rest.find(']').expect("]") + 1..];
+        let a = triple(after_b);
+        let numbers: Vec<f64> = after_b[after_b.find(']').expect("]") + 1..]
+            .split_whitespace()
+            .filter_map(|x| x.parse().ok())
+            .collect();
+        let length = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        assert!((numbers[0] - length).abs() < 2e-3, "{line}");
+        assert!((numbers[1] - (numbers[0] - 130.0)).abs() < 2e-3, "{line}");
+        assert!((numbers[2] - (310.0 - numbers[0])).abs() < 2e-3, "{line}");
+        legs += 1;
+    }
+    assert_eq!(legs, 6, "{text}");
+    assert!(text.contains("smallest stroke margin"), "{text}");
+}
+
+#[test]
+fn show_an_experiment_gives_actions_checks_and_its_start_pose() {
+    let f = Fixture::new();
+    f.replace(
+        "experiments/paper-table1.yaml",
+        "translation_mm: [0, 0, 0]",
+        "translation_mm: [-5, 0, 0]",
+    );
+    let (code, text) = show(&f, "experiments/paper-table1.yaml");
+    assert_eq!(code, 0, "{text}");
+    for want in [
+        "actions:",
+        "stretch along the axis (-X)",
+        "20 mm",
+        "checks (6):",
+        "growth-order",
+        "[1] > [3] > [2, 4]",
+        "at the experiment's start pose",
+        "start pose: translation [-5.000, 0.000, 0.000] mm",
+    ] {
+        assert!(text.contains(want), "{want:?} not in {text}");
+    }
+    // Bad input: exit 2, the located error, nothing on stdout.
+    let text = validate_edited(
+        &f,
+        "experiments/paper-table1.yaml",
+        "sample_rate_hz: 100",
+        "sample_rate_hz: -1",
+    );
+    assert!(text.contains("sample_rate_hz"), "{text}");
+    let o = Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .current_dir(f.dir.path())
+        .args(["show", "experiments/paper-table1.yaml"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(o.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sample_rate_hz"));
+}

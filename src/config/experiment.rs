@@ -342,12 +342,26 @@ pub enum CheckSpec {
     MaxTrackingError(TrackingSpec),
 }
 
+impl CheckSpec {
+    /// The check's YAML key (`peak-leg-force`) and its `name`.
+    pub fn kind_and_name(&self) -> (&'static str, &Spanned<String>) {
+        match self {
+            CheckSpec::PeakLegForce(v) => ("peak-leg-force", &v.name),
+            CheckSpec::PeakMuscleForce(v) => ("peak-muscle-force", &v.name),
+            CheckSpec::DominantMuscle(d) => ("dominant-muscle", &d.name),
+            CheckSpec::GrowthOrder(g) => ("growth-order", &g.name),
+            CheckSpec::InverseConsistency(v) => ("inverse-consistency", &v.name),
+            CheckSpec::MaxTrackingError(v) => ("max-tracking-error", &v.name),
+        }
+    }
+}
+
 /// Forward against inverse leg forces.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConsistencySpec {
     /// Name.
-    pub name: String,
+    pub name: Spanned<String>,
     /// Largest admissible relative difference, > 0.
     pub rel_tol: Spanned<f64>,
 }
@@ -357,7 +371,7 @@ pub struct ConsistencySpec {
 #[serde(deny_unknown_fields)]
 pub struct TrackingSpec {
     /// Name.
-    pub name: String,
+    pub name: Spanned<String>,
     /// Largest admissible position error (mm), > 0.
     pub max_mm: Spanned<f64>,
 }
@@ -367,7 +381,7 @@ pub struct TrackingSpec {
 #[serde(deny_unknown_fields)]
 pub struct ValueCheckSpec {
     /// Name.
-    pub name: String,
+    pub name: Spanned<String>,
     /// Checkpoint name.
     pub at: Spanned<String>,
     /// Target value (N).
@@ -384,7 +398,7 @@ pub struct ValueCheckSpec {
 #[serde(deny_unknown_fields)]
 pub struct DominantSpec {
     /// Name.
-    pub name: String,
+    pub name: Spanned<String>,
     /// 1-based action indices.
     pub actions: Spanned<Vec<usize>>,
     /// Expected muscle.
@@ -396,7 +410,7 @@ pub struct DominantSpec {
 #[serde(deny_unknown_fields)]
 pub struct GrowthSpec {
     /// Name.
-    pub name: String,
+    pub name: Spanned<String>,
     /// E.g. `[[1], [3], [2, 4]]`: action 1 fastest, then 3, then 2 and 4 (in either order).
     pub order: Spanned<Vec<Vec<usize>>>,
 }
@@ -948,6 +962,22 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     let mut checks = Vec::new();
     for (i, check) in file.checks.iter().enumerate() {
         let f = |kind: &str, key: &str| format!("checks[{i}].{kind}.{key}");
+        // Calibration targets and the outputs name checks: a name may be used once.
+        let (kind, name) = check.kind_and_name();
+        if let Some(j) = file.checks[..i]
+            .iter()
+            .position(|o| o.kind_and_name().1.value == name.value)
+        {
+            return Err(c.error_at(
+                &f(kind, "name"),
+                name,
+                format!(
+                    "duplicate check name {:?} (also checks[{j}]): calibration targets and \
+                     summary.json refer to checks by name, so each name must be unique",
+                    name.value
+                ),
+            ));
+        }
         checks.push(match check {
             CheckSpec::PeakLegForce(v) | CheckSpec::PeakMuscleForce(v) => {
                 let kind = if matches!(check, CheckSpec::PeakLegForce(_)) {
@@ -970,14 +1000,14 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                             ));
                         }
                         Check::PeakLegForce {
-                            name: v.name.clone(),
+                            name: v.name.value.clone(),
                             checkpoint,
                             target_n,
                             rel_tol,
                         }
                     }
                     _ => Check::PeakMuscleForce {
-                        name: v.name.clone(),
+                        name: v.name.value.clone(),
                         checkpoint,
                         target_n,
                         rel_tol,
@@ -990,7 +1020,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                 }
             }
             CheckSpec::DominantMuscle(d) => Check::DominantMuscle {
-                name: d.name.clone(),
+                name: d.name.value.clone(),
                 actions: action_list(&f("dominant-muscle", "actions"), &d.actions)?,
                 muscle: find_muscle(&f("dominant-muscle", "muscle"), &d.muscle)?,
             },
@@ -1002,7 +1032,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     ));
                 }
                 Check::InverseConsistency {
-                    name: v.name.clone(),
+                    name: v.name.value.clone(),
                     rel_tol: c.bounded(
                         &f("inverse-consistency", "rel_tol"),
                         &v.rel_tol,
@@ -1020,7 +1050,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     ));
                 }
                 Check::MaxTrackingError {
-                    name: v.name.clone(),
+                    name: v.name.value.clone(),
                     max_m: c.bounded(
                         &f("max-tracking-error", "max_mm"),
                         &v.max_mm,
@@ -1037,7 +1067,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     order.push(action_list(&f("growth-order", "order"), &spanned)?);
                 }
                 Check::GrowthOrder {
-                    name: g.name.clone(),
+                    name: g.name.value.clone(),
                     order,
                 }
             }

@@ -15,6 +15,7 @@ pub mod experiment;
 pub mod model;
 pub mod robot;
 pub mod wrap;
+pub mod yaml_errors;
 
 use crate::error::{InputError, SourceLocation};
 use serde::de::DeserializeOwned;
@@ -63,15 +64,30 @@ pub fn parse_yaml<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T, Inp
             (Some(_), Some(i)) if first[..i].contains("column") => first[i + 2..].to_string(),
             _ => first.to_string(),
         };
-        let field = location
-            .as_ref()
-            .and_then(|l| key_before(text, l))
+        let node = location.as_ref().and_then(|l| {
+            yaml_errors::field_at(
+                text,
+                usize::try_from(l.line).ok()?,
+                usize::try_from(l.column).ok()?,
+            )
+        });
+        let reworded = yaml_errors::reword(&message, node.as_ref());
+        let field = node
+            .map(|n| {
+                if yaml_errors::is_two_alternatives(&message) {
+                    n.parent_path().to_string()
+                } else {
+                    n.path
+                }
+            })
+            .filter(|p| !p.is_empty())
+            .or_else(|| location.as_ref().and_then(|l| key_before(text, l)))
             .unwrap_or_default();
         InputError {
             file: path.to_path_buf(),
             field,
             location,
-            message,
+            message: reworded,
         }
     })
 }
