@@ -560,15 +560,14 @@ fn validate(path: &Path) -> i32 {
             )
         })
     } else if keys.contains_key("geometry") {
-        config::robot::load_robot(path)
-            .map(|r| {
-                format!(
-                    "robot '{}': {} legs, moving mass {} kg",
-                    r.name,
-                    r.actuator_count(),
-                    r.body.mass
-                )
-            })
+        config::robot::load_robot(path).map(|r| {
+            format!(
+                "robot '{}': {} legs, moving mass {} kg",
+                r.name,
+                r.actuator_count(),
+                r.body.mass
+            )
+        })
     } else if keys.contains_key("muscles") {
         config::model::load_model(path)
             .map(|m| format!("model '{}': {} muscles", m.name, m.muscles.len()))

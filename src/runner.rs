@@ -8,9 +8,9 @@ use crate::forward::ForwardProblem;
 use crate::mechanics::inverse::{Mechanism, PoseFault};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
-use crate::schema::ActionKind;
 use crate::path::{Motion, Sample};
 use crate::safety::{LimitInputs, LimitKind, SafetyEvent, SafetyLimits};
+use crate::schema::ActionKind;
 use nalgebra::{Vector3, Vector6};
 use serde::Serialize;
 

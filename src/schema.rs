@@ -274,9 +274,12 @@ impl From<ReadError> for InputError {
         let at = |line: u64| Some(SourceLocation { line, column: 1 });
         let (file, field, location, message) = match e {
             ReadError::MissingFile { path } => (path, String::new(), None, "file not found".into()),
-            ReadError::Io { path, source } => {
-                (path, String::new(), None, format!("cannot read the file: {source}"))
-            }
+            ReadError::Io { path, source } => (
+                path,
+                String::new(),
+                None,
+                format!("cannot read the file: {source}"),
+            ),
             ReadError::Csv { path, line, source } => {
                 (path, String::new(), line.and_then(at), source.to_string())
             }
@@ -294,13 +297,23 @@ impl From<ReadError> for InputError {
                 column,
                 value,
                 expected,
-            } => (path, column, at(line), format!("expected {expected}, found {value:?}")),
+            } => (
+                path,
+                column,
+                at(line),
+                format!("expected {expected}, found {value:?}"),
+            ),
             ReadError::NonFinite {
                 path,
                 line,
                 column,
                 value,
-            } => (path, column, at(line), format!("non-finite value {value:?}")),
+            } => (
+                path,
+                column,
+                at(line),
+                format!("non-finite value {value:?}"),
+            ),
         };
         InputError {
             file,
@@ -472,7 +485,8 @@ mod tests {
         assert_eq!(header.len(), 11 + 2 * 6 + 1 + 3 * 2);
         assert_eq!(header[11], "leg1_length_mm");
         assert_eq!(header[22], "leg6_force_n");
-        assert_eq!(header[24], "a_fibre_length_mm");
+        assert_eq!(header[23], "jacobian_condition");
+        assert_eq!(header[25], "a_fibre_length_mm");
         assert_eq!(Schema::from_header(&header), schema);
         // The count comes from the header, not a constant.
         let three = Schema::new(3, vec![]);
@@ -481,7 +495,14 @@ mod tests {
 
     #[test]
     fn numbers_round_trip_exactly() {
-        for v in [0.1 + 0.2, -1.0 / 3.0, 1e-300, 6.02e23, -0.0, 1234.5678901234567] {
+        for v in [
+            0.1 + 0.2,
+            -1.0 / 3.0,
+            1e-300,
+            6.02e23,
+            -0.0,
+            1234.5678901234567,
+        ] {
             let back: f64 = number(v).parse().expect("parses");
             assert_eq!(back.to_bits(), v.to_bits(), "{v}");
         }

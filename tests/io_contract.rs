@@ -667,7 +667,9 @@ fn parser_internals_do_not_reach_the_messages() {
         "default_law: {thelen2003-active: {excitation: {level: 1}}}",
     );
     assert!(
-        text.contains("default_law.thelen2003-active.excitation: expected an excitation"),
+        text.contains(
+            "default_law.thelen2003-active.excitation: expected a number (an excitation: a number"
+        ),
         "{text}"
     );
     assert_no_internals(&text);

@@ -379,10 +379,7 @@ fn many_series_wrap_the_legend_on_a_panel_grid() {
 #[test]
 fn the_leg_count_comes_from_the_header() {
     let dir = scratch("three-legs");
-    let csv = write_csv(
-        &dir,
-        &synthetic_csv_with_legs(&[("translate", 5.0)], 30, 3),
-    );
+    let csv = write_csv(&dir, &synthetic_csv_with_legs(&[("translate", 5.0)], 30, 3));
     write_paper_figures(&csv, &dir, &FigureOptions::default()).expect("figures");
     let fig4 = fs::read_to_string(dir.join("fig4.svg")).expect("read");
     assert!(fig4.contains("Rod 3") && !fig4.contains("Rod 4"));
@@ -403,7 +400,12 @@ fn any_columns_plot_against_each_other() {
     assert_eq!(written, [dir.join("forces.svg"), dir.join("forces.png")]);
     assert_eq!(png_size(&written[1]), (1200, 800));
     let svg = fs::read_to_string(&written[0]).expect("read");
-    for text in ["leg1_force_n", "vasint_r_force_n", "time_s (s)", "Value (N)"] {
+    for text in [
+        "leg1_force_n",
+        "vasint_r_force_n",
+        "time_s (s)",
+        "Value (N)",
+    ] {
         assert!(svg.contains(text), "lacks {text:?}");
     }
 
@@ -430,7 +432,8 @@ fn any_columns_plot_against_each_other() {
     let err = plot_columns(&csv, &spec, &dir.join("none")).expect_err("unknown column");
     let text = err.to_string();
     assert!(
-        text.contains("no column `leg7_force_n`") && text.contains("leg6_force_n, jacobian_condition"),
+        text.contains("no column `leg7_force_n`")
+            && text.contains("leg6_force_n, jacobian_condition"),
         "{text}"
     );
     assert!(!dir.join("none.svg").exists());

@@ -1075,7 +1075,13 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     }
 
     let forward = match (&file.analysis, &file.forward) {
-        (Analysis::Forward, Some(spec)) => Some(resolve_forward(&c, path, spec, duration, robot.actuator_count())?),
+        (Analysis::Forward, Some(spec)) => Some(resolve_forward(
+            &c,
+            path,
+            spec,
+            duration,
+            robot.actuator_count(),
+        )?),
         (Analysis::Forward, None) => {
             return Err(c.error(
                 "forward",

@@ -32,8 +32,8 @@ use crate::muscle::excitation::Excitation;
 use crate::muscle::registry::{self, LawEntry};
 use crate::muscle::{MuscleLaw, MuscleParameters};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use serde_saphyr::Spanned;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The model file as written.
@@ -314,7 +314,11 @@ pub fn resolve_law(
         };
         values.push(c.parameter(&field(info.key), &number, info)?);
     }
-    let excitation = match spec.parameters.get(EXCITATION).filter(|_| law.takes_excitation) {
+    let excitation = match spec
+        .parameters
+        .get(EXCITATION)
+        .filter(|_| law.takes_excitation)
+    {
         None => Excitation::default(),
         Some(e) => {
             let f = field(EXCITATION);

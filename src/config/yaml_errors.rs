@@ -176,6 +176,10 @@ const UNTAGGED: &[(&str, &str)] = &[
         "expected an excitation: a number in [0, 1] or a list of [t_s, e] points",
     ),
     ("MusclesSpec", "expected `all` or a list of muscle names"),
+    (
+        "ParameterSpec",
+        "expected a number (an excitation: a number in [0, 1] or a list of [t_s, e] points)",
+    ),
 ];
 
 /// A parser message in the user's terms: what was expected, what was found, with no Rust type

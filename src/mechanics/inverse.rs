@@ -171,12 +171,16 @@ impl Mechanism {
             offset += n;
             let x_re: PerState = x.iter().map(|v| v.re()).collect();
             let out = muscle.law.evaluate(&input, &x_re);
-            let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> =
-                smallvec::smallvec![
-                    (out.d_tension_d_length, state.length),
-                    (out.d_tension_d_speed, state.speed),
-                ];
-            partials.extend(out.d_tension_d_states.iter().copied().zip(x.iter().copied()));
+            let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> = smallvec::smallvec![
+                (out.d_tension_d_length, state.length),
+                (out.d_tension_d_speed, state.speed),
+            ];
+            partials.extend(
+                out.d_tension_d_states
+                    .iter()
+                    .copied()
+                    .zip(x.iter().copied()),
+            );
             let tension = T::chain(out.tension, &partials);
             wrench += state.unit_wrench() * tension;
             paths.push(state);

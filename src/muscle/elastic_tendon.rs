@@ -34,8 +34,8 @@
 
 use super::curves::{Curve, Thelen2003TendonCurve, ZajacPassiveCurve, ZAJAC_CLAMP};
 use super::equilibrium::find_root;
-use super::zajac::passive_energy;
 use super::registry::LawEntry;
+use super::zajac::passive_energy;
 use super::{
     check_input, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo,
     StateInfo, StateJacobian, StateKind,

@@ -18,8 +18,8 @@
 //! still >= 0). The Kelvin-Voigt element is the classic viscoelastic solid (Fung 1993,
 //! *Biomechanics*, ch. 7); the passive spring is Zajac's (Zajac 1989). No states.
 
-use super::zajac::ZajacPassive;
 use super::registry::LawEntry;
+use super::zajac::ZajacPassive;
 use super::{MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo, PerState};
 
 /// The damping coefficient `c`: key `damping_n_s_per_m`, N s/m, default 100, bounds [0, 1e5].

@@ -91,7 +91,12 @@ mod tests {
                 .find(|l| l.starts_with(&format!("//! | `{}` |", entry.name)))
                 .unwrap_or_else(|| panic!("no table row for {}", entry.name));
             for p in entry.parameters {
-                assert!(row.contains(p.key), "{}: {} undocumented", entry.name, p.key);
+                assert!(
+                    row.contains(p.key),
+                    "{}: {} undocumented",
+                    entry.name,
+                    p.key
+                );
             }
         }
     }

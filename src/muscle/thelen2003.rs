@@ -33,8 +33,8 @@
 use super::curves::{
     Curve, DeGroote2016ForceVelocity, Thelen2003ActiveForceLength, ZajacPassiveCurve,
 };
-use super::zajac::ZajacPassive;
 use super::registry::LawEntry;
+use super::zajac::ZajacPassive;
 use super::{
     check_input, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo,
     StateInfo, StateJacobian, StateKind,

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use super::chart::{line_chart, ChartSpec, Markers, Panel, Series};
 use super::timeseries::{read_timeseries, Action, Timeseries};
-use crate::schema::ActionKind;
 use super::PlotError;
+use crate::schema::ActionKind;
 
 /// Labels and names for [`write_paper_figures`].
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -63,7 +63,11 @@ pub(crate) fn read_timeseries(path: &Path) -> Result<Timeseries, PlotError> {
             Some(ActionKind::Translate) => ActionKind::Translate,
             Some(ActionKind::Rotate) => ActionKind::Rotate,
             Some(ActionKind::Move) => continue,
-            None => return Err(table.bad(row, kind_col, "`translate`, `rotate` or `move`").into()),
+            None => {
+                return Err(table
+                    .bad(row, kind_col, "`translate`, `rotate` or `move`")
+                    .into())
+            }
         };
         let progress = table.number(
             row,
@@ -81,7 +85,11 @@ pub(crate) fn read_timeseries(path: &Path) -> Result<Timeseries, PlotError> {
         });
         if action.kind != kind {
             return Err(table
-                .bad(row, kind_col, "the same kind as the first row of this action")
+                .bad(
+                    row,
+                    kind_col,
+                    "the same kind as the first row of this action",
+                )
                 .into());
         }
         action.progress.push(progress);

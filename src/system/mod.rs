@@ -358,8 +358,10 @@ impl ForwardSystem<'_> {
             mu.law.state_residuals(&input, &x_re, &mut g);
             let jac = mu.law.state_jacobian(&input, &x_re);
             for i in 0..n {
-                let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> =
-                    smallvec::smallvec![(jac.d_length[i], path.length), (jac.d_speed[i], path.speed)];
+                let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> = smallvec::smallvec![
+                    (jac.d_length[i], path.length),
+                    (jac.d_speed[i], path.speed)
+                ];
                 partials.extend(jac.d_states[i].iter().copied().zip(xk.iter().copied()));
                 f[MUSCLE_STATE + offset + i] = T::chain(g[i], &partials);
             }
