@@ -28,11 +28,48 @@
 use crate::mechanics::pose::Pose;
 use nalgebra::{Matrix3, Vector3};
 
-/// A convex fragment end: its vertices in its own frame (m).
+/// A convex fragment end: the hull of two regular `sides`-gons, one on the fracture plane and
+/// one on the far cut, in its own frame (m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FragmentEnd {
-    /// Hull vertices (m), in the fragment's frame (B for the proximal, A for the distal end).
+    /// Hull vertices (m), in the fragment's frame (B for the proximal, A for the distal end):
+    /// `vertices[2k]` on the fracture plane and `vertices[2k + 1]` on the far cut, both at the
+    /// polygon angle `φ_k = 2π (k + ½) / sides`.
     pub vertices: Vec<Vector3<f64>>,
+    /// Sides of each polygon.
+    sides: usize,
+    /// Unit normal of the fracture plane.
+    plane_normal: Vector3<f64>,
+}
+
+impl FragmentEnd {
+    /// The index of the vertex with the largest `v · l` (the first such index, as a scan over
+    /// [`Self::vertices`] would find).
+    ///
+    /// On the far polygon `v · l = x ℓ_x + ρ (cos φ ℓ_y + sin φ ℓ_z)` is largest at the polygon
+    /// angle nearest `atan2(ℓ_z, ℓ_y)`. On the fracture plane `x = -(n_y y + n_z z) / n_x`, so
+    /// `v · l = y (ℓ_y - ℓ_x n_y / n_x) + z (ℓ_z - ℓ_x n_z / n_x)`, largest at the angle nearest
+    /// that direction's. The three vertices about each nearest angle are compared exactly, so the
+    /// query costs six dot products instead of `2 · sides`.
+    fn support_index(&self, l: &Vector3<f64>) -> usize {
+        let n = self.sides as i64;
+        let step = std::f64::consts::TAU / self.sides as f64;
+        let nearest = |ey: f64, ez: f64| (ez.atan2(ey) / step - 0.5).round() as i64;
+        let nrm = &self.plane_normal;
+        let on_plane = nearest(l.y - l.x * nrm.y / nrm.x, l.z - l.x * nrm.z / nrm.x);
+        let far = nearest(l.y, l.z);
+        let candidates = (-1..=1)
+            .map(|o| 2 * (on_plane + o).rem_euclid(n) as usize)
+            .chain((-1..=1).map(|o| 2 * (far + o).rem_euclid(n) as usize + 1));
+        let mut best = (usize::MAX, f64::NEG_INFINITY);
+        for i in candidates {
+            let dot = self.vertices[i].dot(l);
+            if dot > best.1 || (dot == best.1 && i < best.0) {
+                best = (i, dot);
+            }
+        }
+        best.0
+    }
 }
 
 /// The shape of both fragment ends.
@@ -78,8 +115,16 @@ impl FractureGeometry {
             radius,
             end_length,
             plane_normal: n,
-            proximal: FragmentEnd { vertices: proximal },
-            distal: FragmentEnd { vertices: distal },
+            proximal: FragmentEnd {
+                vertices: proximal,
+                sides,
+                plane_normal: n,
+            },
+            distal: FragmentEnd {
+                vertices: distal,
+                sides,
+                plane_normal: n,
+            },
         }
     }
 
@@ -153,74 +198,106 @@ fn support(
     d: &Vector3<f64>,
 ) -> Vector3<f64> {
     let local = rot.transpose() * d;
-    let mut best = &body.vertices[0];
-    let mut best_dot = best.dot(&local);
-    for v in &body.vertices[1..] {
-        let dot = v.dot(&local);
-        if dot > best_dot {
-            best_dot = dot;
-            best = v;
-        }
-    }
-    pos + rot * best
+    pos + rot * body.vertices[body.support_index(&local)]
 }
 
-/// The point of the simplex `points` (1 to 4 points) closest to the origin, and the indices of
-/// the points whose face contains it (the reduced simplex).
-fn closest_on_simplex(points: &[Vector3<f64>]) -> (Vector3<f64>, Vec<usize>) {
-    let n = points.len();
-    let mut best: Option<(f64, Vector3<f64>, Vec<usize>)> = None;
-    for mask in 1u32..(1 << n) {
-        let idx: Vec<usize> = (0..n).filter(|i| mask & (1 << i) != 0).collect();
-        let Some((x, lambda)) = affine_closest(points, &idx) else {
+/// A simplex of the GJK iteration: 1 to 4 points of the Minkowski difference, kept on the
+/// stack (the query runs millions of times per plan).
+#[derive(Debug, Clone, Copy)]
+struct Simplex {
+    points: [Vector3<f64>; 4],
+    len: usize,
+}
+
+impl Simplex {
+    fn point(p: Vector3<f64>) -> Self {
+        Simplex {
+            points: [p; 4],
+            len: 1,
+        }
+    }
+
+    fn push(&mut self, p: Vector3<f64>) {
+        self.points[self.len] = p;
+        self.len += 1;
+    }
+
+    fn contains(&self, w: &Vector3<f64>) -> bool {
+        self.points[..self.len]
+            .iter()
+            .any(|p| (p - w).norm_squared() < 1e-26)
+    }
+}
+
+/// The point of `simplex` closest to the origin, and the sub-simplex of the points whose face
+/// contains it. Only the faces that contain the newest point (the last) are tried, at most 8
+/// for a tetrahedron: the rest of the simplex is the previous one, whose closest point `v`
+/// the newest point `w` improves on (`v · w < |v|²`), so the new closest point lies on a face
+/// with `w`; when it does not improve, [`convex_distance`] stops at `v` either way.
+fn closest_on_simplex(simplex: &Simplex) -> (Vector3<f64>, Simplex) {
+    let n = simplex.len;
+    let newest = 1u32 << (n - 1);
+    let mut best: Option<(f64, Vector3<f64>, Simplex)> = None;
+    for mask in (1u32..(1 << n)).filter(|m| m & newest != 0) {
+        let mut face = Simplex::point(simplex.points[0]);
+        face.len = 0;
+        for i in (0..n).filter(|i| mask & (1 << i) != 0) {
+            face.push(simplex.points[i]);
+        }
+        let Some((x, all_positive)) = affine_closest(&face) else {
             continue;
         };
-        if lambda.iter().any(|&l| l <= 0.0) && idx.len() > 1 {
+        if !all_positive && face.len > 1 {
             continue;
         }
         let d2 = x.norm_squared();
         if best.as_ref().is_none_or(|(b, _, _)| d2 < *b) {
-            best = Some((d2, x, idx));
+            best = Some((d2, x, face));
         }
     }
     match best {
-        Some((_, x, idx)) => (x, idx),
+        Some((_, x, face)) => (x, face),
         // Unreachable: every single point is a valid face.
-        None => (points[0], vec![0]),
+        None => (simplex.points[0], Simplex::point(simplex.points[0])),
     }
 }
 
-/// Closest point to the origin on the affine hull of `points[idx]`, with its barycentric
-/// coordinates; `None` if the points are affinely dependent.
-fn affine_closest(points: &[Vector3<f64>], idx: &[usize]) -> Option<(Vector3<f64>, Vec<f64>)> {
-    let p0 = points[idx[0]];
-    let m = idx.len() - 1;
-    if m == 0 {
-        return Some((p0, vec![1.0]));
+/// Closest point to the origin on the affine hull of `face`, and whether its barycentric
+/// coordinates are all positive (the point lies inside the face); `None` if the points are
+/// affinely dependent. The Gram system `G μ = -Dᵀ p0` (`D` the edges from `p0`) is solved in a
+/// fixed-size matrix of its own order.
+fn affine_closest(face: &Simplex) -> Option<(Vector3<f64>, bool)> {
+    let p0 = face.points[0];
+    let m = face.len - 1;
+    let d = [
+        face.points[1] - p0,
+        face.points[2] - p0,
+        face.points[3] - p0,
+    ];
+    macro_rules! solve {
+        ($order:literal) => {{
+            let g = nalgebra::SMatrix::<f64, $order, $order>::from_fn(|i, j| d[i].dot(&d[j]));
+            let rhs = nalgebra::SVector::<f64, $order>::from_fn(|i, _| -d[i].dot(&p0));
+            let scale = (0..$order).map(|i| g[(i, i)]).fold(0.0, f64::max);
+            let det = g.determinant();
+            if det.is_nan() || det.abs() <= 1e-12 * scale.powi($order) {
+                return None;
+            }
+            let mu = g.lu().solve(&rhs)?;
+            let mut x = p0;
+            for i in 0..$order {
+                x += d[i] * mu[i];
+            }
+            let all_positive = 1.0 - mu.sum() > 0.0 && mu.iter().all(|&l| l > 0.0);
+            Some((x, all_positive))
+        }};
     }
-    let d: Vec<Vector3<f64>> = idx[1..].iter().map(|&i| points[i] - p0).collect();
-    // Gram system G μ = -Dᵀ p0.
-    let mut g = nalgebra::DMatrix::<f64>::zeros(m, m);
-    let mut rhs = nalgebra::DVector::<f64>::zeros(m);
-    for i in 0..m {
-        for j in 0..m {
-            g[(i, j)] = d[i].dot(&d[j]);
-        }
-        rhs[i] = -d[i].dot(&p0);
+    match m {
+        0 => Some((p0, true)),
+        1 => solve!(1),
+        2 => solve!(2),
+        _ => solve!(3),
     }
-    let scale = (0..m).map(|i| g[(i, i)]).fold(0.0, f64::max);
-    let det = g.determinant();
-    if det.is_nan() || det.abs() <= 1e-12 * scale.powi(m as i32) {
-        return None;
-    }
-    let mu = g.lu().solve(&rhs)?;
-    let mut x = p0;
-    for (i, di) in d.iter().enumerate() {
-        x += di * mu[i];
-    }
-    let mut lambda = vec![1.0 - mu.sum()];
-    lambda.extend(mu.iter());
-    Some((x, lambda))
 }
 
 /// Distance (m) between two convex bodies (vertex sets placed at `rot_a`, `pos_a` and `rot_b`,
@@ -234,8 +311,8 @@ pub fn convex_distance(
     pos_b: &Vector3<f64>,
 ) -> f64 {
     let minkowski = |d: &Vector3<f64>| support(a, rot_a, pos_a, d) - support(b, rot_b, pos_b, &-d);
-    let mut simplex = vec![minkowski(&(pos_b - pos_a + Vector3::new(1e-9, 0.0, 0.0)))];
-    let mut v = simplex[0];
+    let mut simplex = Simplex::point(minkowski(&(pos_b - pos_a + Vector3::new(1e-9, 0.0, 0.0))));
+    let mut v = simplex.points[0];
     for _ in 0..100 {
         let v2 = v.norm_squared();
         if v2 < 1e-24 {
@@ -243,15 +320,15 @@ pub fn convex_distance(
         }
         let w = minkowski(&-v);
         // Progress test: the support point along -v gets no closer than |v| (to 1e-12 relative).
-        if v2 - v.dot(&w) <= 1e-12 * v2 || simplex.iter().any(|p| (p - w).norm_squared() < 1e-26) {
+        if v2 - v.dot(&w) <= 1e-12 * v2 || simplex.contains(&w) {
             return v2.sqrt();
         }
         simplex.push(w);
         let (closest, kept) = closest_on_simplex(&simplex);
-        if kept.len() == 4 {
+        if kept.len == 4 {
             return 0.0;
         }
-        simplex = kept.iter().map(|&i| simplex[i]).collect();
+        simplex = kept;
         if closest.norm_squared() >= v2 {
             // No progress (numerical limit): v is the answer.
             return v2.sqrt();
@@ -324,6 +401,31 @@ mod tests {
         assert!((d - (0.035 - 2.0 * R)).abs() < 1e-10, "{d}");
         // Lowered to 20 mm: the shafts interpenetrate.
         assert_eq!(g.clearance(&pose(0.020, 0.030, 0.020, rot)), 0.0);
+    }
+
+    #[test]
+    fn support_index_equals_a_scan_of_every_vertex() {
+        let g = FractureGeometry::new(R, L, 60f64.to_radians(), 0.7, 64);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for end in [&g.proximal, &g.distal] {
+            for _ in 0..2000 {
+                let l = Vector3::new(uniform(), uniform(), uniform());
+                let scan = (0..end.vertices.len()).fold(0, |b, i| {
+                    if end.vertices[i].dot(&l) > end.vertices[b].dot(&l) {
+                        i
+                    } else {
+                        b
+                    }
+                });
+                assert_eq!(end.support_index(&l), scan, "{l:?}");
+            }
+        }
     }
 
     #[test]
