@@ -4,7 +4,10 @@
 # reproduction (experiments/paper-table1.yaml) and every variant side by side. The committed
 # paper/ is this script's output byte for byte (.ci/run checks that git stays clean).
 # `reductio report` exits 0 when it wrote the report, whatever the checks say. Last, the global
-# sensitivity of the peak forces (paper/sensitivity/, 4096 patients, about 30 s on 2 cores).
+# sensitivity of the peak forces (paper/sensitivity/, 4096 patients, about 30 s on 2 cores),
+# and the planning benchmark (paper/planning/, every planner on every case, a few minutes on 2
+# cores). `reductio plan` exits 1 there, documented: the clinical baseline breaks the traction
+# limit in 9 of the 10 cases; any other code stops the script.
 set -eu
 R=${REDUCTIO:-target/release/reductio}
 F=${FEASIBILITY_MAP:-target/release/examples/feasibility_map}
@@ -21,3 +24,4 @@ $R report experiments/paper-table1.yaml --out paper \
   --variant experiments/paper-table1-gait2392-arm-identified.yaml \
   --variant experiments/paper-table1-gait2392.yaml
 $R sobol experiments/studies/paper-table1-sensitivity.yaml --samples 512 --out paper/sensitivity
+$R plan experiments/planning/case-*.yaml --out paper/planning >/dev/null || [ $? -eq 1 ]

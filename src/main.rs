@@ -124,16 +124,22 @@ enum Command {
     /// Plan reduction paths for a fracture case; write the planned experiments (inverse and
     /// forward), comparison.md, plan.json and figures of force and clearance along each path.
     ///
+    /// With several cases (a benchmark), each case goes to <out>/<case name>/ and <out> gets
+    /// planning.md (every case and planner, and the reduction of the peak muscle force against
+    /// the clinical baseline: mean and worst case) and a figure; the cases run in parallel.
+    /// Planning times are printed, never written, so the files are reproducible byte for byte.
+    ///
     /// Every planned path is replayed (`reductio run`, inverse dynamics) and every constraint is
     /// re-checked on the replay. Exit code 0: every planner found a path that held every
-    /// constraint; 1: not; 2: invalid input; 3: numerical failure.
+    /// constraint (on every case); 1: not; 2: invalid input; 3: numerical failure.
     Plan {
-        /// The fracture case YAML file.
-        case: PathBuf,
+        /// The fracture case YAML file(s).
+        #[arg(required = true)]
+        cases: Vec<PathBuf>,
         /// Which planner.
         #[arg(long, value_enum, default_value = "all")]
         planner: PlannerChoice,
-        /// Output directory (default: out/<case name>).
+        /// Output directory (default: out/<case name>, or out/planning for several cases).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -169,7 +175,11 @@ fn main() -> ExitCode {
         } => report(&experiment, &out, &variants),
         Command::Validate { file } => validate(&file),
         Command::Study(c) => commands_variability::run(c),
-        Command::Plan { case, planner, out } => plan(&case, planner, out.as_deref()),
+        Command::Plan {
+            cases,
+            planner,
+            out,
+        } => plan(&cases, planner, out.as_deref()),
         Command::Bench {
             experiment,
             out,
@@ -281,32 +291,81 @@ fn report_error(e: &Error) -> i32 {
     e.exit_code()
 }
 
-fn plan(path: &Path, choice: PlannerChoice, out: Option<&Path>) -> i32 {
-    use reductio::planning::{case::load_case, plan_case, PlannerKind};
-    let case = match load_case(path) {
-        Ok(c) => c,
-        Err(e) => return report_error(&Error::Input(e)),
-    };
+fn plan(paths: &[PathBuf], choice: PlannerChoice, out: Option<&Path>) -> i32 {
+    use reductio::planning::{benchmark, case::load_case, plan_case, PlannerKind};
+    let mut cases = Vec::with_capacity(paths.len());
+    for path in paths {
+        match load_case(path) {
+            Ok(c) => cases.push(c),
+            Err(e) => return report_error(&Error::Input(e)),
+        }
+    }
     let planners: Vec<PlannerKind> = match choice {
         PlannerChoice::Baseline => vec![PlannerKind::Baseline],
         PlannerChoice::Astar => vec![PlannerKind::Astar],
         PlannerChoice::Optimize => vec![PlannerKind::Optimize],
         PlannerChoice::All => PlannerKind::ALL.to_vec(),
     };
-    let out = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    let bar = reductio::progress::progress_bar(planners.len(), "planning");
-    let result = plan_case(&case, &planners, &out, |done, _, what| {
-        bar.set_position(done as u64);
-        bar.set_message(format!("planning: {what}"));
-    });
+    if let [case] = cases.as_slice() {
+        let out = out
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
+        let bar = reductio::progress::progress_bar(planners.len(), "planning");
+        let result = plan_case(case, &planners, &out, |done, _, what| {
+            bar.set_position(done as u64);
+            bar.set_message(format!("planning: {what}"));
+        });
+        bar.finish_and_clear();
+        return match result {
+            Ok(report) => {
+                print!("{}", reductio::planning::comparison_table(&report, true));
+                println!("wrote {}", out.display());
+                if report.all_held() {
+                    EXIT_OK
+                } else {
+                    EXIT_CHECK_FAILED
+                }
+            }
+            Err(e) => report_error(&e),
+        };
+    }
+    let out = out.map_or_else(|| PathBuf::from("out/planning"), Path::to_path_buf);
+    let command = format!(
+        "reductio plan {}{} --out {}",
+        paths
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
+        match choice {
+            PlannerChoice::All => String::new(),
+            _ => format!(" --planner {}", planners[0].name()),
+        },
+        out.display()
+    );
+    let bar = reductio::progress::progress_bar(cases.len() * planners.len(), "planning");
+    let result = benchmark::plan_benchmark(&cases, &planners, &out, &command, || bar.inc(1));
     bar.finish_and_clear();
     match result {
-        Ok(report) => {
-            print!("{}", reductio::planning::comparison_table(&report));
-            println!("wrote {}", out.display());
-            if report.all_held() {
+        Ok(reports) => {
+            print!("{}", benchmark::timing_table(&reports));
+            for s in benchmark::summarize(&reports) {
+                println!(
+                    "{}: peak muscle force {:.0}% lower than the baseline on average, {:.0}% in \
+                     the worst case ({}); clearance equal or better in {} of {}; every \
+                     constraint held in {} of {}",
+                    s.planner.name(),
+                    100.0 * s.mean_reduction,
+                    100.0 * s.worst_reduction.0,
+                    s.worst_reduction.1,
+                    s.clearance_equal_or_better,
+                    s.compared,
+                    s.all_held,
+                    s.cases
+                );
+            }
+            println!("wrote {}", out.join("planning.md").display());
+            if reports.iter().all(|r| r.all_held()) {
                 EXIT_OK
             } else {
                 EXIT_CHECK_FAILED

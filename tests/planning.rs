@@ -259,3 +259,26 @@ fn optimiser_without_muscles_finds_the_straight_geodesic() {
     // The baseline's corner path was longer: the optimiser moved.
     assert!(initial.length(rho) > geodesic * 1.1);
 }
+
+#[test]
+fn benchmark_refuses_two_cases_of_one_name_before_writing() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let a = write_case(dir.path(), "same", SLID, OBLIQUE, 3.0, "");
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).expect("mkdir");
+    let b = write_case(&sub, "same", SLID, OBLIQUE, 3.0, "");
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .args(["plan", "--planner", "baseline", "--out"])
+        .arg(&out)
+        .args([&a, &b])
+        .output()
+        .expect("run");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&b.display().to_string()) && stderr.contains("must differ"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "nothing written");
+}

@@ -14,9 +14,11 @@
 //! - [`astar`]: planner (b), A* on a pose lattice with an admissible heuristic.
 //! - [`optimize`]: planner (c), Nelder-Mead on the via poses of a path, started from (a).
 //! - [`replay`]: every constraint re-checked on the replayed run, independently of the planners.
+//! - [`benchmark`]: every planner on several cases, summarised against the clinical baseline.
 
 pub mod astar;
 pub mod baseline;
+pub mod benchmark;
 pub mod case;
 pub mod evaluate;
 pub mod geometry;
@@ -71,11 +73,15 @@ impl PlannerKind {
 pub struct PlannerOutcome {
     /// Which planner.
     pub planner: PlannerKind,
-    /// Wall time of the planning (s), replay excluded.
+    /// Wall time of the planning (s), replay excluded: printed, never written (the written
+    /// files are reproducible byte for byte).
+    #[serde(skip)]
     pub planning_time_s: f64,
     /// Why it found no path, if it did not.
     pub failure: Option<String>,
-    /// The written inverse and forward experiments.
+    /// The written inverse and forward experiments (in `plan.json` by file name: they are
+    /// beside it).
+    #[serde(serialize_with = "file_names")]
     pub experiments: Vec<PathBuf>,
     /// The planner's own measure of its objective.
     pub planner_objective: Option<f64>,
@@ -85,6 +91,16 @@ pub struct PlannerOutcome {
     /// clearance (mm).
     #[serde(skip)]
     pub along_path: Vec<[f64; 4]>,
+}
+
+/// Serialise paths by their file names only, so `plan.json` is the same wherever it is
+/// written.
+fn file_names<S: serde::Serializer>(paths: &[PathBuf], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(
+        paths
+            .iter()
+            .map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())),
+    )
 }
 
 /// A whole plan: the case and every planner's outcome.
@@ -249,7 +265,7 @@ pub fn plan_case(
 }
 
 /// Refuse to write over an input file.
-fn refuse_input(file: &Path, inputs: &[&PathBuf]) -> Result<(), Error> {
+pub(crate) fn refuse_input(file: &Path, inputs: &[&PathBuf]) -> Result<(), Error> {
     let canon = |p: &Path| p.canonicalize().ok();
     if let Some(f) = canon(file) {
         if inputs.iter().any(|i| canon(i).as_ref() == Some(&f)) {
@@ -264,12 +280,27 @@ fn refuse_input(file: &Path, inputs: &[&PathBuf]) -> Result<(), Error> {
     Ok(())
 }
 
-/// The comparison table (Markdown).
-pub fn comparison_table(report: &PlanReport) -> String {
+/// The comparison table (Markdown); with `with_times`, a column of planning times (wall times,
+/// for the terminal: the written `comparison.md` has none, so it is reproducible).
+pub fn comparison_table(report: &PlanReport, with_times: bool) -> String {
     let mut t = String::new();
-    let _ = writeln!(t, "| planner | peak muscle (N) | peak rod (N) | min clearance (mm) | path length (mm) | duration (s) | planning time (s) | all constraints held |");
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
+    let time_head = if with_times {
+        " planning time (s) |"
+    } else {
+        ""
+    };
+    let _ = writeln!(t, "| planner | peak muscle (N) | peak rod (N) | min clearance (mm) | path length (mm) | duration (s) |{time_head} all constraints held |");
+    let _ = writeln!(
+        t,
+        "|---|---|---|---|---|---|{}---|",
+        if with_times { "---|" } else { "" }
+    );
     for p in &report.planners {
+        let time = if with_times {
+            format!(" {:.3} |", p.planning_time_s)
+        } else {
+            String::new()
+        };
         match &p.replay {
             Some(r) => {
                 let failed: Vec<&str> = r
@@ -280,14 +311,13 @@ pub fn comparison_table(report: &PlanReport) -> String {
                     .collect();
                 let _ = writeln!(
                     t,
-                    "| {} | {:.1} | {:.1} | {:.3} | {:.1} | {:.1} | {:.3} | {} |",
+                    "| {} | {:.1} | {:.1} | {:.3} | {:.1} | {:.1} |{time} {} |",
                     p.planner.name(),
                     r.peak_muscle_force_n,
                     r.peak_rod_force_n,
                     r.min_clearance_mm,
                     r.path_length_mm,
                     r.duration_s,
-                    p.planning_time_s,
                     if r.all_held {
                         "yes".to_string()
                     } else {
@@ -298,9 +328,8 @@ pub fn comparison_table(report: &PlanReport) -> String {
             None => {
                 let _ = writeln!(
                     t,
-                    "| {} | | | | | | {:.3} | no path: {} |",
+                    "| {} | | | | | |{time} no path: {} |",
                     p.planner.name(),
-                    p.planning_time_s,
                     p.failure.as_deref().unwrap_or("")
                 );
             }
@@ -312,7 +341,7 @@ pub fn comparison_table(report: &PlanReport) -> String {
 fn write_outputs(report: &PlanReport, out: &Path, inputs: &[&PathBuf]) -> Result<(), Error> {
     let md = out.join("comparison.md");
     refuse_input(&md, inputs)?;
-    write_atomic(&md, comparison_table(report).as_bytes())?;
+    write_atomic(&md, comparison_table(report, false).as_bytes())?;
     let json = out.join("plan.json");
     refuse_input(&json, inputs)?;
     let text = serde_json::to_string_pretty(report).map_err(|e| Error::output(&json, e))?;
