@@ -1,0 +1,16 @@
+# Written by `reductio plan`: a planned reduction path, replayed by `reductio run`.
+name: "case-04-baseline"
+description: "baseline path planned by `reductio plan` for case case-04"
+robot: "../../../models/hexapod-default.yaml"
+model: "../../../models/femur-lower-middle-8b-calibrated.yaml"
+analysis: inverse
+gravity_m_s2: [0, 0, -9.81]
+start_pose: {translation_mm: [25, -15, 0.00000000000000183697019872103], rotation_deg: [9.999999999999998, 14.999999999999996, 0]}
+pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
+sample_rate_hz: 100
+outputs: {figures: false}
+actions:
+  - translate: {label: "stretch along the axis (-X)", axis: [-29.335937500000004, 0, 0], amount_mm: 29.335937500000004, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "translate normal to the axis", axis: [0, 15, -0.00000000000000183697019872103], amount_mm: 15, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - rotate: {label: "rotate to the goal orientation", axis: [-9.942761015633105, -14.961816398473395, 1.3089893206226908], amount_deg: 18.011882178082473, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "shorten to the goal (+X)", axis: [0.3359375000000003, 0, 0], amount_mm: 0.3359375000000003, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
