@@ -22,8 +22,9 @@ pub struct RunReport {
     pub files: Vec<PathBuf>,
 }
 
-/// Load, run and write the outputs of an experiment (`reductio run`), with a progress bar
-/// (inverse) or a spinner (forward) on stderr. A run that fails part-way still writes its
+/// Load, run and write the outputs of an experiment (`reductio run`), with a progress bar on
+/// stderr (samples done of the total, percent and estimated time left; for a forward run the
+/// samples the solver has passed, then a note while its error estimate solves again). A run that fails part-way still writes its
 /// outputs up to the failure ([`Experiment::run_until_stop`]); the report carries exit code 3.
 pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Error> {
     let exp = Experiment::load(path)?;
@@ -41,11 +42,19 @@ pub fn run_experiment(path: &Path, out: Option<&Path>) -> Result<RunReport, Erro
             r?
         }
         Analysis::Forward => {
-            let spinner = indicatif::ProgressBar::new_spinner();
-            spinner.set_message("forward dynamics (DAE solve)");
-            spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-            let r = exp.run_until_stop(|_, _| {});
-            spinner.finish_and_clear();
+            let bar = progress_bar(0, "forward dynamics (DAE solve), samples");
+            let r = exp.run_until_stop(|done, total| {
+                if bar.length() == Some(0) {
+                    // Redrawn while the solver works on one long step, once the total is known.
+                    bar.set_length(total as u64);
+                    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+                }
+                bar.set_position(done as u64);
+                if done == total {
+                    bar.set_message("forward dynamics solved; checks and error estimate");
+                }
+            });
+            bar.finish_and_clear();
             r?
         }
     };

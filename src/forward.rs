@@ -157,10 +157,25 @@ impl<'e> ForwardProblem<'e> {
         options: &SolverOptions,
         limits: &SafetyLimits,
     ) -> Result<ForwardSolution<'_>, NumericalError> {
+        self.solve_monitored_with_progress(options, limits, None)
+    }
+
+    /// [`ForwardProblem::solve_monitored`], calling `progress` with the simulated time (s) the
+    /// integration has reached, at every step (see [`Monitored`]).
+    ///
+    /// # Errors
+    /// As [`ForwardProblem::solve_monitored`].
+    pub fn solve_monitored_with_progress(
+        &self,
+        options: &SolverOptions,
+        limits: &SafetyLimits,
+        progress: Option<&dyn Fn(f64)>,
+    ) -> Result<ForwardSolution<'_>, NumericalError> {
         let system = self.system();
         let monitored = Monitored {
             system: &system,
             limits,
+            progress,
         };
         let solution = dae::solve_until_failure(&monitored, options, &self.times)?;
         Ok(ForwardSolution {

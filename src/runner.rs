@@ -618,11 +618,44 @@ pub fn run_forward(exp: &Experiment) -> Result<SampleSeries, Error> {
 /// Only what stops the run before the solve: no forward settings ([`Error::Usage`]), no
 /// muscle equilibrium or no inverse dynamics at t = 0, invalid solver options.
 pub fn run_forward_until_stop(exp: &Experiment) -> Result<SampleSeries, Error> {
+    run_forward_until_stop_with_progress(exp, |_, _| {})
+}
+
+/// [`run_forward_until_stop`], calling `progress` with (samples the solver has passed, total
+/// samples) as the integration advances, and once more with (total, total) when the solve is
+/// over (a later error estimate solves again without reporting).
+///
+/// # Errors
+/// As [`run_forward_until_stop`].
+pub fn run_forward_until_stop_with_progress(
+    exp: &Experiment,
+    progress: impl FnMut(usize, usize),
+) -> Result<SampleSeries, Error> {
     use crate::system::{decode, muscle_states};
     let problem = ForwardProblem::from_experiment(exp)?;
     let mech = &problem.mechanism;
     let limits = SafetyLimits::for_robot(&exp.robot, exp.stop_on.clone());
-    let solution = problem.solve_monitored(&problem.solver, &limits)?;
+    let total = problem.samples.len();
+    let progress = std::cell::RefCell::new(progress);
+    let reached = std::cell::Cell::new(0usize);
+    let report = |t: f64| {
+        // Samples at or before t are passed; the count only grows.
+        let done = problem
+            .samples
+            .partition_point(|s| s.time <= t)
+            .max(reached.get());
+        if done > reached.get() {
+            reached.set(done);
+            if let Ok(mut f) = progress.try_borrow_mut() {
+                (*f)(done, total);
+            }
+        }
+    };
+    let solution =
+        problem.solve_monitored_with_progress(&problem.solver, &limits, Some(&report))?;
+    if let Ok(mut f) = progress.try_borrow_mut() {
+        (*f)(total, total);
+    }
     // The safety events, with the algebraic unknowns re-solved at the crossing.
     let mut events = Vec::with_capacity(solution.events().len());
     let mut stop = RunStop::completed(exp.path.duration());

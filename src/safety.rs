@@ -266,11 +266,17 @@ pub fn forward_inputs(system: &ForwardSystem<'_>, y: &[f64]) -> (Pose, LimitInpu
 /// A forward system whose event functions are the margins of `limits`: the solver stops at
 /// the first crossing of a limit that [`SafetyLimits::stops`] the run, and records the first
 /// crossing of every other one. Everything else is the system's own.
+///
+/// The solvers evaluate the event functions at every step, so `progress`, if given, hears the
+/// time (s) the integration has reached (for a progress bar; it may hear a time twice or, during
+/// root finding, an earlier one).
 pub struct Monitored<'a, 'm> {
     /// The system.
     pub system: &'a ForwardSystem<'m>,
     /// The limits.
     pub limits: &'a SafetyLimits,
+    /// Called with the time of each event evaluation.
+    pub progress: Option<&'a dyn Fn(f64)>,
 }
 
 impl DaeProblem for Monitored<'_, '_> {
@@ -307,7 +313,10 @@ impl DaeProblem for Monitored<'_, '_> {
     fn event_count(&self) -> usize {
         self.limits.len()
     }
-    fn events(&self, _t: f64, y: &[f64], g: &mut [f64]) {
+    fn events(&self, t: f64, y: &[f64], g: &mut [f64]) {
+        if let Some(progress) = self.progress {
+            progress(t);
+        }
         let (_, inputs) = forward_inputs(self.system, y);
         self.limits.margins(&inputs, g);
     }

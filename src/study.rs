@@ -58,8 +58,9 @@ impl Experiment {
         self.run_with_progress(|_, _| {})
     }
 
-    /// [`Experiment::run`], calling `progress` with (done, total) samples along an inverse
-    /// run (a forward run is one solve and reports nothing until it ends).
+    /// [`Experiment::run`], calling `progress` with (done, total) samples: along the path of an
+    /// inverse run, and as the solver of a forward run passes them (its error estimate, a
+    /// second solve, reports nothing).
     ///
     /// # Errors
     /// As [`Experiment::run`].
@@ -69,7 +70,9 @@ impl Experiment {
     ) -> Result<RunResults, Error> {
         let series = match self.analysis {
             Analysis::Inverse => runner::run_inverse(self, progress)?,
-            Analysis::Forward => runner::run_forward(self)?,
+            Analysis::Forward => {
+                runner::run_forward_until_stop_with_progress(self, progress)?.into_result()?
+            }
         };
         RunResults::new(self, series)
     }
@@ -97,7 +100,7 @@ impl Experiment {
     pub fn run_until_stop(&self, progress: impl FnMut(usize, usize)) -> Result<RunResults, Error> {
         let series = match self.analysis {
             Analysis::Inverse => runner::run_inverse_until_stop(self, progress)?,
-            Analysis::Forward => runner::run_forward_until_stop(self)?,
+            Analysis::Forward => runner::run_forward_until_stop_with_progress(self, progress)?,
         };
         RunResults::new(self, series)
     }

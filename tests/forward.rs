@@ -200,3 +200,24 @@ fn the_forward_jacobian_is_exact() {
         }
     }
 }
+
+/// Issue 15: a forward run reports its progress in samples as the solver passes them (the bar
+/// of `reductio run` shows percent and time left from it), not only at the end.
+#[test]
+fn a_forward_run_reports_progress_in_samples_as_the_solver_advances() {
+    let exp = shortened(experiment("forward-prescribed.yaml"), 1);
+    let mut calls: Vec<(usize, usize)> = Vec::new();
+    let results = exp
+        .run_until_stop(|done, total| calls.push((done, total)))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let total = results.series.samples.len();
+    assert!(calls.len() > 10, "only {} progress calls", calls.len());
+    assert!(calls.iter().all(|&(_, t)| t == total), "{calls:?}");
+    assert!(calls.windows(2).all(|w| w[0].0 <= w[1].0), "not monotone");
+    assert_eq!(calls.last(), Some(&(total, total)));
+    // Reports in the middle of the solve, not only at its end.
+    assert!(
+        calls.iter().any(|&(d, _)| d > 0 && d < total / 2),
+        "{calls:?}"
+    );
+}

@@ -234,6 +234,12 @@ pub fn reword(message: &str, node: Option<&NodeAt>) -> String {
             .unwrap_or_else(|| "the value has none of the accepted forms".into());
         return format!("{what}{got}");
     }
+    // serde-saphyr's "invalid u64" (a whole number could not be read).
+    if let Some(ty) = message.strip_prefix("invalid ") {
+        if let Some(kind) = number_kind(ty.trim_end_matches('.')) {
+            return format!("expected {kind}{got}");
+        }
+    }
     match message {
         "invalid floating point" => return format!("expected a number{got}"),
         "expected mapping start" => return format!("expected a mapping (`key: value` pairs){got}"),
@@ -243,9 +249,11 @@ pub fn reword(message: &str, node: Option<&NodeAt>) -> String {
         }
         _ => {}
     }
-    // serde's own "invalid type: X, expected Y" and the like: Rust type names out.
+    // serde's own "invalid type: X, expected Y" and "invalid value: X, expected Y": Rust type
+    // names out.
     if let Some((found, expected)) = message
         .strip_prefix("invalid type: ")
+        .or_else(|| message.strip_prefix("invalid value: "))
         .and_then(|r| r.split_once(", expected "))
     {
         return format!("expected {}, got {found}", plain_expected(expected));
@@ -253,18 +261,26 @@ pub fn reword(message: &str, node: Option<&NodeAt>) -> String {
     message.replace("struct ", "").replace("enum ", "")
 }
 
+/// A Rust number type in words: `u64` is "a whole number >= 0".
+fn number_kind(ty: &str) -> Option<&'static str> {
+    match ty {
+        "u8" | "u16" | "u32" | "u64" | "u128" | "usize" => Some("a whole number >= 0"),
+        "i8" | "i16" | "i32" | "i64" | "i128" | "isize" => Some("a whole number"),
+        "f32" | "f64" => Some("a number"),
+        _ => None,
+    }
+}
+
 /// serde's "expected" phrase without Rust type names.
 fn plain_expected(expected: &str) -> String {
     let e = expected.trim();
+    if let Some(kind) = number_kind(e) {
+        return kind.into();
+    }
     if e.starts_with("struct ") || e.starts_with("a map") {
         "a mapping (`key: value` pairs)".into()
     } else if e.starts_with("enum ") {
         "one of the documented keys".into()
-    } else if matches!(
-        e,
-        "f64" | "f32" | "u64" | "u32" | "usize" | "i64" | "i32" | "u8" | "u16"
-    ) {
-        "a number".into()
     } else if e.starts_with("a sequence") || e.starts_with("an array") || e.starts_with("tuple") {
         "a list".into()
     } else {
@@ -328,6 +344,11 @@ mod tests {
         assert_eq!(
             reword("invalid length 2, expected an array of length 3", None),
             "expected a list of exactly 3 values, got 2"
+        );
+        assert_eq!(reword("invalid u64", None), "expected a whole number >= 0");
+        assert_eq!(
+            reword("invalid value: integer `-1`, expected usize", None),
+            "expected a whole number >= 0, got integer `-1`"
         );
     }
 }
