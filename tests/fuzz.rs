@@ -484,15 +484,16 @@ fn fuzz_leg_force_csv_reader() {
     let short: String = full.split_inclusive('\n').take(40).collect();
     fuzz("leg-force csv", 5, vec![short, full], |text| {
         std::fs::write(&path, text).expect("write");
-        match reductio::input::leg_forces::LegForceTable::from_csv(&path) {
+        match reductio::input::leg_forces::LegForceTable::from_csv(&path, 6) {
             Ok(table) => {
                 // Interpolation anywhere in (and just outside) the table must not panic.
+                let mut f = vec![0.0; table.actuators()];
                 if let (Some(&a), Some(&b)) = (table.times.first(), table.times.last()) {
                     for k in 0..=8 {
                         let t = a + (b - a) * (f64::from(k) / 8.0);
-                        let _ = table.forces_at(t);
+                        table.forces_at(t, &mut f);
                     }
-                    let _ = table.forces_at(b + 1.0);
+                    table.forces_at(b + 1.0, &mut f);
                 }
                 Ok(())
             }
