@@ -13,7 +13,8 @@
 //!   dL_mt/dt = j · u,   u = [v; ω],   j = Σ_segments ∂ℓ_s/∂u
 //!   straight X₁ (on B) → X₂ (on A):  ∂ℓ/∂u = [ e ; (X₂ - c) × e ]   e = (X₂ - X₁)/|X₂ - X₁|
 //!   straight X₁ (on A) → X₂ (on B):  ∂ℓ/∂u = -[ e ; (X₁ - c) × e ]
-//!   wrapped segment: ∂ℓ/∂u_k by forward-mode AD along twist direction k (see [`super::wrap`])
+//!   wrapped segment: ∂ℓ/∂u = Σ ±[g; (X - c) × g], g = W ∇ₓℓ over its ends X not on the
+//!                    cylinder's fragment, ∇ₓℓ by forward-mode AD (see [`super::wrap`])
 //!   wrench on A about A's origin = -f j                             (tension f >= 0)
 //! ```
 //!
@@ -333,9 +334,23 @@ impl MusclePath {
         })
     }
 
-    /// `∂ℓ/∂u_k` of the wrapped segment `a → b` over `w` (at `centre`, `axes` in B), k = 0..5, by
-    /// one lifted evaluation per twist direction: each point and the cylinder move with the
-    /// velocity field of their fragment (A: `δv + δω × (X - c)`, axes `[δω]× W`; B: still).
+    /// `∂ℓ/∂u_k` of the wrapped segment `a → b` over `w` (at `centre`, `axes` in B), k = 0..5.
+    ///
+    /// The length depends on the pose only through the segment's ends in the cylinder's frame,
+    /// `p = Wᵀ(P - o)` and `q = Wᵀ(Q - o)`. An end on the cylinder's fragment is fixed in that
+    /// frame; an end `X` on the other fragment moves in it with
+    ///
+    /// ```text
+    ///   δx = s Wᵀ (δv + δω × (X - c)),   s = +1 (X on A, cylinder on B), -1 (X on B, cylinder on A)
+    ///   j  = Σ_moving X  s [ g_X ; (X - c) × g_X ],   g_X = W ∇ₓℓ   (the gradient in B)
+    /// ```
+    ///
+    /// (for a cylinder on A, `δW = [δω]× W` and `δo = δv + δω × (o - c)` give
+    /// `δp = -Wᵀ(δv + δω × (P - c))`). `∇ₓℓ` is taken by forward-mode AD along the three axes of
+    /// `x`, one lifted evaluation of the cylinder-frame construction each: three for the usual
+    /// segment with one end on each fragment, instead of one per twist direction, and the frame
+    /// change stays outside the lifted arithmetic. Exact: the same decisions (real parts) and the
+    /// chain rule in `T`.
     fn wrapped_rates<T: Scalar>(
         &self,
         w: &WrapCylinder,
@@ -345,30 +360,30 @@ impl MusclePath {
         a: &Placed<T>,
         b: &Placed<T>,
     ) -> Option<Vector6<T>> {
+        let local = |x: &Vector3<T>| axes.tr_mul(&(x - centre));
+        let ends = [(a, local(&a.at)), (b, local(&b.at))];
         let mut rates = Vector6::zeros();
-        for k in 0..6 {
-            let mut basis = Vector6::<f64>::zeros();
-            basis[k] = 1.0;
-            let (dv, dw) = (
-                Vector3::new(basis[0], basis[1], basis[2]).map(T::cst),
-                Vector3::new(basis[3], basis[4], basis[5]).map(T::cst),
-            );
-            let zero = Vector3::zeros();
-            let rate = |x: &Vector3<T>, f: Fragment| match f {
-                Fragment::Distal => dv + dw.cross(&(x - pose.position)),
-                Fragment::Proximal => zero,
+        for moving in 0..2 {
+            let (end, _) = &ends[moving];
+            let s = match (end.fragment, w.fragment) {
+                (Fragment::Distal, Fragment::Proximal) => 1.0,
+                (Fragment::Proximal, Fragment::Distal) => -1.0,
+                _ => continue,
             };
-            let lift_vec = |x: &Vector3<T>, d: Vector3<T>| x.zip_map(&d, T::lift);
-            let lp = lift_vec(&a.at, rate(&a.at, a.fragment));
-            let lq = lift_vec(&b.at, rate(&b.at, b.fragment));
-            let lc = lift_vec(centre, rate(centre, w.fragment));
-            let daxes = match w.fragment {
-                Fragment::Distal => crate::mechanics::skew(&dw) * axes,
-                Fragment::Proximal => Matrix3::zeros(),
-            };
-            let laxes = axes.zip_map(&daxes, T::lift);
-            let s = w.wrap_segment(&lc, &laxes, &lp, &lq)?;
-            rates[k] = T::unlift(s.length).1;
+            let mut gradient = Vector3::<T>::zeros();
+            for k in 0..3 {
+                let lift = |e: usize| {
+                    let x = &ends[e].1;
+                    Vector3::from_fn(|i, _| {
+                        T::lift(x[i], T::cst(if e == moving && i == k { 1.0 } else { 0.0 }))
+                    })
+                };
+                let (_, _, length, _) = w.wrap_local(&lift(0), &lift(1))?;
+                gradient[k] = T::unlift(length).1;
+            }
+            let g = axes * gradient * T::cst(s);
+            let m = (end.at - pose.position).cross(&g);
+            rates += Vector6::new(g.x, g.y, g.z, m.x, m.y, m.z);
         }
         Some(rates)
     }

@@ -56,9 +56,12 @@
 //! # Speed, wrench and exact derivatives
 //!
 //! Between switches `ℓ` is a smooth closed-form function of the pose, evaluated generically
-//! ([`Number`]): its lengthening speed is `dℓ/dt = j · u`, `j_k = ∂ℓ/∂u_k` taken by forward-mode
-//! automatic differentiation along each of the six twist directions (the velocity field of A:
-//! `δX = δv + δω × (X - c)` for a point of A, `δW = [δω]× W` for a cylinder on A), and the
+//! ([`Number`]): its lengthening speed is `dℓ/dt = j · u`, `j_k = ∂ℓ/∂u_k`. `ℓ` depends on the
+//! pose only through the segment's ends in the cylinder's frame, so `j` is the gradient of the
+//! cylinder-frame construction with respect to the end(s) on the other fragment (forward-mode
+//! automatic differentiation along the three axes of each), carried to the twist by the
+//! relative velocity field (`δx = ±Wᵀ(δv + δω × (X - c))`; see
+//! `MusclePath`'s `wrapped_rates`), and the
 //! wrench on A is `-f j` (virtual work: its power on `u` is `-f dℓ/dt`). In the DAE the scalar is
 //! itself a dual number, so that derivative is taken in hyper-dual numbers
 //! ([`crate::scalar::Scalar::Lift`]): the Jacobian stays exact. The tension acts on A through the
@@ -222,8 +225,9 @@ impl WrapCylinder {
         })
     }
 
-    /// `WrapCylinder::wrapLine` in the cylinder frame: tangent points, length, kind.
-    fn wrap_local<U: Number>(
+    /// `WrapCylinder::wrapLine` in the cylinder frame (`pl`, `ql` the segment's ends there):
+    /// tangent points, length, kind, or `None` when the segment stays straight.
+    pub(crate) fn wrap_local<U: Number>(
         &self,
         pl: &Vector3<U>,
         ql: &Vector3<U>,
