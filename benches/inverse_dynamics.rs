@@ -50,7 +50,11 @@ fn benches(c: &mut Criterion) {
         },
     );
     c.bench_function("leg_kinematics_and_jacobian", |b| {
-        b.iter(|| exp.robot.geometry.kinematics(black_box(&state.pose)))
+        b.iter(|| {
+            exp.robot
+                .stewart()
+                .map(|p| p.geometry.kinematics(black_box(&state.pose)))
+        })
     });
     c.bench_function("paper_table1_inverse_run_100hz", |b| {
         b.iter(|| runner::run_inverse(black_box(&exp), |_, _| {}))

@@ -92,6 +92,38 @@ pub enum NumericalError {
         /// Stroke maximum (mm).
         max_mm: f64,
     },
+    /// A serial arm's joint left its range.
+    #[error("joint {joint} out of range at t = {time:.4} s: angle {angle_deg:.3} deg outside [{min_deg:.3}, {max_deg:.3}] deg")]
+    JointOutOfRange {
+        /// Time (s).
+        time: f64,
+        /// 1-based joint number.
+        joint: usize,
+        /// Joint angle (deg).
+        angle_deg: f64,
+        /// Range minimum (deg).
+        min_deg: f64,
+        /// Range maximum (deg).
+        max_deg: f64,
+    },
+    /// A serial arm's Jacobian is too ill-conditioned (a wrist, elbow or shoulder singularity).
+    #[error("singular arm configuration at t = {time:.4} s: Jacobian condition number {condition:.3e} exceeds the limit {limit:.3e} (wrist, elbow or shoulder singularity)")]
+    SingularArm {
+        /// Time (s).
+        time: f64,
+        /// 2-norm condition number of the arm's J.
+        condition: f64,
+        /// The robot's limit.
+        limit: f64,
+    },
+    /// The robot cannot take the planned pose (a serial arm out of reach).
+    #[error("pose unreachable at t = {time:.4} s: {reason}")]
+    Unreachable {
+        /// Time (s).
+        time: f64,
+        /// Why.
+        reason: String,
+    },
     /// A muscle's two attachment points coincide: its line of action is undefined.
     #[error("muscle '{muscle}' has zero length at t = {time:.4} s: its proximal and distal points coincide")]
     DegenerateMuscle {

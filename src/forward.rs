@@ -10,6 +10,7 @@ use crate::config::experiment::{Experiment, ResolvedDrive};
 use crate::dae::{self, DaeSolution, EventHit, Method, SolverError, SolverOptions, SolverStats};
 use crate::error::{Error, NumericalError};
 use crate::mechanics::inverse::Mechanism;
+use crate::mechanics::stewart::StewartGeometry;
 use crate::path::{PlannedPath, Sample};
 use crate::runner;
 use crate::safety::{Monitored, SafetyLimits};
@@ -40,6 +41,8 @@ pub struct ForwardProblem<'e> {
     pub path: &'e PlannedPath,
     /// Robot, body, muscles, gravity.
     pub mechanism: Mechanism,
+    /// The Stewart platform's joints (forward dynamics drives legs).
+    pub legs: StewartGeometry,
     /// The drive, mapped from the experiment's `forward.drive`.
     pub drive: Drive,
     /// The drive's name as written (`prescribed-legs`, `servo`, `leg-forces`).
@@ -75,6 +78,15 @@ impl<'e> ForwardProblem<'e> {
                 exp.name
             ))
         })?;
+        let Some(platform) = exp.robot.stewart() else {
+            return Err(Error::Usage(format!(
+                "experiment '{}': forward dynamics needs a Stewart platform; robot '{}' is a \
+                 serial arm (inverse analysis only)",
+                exp.name, exp.robot.name
+            )));
+        };
+        let legs = platform.geometry.clone();
+        let max_force = platform.max_force_n;
         let mechanism = runner::mechanism(exp);
         let (samples, checkpoint_samples) = runner::sample_plan(exp);
         let start = exp.path.state(0, 0.0);
@@ -93,11 +105,12 @@ impl<'e> ForwardProblem<'e> {
             Some(&initial_muscle_states),
         )?
         .leg_forces;
-        let (drive, drive_name) = drive(exp, &settings.drive);
+        let (drive, drive_name) = drive(&settings.drive, max_force);
         let times = output_times(&samples);
         Ok(Self {
             path: &exp.path,
             mechanism,
+            legs,
             drive,
             drive_name,
             initial_muscle_states,
@@ -113,6 +126,7 @@ impl<'e> ForwardProblem<'e> {
     pub fn system(&self) -> ForwardSystem<'_> {
         ForwardSystem {
             mechanism: &self.mechanism,
+            legs: &self.legs,
             path: self.path,
             drive: self.drive.clone(),
             initial_leg_forces: self.initial_leg_forces,
@@ -187,7 +201,8 @@ impl<'e> ForwardProblem<'e> {
 }
 
 /// The drive of the experiment's `forward.drive`, and its name.
-fn drive(exp: &Experiment, spec: &ResolvedDrive) -> (Drive, &'static str) {
+/// The drive of `spec`, with the servo saturated at `max_force` (N).
+fn drive(spec: &ResolvedDrive, max_force: f64) -> (Drive, &'static str) {
     match spec {
         ResolvedDrive::PrescribedLegs {
             baumgarte_rate_rad_s,
@@ -204,7 +219,7 @@ fn drive(exp: &Experiment, spec: &ResolvedDrive) -> (Drive, &'static str) {
             Drive::Servo {
                 kp: *kp_n_per_m,
                 kd: *kd_n_s_per_m,
-                max_force: exp.robot.max_leg_force_n,
+                max_force,
             },
             "servo",
         ),

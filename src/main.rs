@@ -618,12 +618,13 @@ fn validate(path: &Path) -> i32 {
                 e.checks.len()
             )
         })
-    } else if keys.contains_key("geometry") {
+    } else if keys.contains_key("geometry") || keys.contains_key("serial") {
         config::robot::load_robot(path).map(|r| {
             format!(
-                "robot '{}': {} legs, moving mass {} kg",
+                "robot '{}': {} {}s, moving mass {} kg",
                 r.name,
                 r.actuator_count(),
+                r.joint_kind().noun(),
                 r.body.mass
             )
         })
@@ -652,7 +653,7 @@ fn validate(path: &Path) -> i32 {
         })
     } else {
         eprintln!(
-            "error: {}: not a reductio file (expected an experiment with `actions`, a robot with `geometry`, a model with `muscles`, a fracture case with `displacement`, or a study with `experiment` and `parameters`)",
+            "error: {}: not a reductio file (expected an experiment with `actions`, a robot with `geometry` or `serial`, a model with `muscles`, a fracture case with `displacement`, or a study with `experiment` and `parameters`)",
             path.display()
         );
         return EXIT_INVALID_INPUT;

@@ -122,10 +122,13 @@ fn perturbations() -> Vec<(&'static str, &'static str, Perturb)> {
             "robot radii",
             "the radial (Y, Z) coordinates of every base and platform joint",
             |e, s| {
-                let g = &mut e.robot.geometry;
-                for j in g.base.iter_mut().chain(g.platform.iter_mut()) {
-                    j.y *= s;
-                    j.z *= s;
+                // A Stewart platform's joints (a serial arm has no radii: unchanged).
+                if let crate::mechanics::actuator::Actuation::Stewart(p) = &mut e.robot.actuation {
+                    let g = &mut p.geometry;
+                    for j in g.base.iter_mut().chain(g.platform.iter_mut()) {
+                        j.y *= s;
+                        j.z *= s;
+                    }
                 }
             },
         ),
@@ -334,15 +337,27 @@ fn write_model_section(md: &mut String, exp: &Experiment) {
         }
     }
     let r = &exp.robot;
+    let Some(p) = r.stewart() else {
+        let _ = writeln!(
+            md,
+            "\nRobot `{}` ({}): a 6-axis serial arm (standard DH; links, base and tool in \
+             resolved.json), moving mass {:.1} kg ({}); its efforts are joint torques (N m).",
+            r.name,
+            exp.robot_file.display(),
+            r.body.mass,
+            r.body_parts
+        );
+        return;
+    };
     let _ = writeln!(
         md,
         "\nRobot `{}` ({}): a 6-6 Stewart platform, stroke {:.0}-{:.0} mm, {:.0} N per leg, moving \
          mass {:.1} kg ({}), centre of mass ({:.0}, {:.0}, {:.0}) mm in A. Joints (mm):\n",
         r.name,
         exp.robot_file.display(),
-        r.min_leg_length_m * 1e3,
-        r.max_leg_length_m * 1e3,
-        r.max_leg_force_n,
+        p.stroke_m[0] * 1e3,
+        p.stroke_m[1] * 1e3,
+        p.max_force_n,
         r.body.mass,
         r.body_parts,
         r.body.com.x * 1e3,
@@ -354,8 +369,8 @@ fn write_model_section(md: &mut String, exp: &Experiment) {
         "| leg | base joint in B | platform joint in A |\n|---|---|---|"
     );
     for i in 0..6 {
-        let b = r.geometry.base[i] * 1e3;
-        let a = r.geometry.platform[i] * 1e3;
+        let b = p.geometry.base[i] * 1e3;
+        let a = p.geometry.platform[i] * 1e3;
         let _ = writeln!(
             md,
             "| {} | ({:.1}, {:.1}, {:.1}) | ({:.1}, {:.1}, {:.1}) |",

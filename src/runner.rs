@@ -5,6 +5,7 @@ use crate::accuracy::{Diagnostics, ErrorEstimate};
 use crate::config::experiment::{Check, EstimateMode, Experiment};
 use crate::error::{Error, NumericalError};
 use crate::forward::ForwardProblem;
+use crate::mechanics::actuator::{ActuatorKinematics, Actuators, JointKind};
 use crate::mechanics::inverse::{Mechanism, PoseFault};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
@@ -25,11 +26,13 @@ pub struct SampleRecord {
     pub progress: f64,
     /// Pose of A in B.
     pub pose: Pose,
-    /// Leg lengths (m).
+    /// Actuator coordinates: leg lengths (m) of a Stewart platform, joint angles (rad) of a
+    /// serial arm.
     pub leg_lengths: Vector6<f64>,
-    /// Leg forces (N), positive pushing the platform away from the base.
+    /// Actuator efforts: leg forces (N), positive pushing the platform away from the base, or
+    /// joint torques (N m), positive about the joint axis.
     pub leg_forces: Vector6<f64>,
-    /// Condition number of the leg Jacobian.
+    /// Condition number of the robot's Jacobian.
     pub jacobian_condition: f64,
     /// Musculotendon lengths (m), per muscle.
     pub muscle_lengths: Vec<f64>,
@@ -43,7 +46,7 @@ pub struct SampleRecord {
 }
 
 impl SampleRecord {
-    /// The largest leg force magnitude (N) and its 0-based leg.
+    /// The largest actuator effort magnitude (N or N m) and its 0-based actuator.
     pub fn peak_leg(&self) -> (f64, usize) {
         let (i, f) = self.leg_forces.abs().argmax();
         (f, i)
@@ -152,9 +155,10 @@ impl RunStop {
     /// How a run ends at `event` (which stops it): exit 5 if its kind is in `stop_on`, else
     /// the stroke or condition failure it is.
     pub fn at_event(exp: &Experiment, event: &SafetyEvent) -> Self {
-        let what = match event.leg {
-            Some(leg) => format!(
-                "{} of leg {leg} ({} {} {})",
+        let noun = exp.robot.joint_kind().noun();
+        let what = match event.actuator() {
+            Some(k) => format!(
+                "{} of {noun} {k} ({} {} {})",
                 event.limit.name(),
                 event.side,
                 event.bound,
@@ -174,21 +178,14 @@ impl RunStop {
                 error: None,
             };
         }
-        let r = &exp.robot;
         let error = match event.limit {
-            LimitKind::LegStroke => NumericalError::LegOutOfStroke {
-                time: event.time_s,
-                leg: event.leg.unwrap_or(0),
-                length_mm: event.value,
-                min_mm: r.min_leg_length_m * 1e3,
-                max_mm: r.max_leg_length_m * 1e3,
-            },
-            LimitKind::JacobianCondition | LimitKind::LegForce => {
-                NumericalError::SingularJacobian {
-                    time: event.time_s,
-                    condition: event.value,
-                    limit: r.max_jacobian_condition,
-                }
+            LimitKind::LegStroke | LimitKind::JointRange => {
+                let k = event.actuator().unwrap_or(1).max(1);
+                let range = exp.robot.actuation.limits().range[k - 1];
+                range_error(exp, event.time_s, k - 1, event.value, range)
+            }
+            LimitKind::JacobianCondition | LimitKind::LegForce | LimitKind::JointTorque => {
+                singular_error(exp, event.time_s, event.value)
             }
         };
         RunStop::failure(StopKind::LimitCrossed, event.time_s, error)
@@ -293,7 +290,7 @@ pub struct CheckOutcome {
 /// Build the mechanics of an experiment.
 pub fn mechanism(exp: &Experiment) -> Mechanism {
     Mechanism {
-        geometry: exp.robot.geometry.clone(),
+        actuation: exp.robot.actuation.clone(),
         body: exp.robot.body.clone(),
         gravity: Vector3::from(exp.gravity_m_s2),
         muscles: exp.model.build_muscles(),
@@ -328,33 +325,102 @@ pub fn sample_plan(exp: &Experiment) -> (Vec<Sample>, Vec<usize>) {
     (samples, indices)
 }
 
-/// Check one sample's leg lengths and Jacobian against the robot's limits.
+/// The error for actuator `i` (0-based) at `value` (output units: mm or deg) outside `range`
+/// (SI) at `time`: a leg out of stroke or a joint out of range.
+fn range_error(
+    exp: &Experiment,
+    time: f64,
+    i: usize,
+    value: f64,
+    range: [f64; 2],
+) -> NumericalError {
+    let kind = exp.robot.joint_kind();
+    let scale = kind.coordinate_scale();
+    match kind {
+        JointKind::Prismatic => NumericalError::LegOutOfStroke {
+            time,
+            leg: i + 1,
+            length_mm: value,
+            min_mm: range[0] * scale,
+            max_mm: range[1] * scale,
+        },
+        JointKind::Revolute => NumericalError::JointOutOfRange {
+            time,
+            joint: i + 1,
+            angle_deg: value,
+            min_deg: range[0] * scale,
+            max_deg: range[1] * scale,
+        },
+    }
+}
+
+/// The error for a Jacobian condition `condition` above the robot's limit at `time`.
+fn singular_error(exp: &Experiment, time: f64, condition: f64) -> NumericalError {
+    let limit = exp.robot.max_jacobian_condition;
+    match exp.robot.joint_kind() {
+        JointKind::Prismatic => NumericalError::SingularJacobian {
+            time,
+            condition,
+            limit,
+        },
+        JointKind::Revolute => NumericalError::SingularArm {
+            time,
+            condition,
+            limit,
+        },
+    }
+}
+
+/// Check one sample's actuator coordinates (leg lengths in m or joint angles in rad) and
+/// Jacobian against the robot's limits.
 pub fn check_robot_limits(
     exp: &Experiment,
     time: f64,
     leg_lengths: &Vector6<f64>,
     condition: f64,
 ) -> Result<(), NumericalError> {
-    let r = &exp.robot;
-    for (i, &l) in leg_lengths.iter().enumerate() {
-        if !l.is_finite() || l < r.min_leg_length_m || l > r.max_leg_length_m {
-            return Err(NumericalError::LegOutOfStroke {
-                time,
-                leg: i + 1,
-                length_mm: l * 1e3,
-                min_mm: r.min_leg_length_m * 1e3,
-                max_mm: r.max_leg_length_m * 1e3,
-            });
+    let limits = exp.robot.actuation.limits();
+    let scale = exp.robot.joint_kind().coordinate_scale();
+    for (i, (&l, &[lo, hi])) in leg_lengths.iter().zip(&limits.range).enumerate() {
+        if !l.is_finite() || l < lo || l > hi {
+            return Err(range_error(exp, time, i, l * scale, [lo, hi]));
         }
     }
-    if condition.is_nan() || condition > r.max_jacobian_condition {
-        return Err(NumericalError::SingularJacobian {
-            time,
-            condition,
-            limit: r.max_jacobian_condition,
-        });
+    if condition.is_nan() || condition > exp.robot.max_jacobian_condition {
+        return Err(singular_error(exp, time, condition));
     }
     Ok(())
+}
+
+/// The robot's kinematics at the planned pose of `time`, or the error of an unreachable pose.
+fn kinematics_at(
+    mech: &Mechanism,
+    time: f64,
+    pose: &Pose,
+) -> Result<ActuatorKinematics, NumericalError> {
+    mech.actuation
+        .kinematics(pose)
+        .map_err(|f| NumericalError::Unreachable {
+            time,
+            reason: f.to_string(),
+        })
+}
+
+/// The limited quantities at one instant from the robot's kinematics (NaN where the pose is
+/// unreachable) and the efforts.
+fn limit_inputs(kinematics: Option<ActuatorKinematics>, efforts: Vector6<f64>) -> LimitInputs {
+    match kinematics {
+        Some(k) => LimitInputs {
+            leg_lengths: k.values,
+            leg_forces: efforts,
+            jacobian_condition: condition_number(&k.jacobian),
+        },
+        None => LimitInputs {
+            leg_lengths: Vector6::from_element(f64::NAN),
+            leg_forces: efforts,
+            jacobian_condition: f64::NAN,
+        },
+    }
 }
 
 /// Map a pose fault to a numerical error at `time`.
@@ -364,10 +430,10 @@ pub fn pose_fault(exp: &Experiment, time: f64, fault: PoseFault) -> NumericalErr
             time,
             muscle: exp.model.muscles[k].name.clone(),
         },
-        PoseFault::SingularJacobian => NumericalError::SingularJacobian {
+        PoseFault::SingularJacobian => singular_error(exp, time, f64::INFINITY),
+        PoseFault::Unreachable(f) => NumericalError::Unreachable {
             time,
-            condition: f64::INFINITY,
-            limit: exp.robot.max_jacobian_condition,
+            reason: f.to_string(),
         },
         PoseFault::StateCount { expected, got } => NumericalError::Other {
             time,
@@ -400,9 +466,9 @@ pub fn solve_sample_with_states(
     states: Option<&[f64]>,
 ) -> Result<SampleRecord, NumericalError> {
     let state = exp.path.state(s.action, s.time);
-    let legs = exp.robot.geometry.kinematics(&state.pose);
+    let legs = kinematics_at(mech, s.time, &state.pose)?;
     let condition = condition_number(&legs.jacobian);
-    check_robot_limits(exp, s.time, &legs.lengths, condition)?;
+    check_robot_limits(exp, s.time, &legs.values, condition)?;
     inverse_sample(exp, mech, s, states)
 }
 
@@ -415,7 +481,7 @@ pub fn inverse_sample(
     states: Option<&[f64]>,
 ) -> Result<SampleRecord, NumericalError> {
     let state = exp.path.state(s.action, s.time);
-    let legs = exp.robot.geometry.kinematics(&state.pose);
+    let legs = kinematics_at(mech, s.time, &state.pose)?;
     let condition = condition_number(&legs.jacobian);
     let x = match states {
         Some(x) => x.to_vec(),
@@ -429,7 +495,11 @@ pub fn inverse_sample(
     if id.leg_forces.iter().any(|f| !f.is_finite()) {
         return Err(NumericalError::NonFinite {
             time: s.time,
-            what: "leg force".into(),
+            what: format!(
+                "{} {}",
+                exp.robot.joint_kind().noun(),
+                exp.robot.joint_kind().effort()
+            ),
         });
     }
     Ok(SampleRecord {
@@ -437,7 +507,7 @@ pub fn inverse_sample(
         action: s.action,
         progress: state.progress,
         pose: state.pose,
-        leg_lengths: id.legs.lengths,
+        leg_lengths: id.legs.values,
         leg_forces: id.leg_forces,
         jacobian_condition: condition,
         muscle_lengths: id.muscles.paths.iter().map(|p| p.length).collect(),
@@ -500,15 +570,10 @@ pub fn run_inverse_until_stop(
     let inputs_at = |action: usize, t: f64| {
         let s = Sample { time: t, action };
         let state = exp.path.state(action, t);
-        let legs = exp.robot.geometry.kinematics(&state.pose);
         let forces = inverse_sample(exp, &mech, &s, None)
             .map(|r| r.leg_forces)
             .unwrap_or_else(|_| Vector6::from_element(f64::NAN));
-        let inputs = LimitInputs {
-            leg_lengths: legs.lengths,
-            leg_forces: forces,
-            jacobian_condition: condition_number(&legs.jacobian),
-        };
+        let inputs = limit_inputs(mech.actuation.kinematics(&state.pose).ok(), forces);
         (state.pose, inputs)
     };
     let mut g_prev = vec![0.0; limits.len()];
@@ -518,20 +583,21 @@ pub fn run_inverse_until_stop(
         // Inverse dynamics once per sample: its leg forces are the force margins' input.
         let record = inverse_sample(exp, &mech, s, None);
         let state = exp.path.state(s.action, s.time);
-        let legs = exp.robot.geometry.kinematics(&state.pose);
-        let inputs = LimitInputs {
-            leg_lengths: legs.lengths,
-            leg_forces: record
+        let kinematics = mech.actuation.kinematics(&state.pose).ok();
+        let reachable = kinematics.is_some();
+        let inputs = limit_inputs(
+            kinematics,
+            record
                 .as_ref()
                 .map_or_else(|_| Vector6::from_element(f64::NAN), |r| r.leg_forces),
-            jacobian_condition: condition_number(&legs.jacobian),
-        };
+        );
         limits.margins(&inputs, &mut g);
         let mut crossings: Vec<(f64, usize)> = Vec::new();
         for i in 0..limits.len() {
-            // Without inverse dynamics at the sample the force margins are unknown, not
-            // crossed: the failure itself ends the run below.
-            let unknown = record.is_err() && limits.limits[i].kind == LimitKind::LegForce;
+            // Without inverse dynamics at the sample the effort margins are unknown, not
+            // crossed, and at a pose the robot cannot reach every margin is: the failure
+            // itself ends the run below.
+            let unknown = (record.is_err() && limits.limits[i].kind.is_effort()) || !reachable;
             if fired[i] || g[i] > 0.0 || unknown {
                 continue;
             }
@@ -690,7 +756,13 @@ pub fn run_forward_until_stop_with_progress(
     for (s, y) in solution.samples() {
         let state = decode(&y);
         let x = muscle_states(&y);
-        let legs = exp.robot.geometry.kinematics(&state.pose);
+        let legs = match kinematics_at(mech, s.time, &state.pose) {
+            Ok(k) => k,
+            Err(err) => {
+                stop = RunStop::failure(StopKind::NumericalFailure, s.time, err);
+                break;
+            }
+        };
         let condition = condition_number(&legs.jacobian);
         let loads = match mech.muscle_loads(s.time, &state.pose, &state.twist, x) {
             Ok(loads) => loads,
@@ -723,12 +795,13 @@ pub fn run_forward_until_stop_with_progress(
                 .to_degrees(),
         );
         d.leg_length_error_mm
-            .see(s.time, (legs.lengths - planned.leg_lengths).amax() * 1e3);
+            .see(s.time, (legs.values - planned.leg_lengths).amax() * 1e3);
         d.leg_force_difference_n
             .see(s.time, (state.leg_forces - planned.leg_forces).amax());
         e.force_scale = e.force_scale.max(planned.leg_forces.amax());
         if let Some(command) = solution.system().servo_command(s.time, &y) {
-            if command.amax() > crate::system::SATURATION_KNEE * exp.robot.max_leg_force_n {
+            let limit = exp.robot.stewart().map_or(f64::INFINITY, |p| p.max_force_n);
+            if command.amax() > crate::system::SATURATION_KNEE * limit {
                 e.saturated_samples += 1;
                 e.first_saturation_s.get_or_insert(s.time);
             }
@@ -738,7 +811,7 @@ pub fn run_forward_until_stop_with_progress(
             action: s.action,
             progress: reference.progress,
             pose: state.pose,
-            leg_lengths: legs.lengths,
+            leg_lengths: legs.values,
             leg_forces: state.leg_forces,
             jacobian_condition: condition,
             muscle_lengths: loads.paths.iter().map(|p| p.length).collect(),

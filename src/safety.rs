@@ -5,8 +5,13 @@
 //! ```text
 //!   leg stroke          g = L_i - L_min,   g = L_max - L_i     (m), per leg i
 //!   leg force           g = F_max - |F_i|                      (N), per leg i
+//!   joint range         g = q_i - q_min,i, g = q_max,i - q_i   (rad), per joint i (serial arm)
+//!   joint torque        g = τ_max,i - |τ_i|                    (N m), per joint i, where declared
 //!   Jacobian condition  g = κ_max - κ(J)                       (1)
 //! ```
+//!
+//! The limits come from the robot's [`Actuators::limits`]: a Stewart platform has the
+//! stroke and force kinds, a serial arm the range and torque kinds.
 //!
 //! An event is the first time a margin reaches zero. Inverse runs find it on the planned path
 //! by bisection between the two output samples that bracket the sign change (the path is
@@ -21,6 +26,7 @@
 //! A leg force above the limit is recorded and the run goes on.
 
 use crate::dae::{DaeProblem, Segment};
+use crate::mechanics::actuator::{Actuators, JointKind};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
 use crate::system::{decode, ForwardSystem};
@@ -35,32 +41,58 @@ pub enum LimitKind {
     LegStroke,
     /// A leg's force magnitude above the robot's `legs.max_force_n`.
     LegForce,
-    /// The leg Jacobian's condition number above the robot's `max_jacobian_condition`.
+    /// The robot Jacobian's condition number above the robot's `max_jacobian_condition`.
     JacobianCondition,
+    /// A serial arm's joint angle outside its range (`serial.joint_range_deg`).
+    JointRange,
+    /// A serial arm's joint torque magnitude above its `serial.max_torque_n_m`.
+    JointTorque,
 }
 
 impl LimitKind {
     /// Every kind, in declaration order.
-    pub const ALL: [LimitKind; 3] = [
+    pub const ALL: [LimitKind; 5] = [
         LimitKind::LegStroke,
         LimitKind::LegForce,
         LimitKind::JacobianCondition,
+        LimitKind::JointRange,
+        LimitKind::JointTorque,
     ];
 
-    /// The YAML / JSON name (`leg-stroke`, `leg-force`, `jacobian-condition`).
+    /// The YAML / JSON name (`leg-stroke`, `leg-force`, `jacobian-condition`, `joint-range`,
+    /// `joint-torque`).
     pub fn name(self) -> &'static str {
         match self {
             LimitKind::LegStroke => "leg-stroke",
             LimitKind::LegForce => "leg-force",
             LimitKind::JacobianCondition => "jacobian-condition",
+            LimitKind::JointRange => "joint-range",
+            LimitKind::JointTorque => "joint-torque",
         }
+    }
+
+    /// Whether a robot with actuators of `kind` has limits of this kind.
+    pub fn applies_to(self, kind: JointKind) -> bool {
+        match self {
+            LimitKind::LegStroke | LimitKind::LegForce => kind == JointKind::Prismatic,
+            LimitKind::JointRange | LimitKind::JointTorque => kind == JointKind::Revolute,
+            LimitKind::JacobianCondition => true,
+        }
+    }
+
+    /// Whether the limited value is an actuator effort (known only from inverse dynamics).
+    pub fn is_effort(self) -> bool {
+        matches!(self, LimitKind::LegForce | LimitKind::JointTorque)
     }
 
     /// Whether a run must end when it crosses this limit even if `stop_on` does not list it:
     /// the stroke (the robot cannot go there) and the condition limit (the leg forces are not
     /// defined near a singular pose).
     pub fn always_stops(self) -> bool {
-        matches!(self, LimitKind::LegStroke | LimitKind::JacobianCondition)
+        matches!(
+            self,
+            LimitKind::LegStroke | LimitKind::JointRange | LimitKind::JacobianCondition
+        )
     }
 }
 
@@ -69,22 +101,22 @@ impl LimitKind {
 pub struct Limit {
     /// What it limits.
     pub kind: LimitKind,
-    /// 0-based leg, for the per-leg limits.
+    /// 0-based actuator (leg or joint), for the per-actuator limits.
     pub leg: Option<usize>,
     /// `true` for a lower bound (`value >= bound`), `false` for an upper one.
     pub lower: bool,
-    /// The bound, in SI (m, N, 1).
+    /// The bound, in SI (m, N, rad, N m, 1).
     pub bound: f64,
 }
 
 /// What the margins are computed from at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LimitInputs {
-    /// Leg lengths (m).
+    /// Actuator coordinates: leg lengths (m) or joint angles (rad).
     pub leg_lengths: Vector6<f64>,
-    /// Leg forces (N).
+    /// Actuator efforts: leg forces (N) or joint torques (N m).
     pub leg_forces: Vector6<f64>,
-    /// Condition number of the leg Jacobian.
+    /// Condition number of the robot's Jacobian.
     pub jacobian_condition: f64,
 }
 
@@ -98,29 +130,34 @@ pub struct SafetyLimits {
 }
 
 impl SafetyLimits {
-    /// The robot's limits: stroke (two per leg), force (one per leg) and condition.
+    /// The robot's limits: range (two per actuator: the legs' stroke or the joints' range),
+    /// effort (one per actuator that declares one) and condition.
     pub fn for_robot(robot: &crate::config::robot::Robot, stop_on: Vec<LimitKind>) -> Self {
+        let (range_kind, effort_kind) = match robot.joint_kind() {
+            JointKind::Prismatic => (LimitKind::LegStroke, LimitKind::LegForce),
+            JointKind::Revolute => (LimitKind::JointRange, LimitKind::JointTorque),
+        };
+        let declared = robot.actuation.limits();
         let mut limits = Vec::with_capacity(19);
-        for leg in 0..6 {
-            for (lower, bound) in [
-                (true, robot.min_leg_length_m),
-                (false, robot.max_leg_length_m),
-            ] {
+        for (leg, &[min, max]) in declared.range.iter().enumerate() {
+            for (lower, bound) in [(true, min), (false, max)] {
                 limits.push(Limit {
-                    kind: LimitKind::LegStroke,
+                    kind: range_kind,
                     leg: Some(leg),
                     lower,
                     bound,
                 });
             }
         }
-        for leg in 0..6 {
-            limits.push(Limit {
-                kind: LimitKind::LegForce,
-                leg: Some(leg),
-                lower: false,
-                bound: robot.max_leg_force_n,
-            });
+        for (leg, bound) in declared.max_effort.iter().enumerate() {
+            if let Some(bound) = *bound {
+                limits.push(Limit {
+                    kind: effort_kind,
+                    leg: Some(leg),
+                    lower: false,
+                    bound,
+                });
+            }
         }
         limits.push(Limit {
             kind: LimitKind::JacobianCondition,
@@ -152,8 +189,8 @@ impl SafetyLimits {
     pub fn value(&self, i: usize, x: &LimitInputs) -> f64 {
         let l = &self.limits[i];
         match (l.kind, l.leg) {
-            (LimitKind::LegStroke, Some(k)) => x.leg_lengths[k],
-            (LimitKind::LegForce, Some(k)) => x.leg_forces[k].abs(),
+            (LimitKind::LegStroke | LimitKind::JointRange, Some(k)) => x.leg_lengths[k],
+            (LimitKind::LegForce | LimitKind::JointTorque, Some(k)) => x.leg_forces[k].abs(),
             _ => x.jacobian_condition,
         }
     }
@@ -193,12 +230,15 @@ impl From<&Pose> for EventPose {
 pub struct SafetyEvent {
     /// Which kind of limit.
     pub limit: LimitKind,
-    /// 1-based leg, for the per-leg limits.
+    /// 1-based leg, for the per-leg limits of a Stewart platform.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub leg: Option<usize>,
+    /// 1-based joint, for the per-joint limits of a serial arm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint: Option<usize>,
     /// `min` or `max`.
     pub side: &'static str,
-    /// The bound, in output units (mm, N, 1).
+    /// The bound, in output units (mm, N, deg, N m, 1).
     pub bound: f64,
     /// The unit of `bound` and `value`.
     pub unit: &'static str,
@@ -214,6 +254,13 @@ pub struct SafetyEvent {
     pub pose: EventPose,
     /// Whether the run stopped here.
     pub stopped_run: bool,
+}
+
+impl SafetyEvent {
+    /// The 1-based leg or joint of a per-actuator limit.
+    pub fn actuator(&self) -> Option<usize> {
+        self.leg.or(self.joint)
+    }
 }
 
 impl SafetyLimits {
@@ -232,10 +279,14 @@ impl SafetyLimits {
             LimitKind::LegStroke => (1e3, "mm"),
             LimitKind::LegForce => (1.0, "N"),
             LimitKind::JacobianCondition => (1.0, "1"),
+            LimitKind::JointRange => (1f64.to_degrees(), "deg"),
+            LimitKind::JointTorque => (1.0, "N m"),
         };
+        let is_joint = matches!(l.kind, LimitKind::JointRange | LimitKind::JointTorque);
         SafetyEvent {
             limit: l.kind,
-            leg: l.leg.map(|k| k + 1),
+            leg: l.leg.filter(|_| !is_joint).map(|k| k + 1),
+            joint: l.leg.filter(|_| is_joint).map(|k| k + 1),
             side: if l.lower { "min" } else { "max" },
             bound: l.bound * scale,
             unit,
@@ -252,7 +303,7 @@ impl SafetyLimits {
 /// condition at its pose, and its leg forces.
 pub fn forward_inputs(system: &ForwardSystem<'_>, y: &[f64]) -> (Pose, LimitInputs) {
     let s = decode(y);
-    let legs = system.mechanism.geometry.kinematics(&s.pose);
+    let legs = system.legs.kinematics(&s.pose);
     (
         s.pose,
         LimitInputs {

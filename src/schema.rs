@@ -16,7 +16,12 @@
 //! | `rx_deg`, `ry_deg`, `rz_deg` | deg | fixed-axis X-Y-Z angles of A in B ([`crate::mechanics::pose`]) |
 //! | `leg1_length_mm` .. `legN_length_mm` | mm | actuator (leg) lengths, N from the robot |
 //! | `leg1_force_n` .. `legN_force_n` | N | actuator forces, positive pushing the platform away from the base |
-//! | `jacobian_condition` | - | 2-norm condition number of the leg Jacobian (Eq. 9) |
+//! | `jacobian_condition` | - | 2-norm condition number of the robot's Jacobian (Eq. 9 for legs) |
+//!
+//! A serial arm's actuators are joints ([`ActuatorColumns::Joints`]): in place of the leg
+//! columns, `joint1_angle_deg` .. `jointN_angle_deg` (deg, the DH joint values `q`) and
+//! `joint1_torque_n_m` .. `jointN_torque_n_m` (N m, positive about the joint axis), and the
+//! condition number is that of the arm's geometric Jacobian.
 //! | `NAME_mt_length_mm` | mm | musculotendon length of muscle `NAME` |
 //! | `NAME_fibre_length_mm` | mm | its fibre length |
 //! | `NAME_force_n` | N | its tension |
@@ -30,7 +35,8 @@
 //! export) sees the run's own values.
 //!
 //! A reader discovers the layout from the header ([`Schema::from_header`]): the actuators are
-//! `leg1`, `leg2`, ... as long as a length or force column of that leg is present, and the
+//! `leg1`, `leg2`, ... as long as a length or force column of that leg is present (or, with
+//! no leg, `joint1`, `joint2`, ... while an angle or torque column is), and the
 //! muscles are the names `NAME` with all three muscle columns. Other columns are kept (and
 //! plottable) but have no role.
 
@@ -111,6 +117,16 @@ pub fn leg_force(i: usize) -> String {
     format!("{}{LEG_FORCE}", actuator(i))
 }
 
+/// Angle column of joint `i` (0-based): `joint{i+1}_angle_deg`.
+pub fn joint_angle(i: usize) -> String {
+    format!("joint{}{JOINT_ANGLE}", i + 1)
+}
+
+/// Torque column of joint `i` (0-based): `joint{i+1}_torque_n_m`.
+pub fn joint_torque(i: usize) -> String {
+    format!("joint{}{JOINT_TORQUE}", i + 1)
+}
+
 /// Musculotendon length column of muscle `name`.
 pub fn muscle_length(name: &str) -> String {
     format!("{name}{MUSCLE_LENGTH}")
@@ -128,6 +144,8 @@ pub fn muscle_force(name: &str) -> String {
 
 const LEG_LENGTH: &str = "_length_mm";
 const LEG_FORCE: &str = "_force_n";
+const JOINT_ANGLE: &str = "_angle_deg";
+const JOINT_TORQUE: &str = "_torque_n_m";
 const MUSCLE_LENGTH: &str = "_mt_length_mm";
 const FIBRE_LENGTH: &str = "_fibre_length_mm";
 const MUSCLE_FORCE: &str = "_force_n";
@@ -138,11 +156,22 @@ pub fn number(v: f64) -> String {
     v.to_string()
 }
 
-/// The layout of one `timeseries.csv`: how many actuators, which muscles.
+/// What the actuator columns hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActuatorColumns {
+    /// Stewart legs: `legK_length_mm`, `legK_force_n`.
+    Legs,
+    /// Serial-arm joints: `jointK_angle_deg`, `jointK_torque_n_m`.
+    Joints,
+}
+
+/// The layout of one `timeseries.csv`: how many actuators, of which kind, which muscles.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Schema {
-    /// Number of actuators (legs): from the robot when writing, from the header when reading.
+    /// Number of actuators: from the robot when writing, from the header when reading.
     pub actuators: usize,
+    /// Legs or joints.
+    pub kind: ActuatorColumns,
     /// Muscle names, in column order.
     pub muscles: Vec<String>,
 }
@@ -150,7 +179,36 @@ pub struct Schema {
 impl Schema {
     /// The layout of a run with `actuators` legs and these muscles.
     pub fn new(actuators: usize, muscles: Vec<String>) -> Self {
-        Schema { actuators, muscles }
+        Schema {
+            actuators,
+            kind: ActuatorColumns::Legs,
+            muscles,
+        }
+    }
+
+    /// The layout of a run with `actuators` serial-arm joints and these muscles.
+    pub fn joints(actuators: usize, muscles: Vec<String>) -> Self {
+        Schema {
+            actuators,
+            kind: ActuatorColumns::Joints,
+            muscles,
+        }
+    }
+
+    /// The coordinate column of actuator `i` (0-based): leg length (mm) or joint angle (deg).
+    pub fn coordinate(&self, i: usize) -> String {
+        match self.kind {
+            ActuatorColumns::Legs => leg_length(i),
+            ActuatorColumns::Joints => joint_angle(i),
+        }
+    }
+
+    /// The effort column of actuator `i` (0-based): leg force (N) or joint torque (N m).
+    pub fn effort(&self, i: usize) -> String {
+        match self.kind {
+            ActuatorColumns::Legs => leg_force(i),
+            ActuatorColumns::Joints => joint_torque(i),
+        }
     }
 
     /// The column names, in order.
@@ -161,8 +219,8 @@ impl Schema {
             .chain(ROTATION_DEG)
             .map(String::from)
             .collect();
-        h.extend((0..self.actuators).map(leg_length));
-        h.extend((0..self.actuators).map(leg_force));
+        h.extend((0..self.actuators).map(|i| self.coordinate(i)));
+        h.extend((0..self.actuators).map(|i| self.effort(i)));
         h.push(JACOBIAN_CONDITION.into());
         for m in &self.muscles {
             h.push(muscle_length(m));
@@ -178,11 +236,20 @@ impl Schema {
     /// [`Table::column`] for the ones it needs, and gets an error naming a missing one.
     pub fn from_header<S: AsRef<str>>(header: &[S]) -> Self {
         let names: std::collections::HashSet<&str> = header.iter().map(AsRef::as_ref).collect();
-        let actuators = (0..)
-            .take_while(|&i| {
-                names.contains(leg_length(i).as_str()) || names.contains(leg_force(i).as_str())
-            })
-            .count();
+        let count = |coordinate: fn(usize) -> String, effort: fn(usize) -> String| {
+            (0..)
+                .take_while(|&i| {
+                    names.contains(coordinate(i).as_str()) || names.contains(effort(i).as_str())
+                })
+                .count()
+        };
+        let (kind, actuators) = match count(leg_length, leg_force) {
+            0 => match count(joint_angle, joint_torque) {
+                0 => (ActuatorColumns::Legs, 0),
+                n => (ActuatorColumns::Joints, n),
+            },
+            n => (ActuatorColumns::Legs, n),
+        };
         let legs: std::collections::HashSet<String> = (0..actuators).map(leg_force).collect();
         let mut muscles: Vec<String> = Vec::new();
         for name in header.iter().map(AsRef::as_ref) {
@@ -198,7 +265,11 @@ impl Schema {
                 muscles.push(m.to_string());
             }
         }
-        Schema { actuators, muscles }
+        Schema {
+            actuators,
+            kind,
+            muscles,
+        }
     }
 }
 
@@ -491,6 +562,12 @@ mod tests {
         // The count comes from the header, not a constant.
         let three = Schema::new(3, vec![]);
         assert_eq!(Schema::from_header(&three.header()), three);
+        // A serial arm's joints: angle and torque columns, named with their units.
+        let arm = Schema::joints(6, vec!["m".into()]);
+        let header = arm.header();
+        assert_eq!(header[11], "joint1_angle_deg");
+        assert_eq!(header[22], "joint6_torque_n_m");
+        assert_eq!(Schema::from_header(&header), arm);
     }
 
     #[test]

@@ -18,7 +18,9 @@ use crate::config::model::{build_law, Model};
 use crate::config::robot::Robot;
 use crate::config::{self, num};
 use crate::error::{Error, InputError};
+use crate::mechanics::actuator::Actuation;
 use crate::mechanics::pose::{Pose, Twist};
+use crate::mechanics::serial::SerialArm;
 use crate::mechanics::stewart::{condition_number, StewartGeometry};
 use crate::muscle::MuscleInput;
 use crate::path::Motion;
@@ -57,7 +59,7 @@ pub fn show(path: &Path) -> Result<String, Error> {
     if keys.contains_key("actions") {
         let e = config::experiment::load_experiment(path)?;
         Ok(experiment_text(&e))
-    } else if keys.contains_key("geometry") {
+    } else if keys.contains_key("geometry") || keys.contains_key("serial") {
         let r = config::robot::load_robot(path)?;
         Ok(robot_text(&r, path, At::Reduced))
     } else if keys.contains_key("muscles") {
@@ -68,7 +70,7 @@ pub fn show(path: &Path) -> Result<String, Error> {
             file: path.to_path_buf(),
             field: String::new(),
             location: None,
-            message: "`show` takes a robot (with `geometry`), a model (with `muscles`) or an \
+            message: "`show` takes a robot (with `geometry` or `serial`), a model (with `muscles`) or an \
                       experiment (with `actions`)"
                 .into(),
         }))
@@ -281,42 +283,34 @@ fn muscles_section(out: &mut String, m: &Model, at: At) {
 
 fn robot_text(r: &Robot, path: &Path, at: At) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "robot '{}' ({}): 6 legs", r.name, path.display());
+    let _ = writeln!(
+        out,
+        "robot '{}' ({}): {} {}s",
+        r.name,
+        path.display(),
+        r.actuator_count(),
+        r.joint_kind().noun()
+    );
     robot_section(&mut out, r, at);
     out
 }
 
 fn robot_section(out: &mut String, r: &Robot, at: At) {
+    let p = match &r.actuation {
+        Actuation::Stewart(p) => p,
+        Actuation::Serial(arm) => return arm_section(out, r, arm, at),
+    };
+    let (min, max) = (p.stroke_m[0], p.stroke_m[1]);
     let _ = writeln!(
         out,
         "stroke [{}, {}] mm, leg force limit {} N, Jacobian condition limit {}",
-        mm(r.min_leg_length_m),
-        mm(r.max_leg_length_m),
-        sig(r.max_leg_force_n),
+        mm(min),
+        mm(max),
+        sig(p.max_force_n),
         sig(r.max_jacobian_condition)
     );
-    let _ = writeln!(
-        out,
-        "moving body: mass {} kg, centre of mass {} mm in A{}",
-        sig(r.body.mass),
-        vec_mm(&[r.body.com.x, r.body.com.y, r.body.com.z]),
-        if r.body_parts.is_empty() {
-            String::new()
-        } else {
-            format!(" ({})", r.body_parts)
-        }
-    );
-    if let Some(s) = &r.fixing_support {
-        let _ = writeln!(
-            out,
-            "fixing support: robot frame S at {} mm in B, rotation [{}, {}, {}] deg",
-            vec_mm(&s.offset_m),
-            sig(s.rotation_rad[0].to_degrees()),
-            sig(s.rotation_rad[1].to_degrees()),
-            sig(s.rotation_rad[2].to_degrees())
-        );
-    }
-    let geometry: &StewartGeometry = &r.geometry;
+    body_lines(out, r);
+    let geometry: &StewartGeometry = &p.geometry;
     let pose = at.pose();
     let lengths = geometry.leg_lengths(&pose);
     let _ = writeln!(
@@ -347,24 +341,14 @@ fn robot_section(out: &mut String, r: &Robot, at: At) {
             vec_mm(&[b.x, b.y, b.z]),
             vec_mm(&[a.x, a.y, a.z]),
             mm(l),
-            mm(l - r.min_leg_length_m),
-            mm(r.max_leg_length_m - l),
-            if l >= r.min_leg_length_m && l <= r.max_leg_length_m {
-                "yes"
-            } else {
-                "NO"
-            }
-            .into(),
+            mm(l - min),
+            mm(max - l),
+            if l >= min && l <= max { "yes" } else { "NO" }.into(),
         ]);
     }
     t.render(out, &[0, 6]);
     let (worst, margin) = (0..6)
-        .map(|i| {
-            (
-                i,
-                (lengths[i] - r.min_leg_length_m).min(r.max_leg_length_m - lengths[i]),
-            )
-        })
+        .map(|i| (i, (lengths[i] - min).min(max - lengths[i])))
         .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
     let condition = condition_number(&geometry.kinematics(&pose).jacobian);
     let _ = writeln!(
@@ -375,6 +359,107 @@ fn robot_section(out: &mut String, r: &Robot, at: At) {
         format_args!("{condition:.2}"),
         sig(r.max_jacobian_condition)
     );
+}
+
+/// A serial arm: its DH links, base and tool, and the joint values, range margins and
+/// Jacobian condition at the pose (closed-form inverse kinematics on the declared branch).
+fn arm_section(out: &mut String, r: &Robot, arm: &SerialArm, at: At) {
+    let c = &arm.configuration;
+    let _ = writeln!(
+        out,
+        "standard DH, branch: shoulder {:?}, elbow {:?}, wrist {:?}; Jacobian condition limit {}",
+        c.shoulder,
+        c.elbow,
+        c.wrist,
+        sig(r.max_jacobian_condition)
+    );
+    body_lines(out, r);
+    let place = |t: &nalgebra::Isometry3<f64>| {
+        let (rx, ry, rz) = t.rotation.euler_angles();
+        let p = t.translation.vector;
+        format!(
+            "{} mm, rotation [{}, {}, {}] deg",
+            vec_mm(&[p.x, p.y, p.z]),
+            sig(rx.to_degrees()),
+            sig(ry.to_degrees()),
+            sig(rz.to_degrees())
+        )
+    };
+    let _ = writeln!(out, "base frame 0 in B: {}", place(&arm.base));
+    let _ = writeln!(out, "A in the flange frame (tool): {}", place(&arm.tool));
+    let pose = at.pose();
+    let solved = arm.inverse(&pose);
+    let _ = writeln!(out, "\nlinks and joint angles {}:", at.words());
+    let mut t = Table::new(&[
+        "joint",
+        "a (mm)",
+        "alpha (deg)",
+        "d (mm)",
+        "offset (deg)",
+        "angle (deg)",
+        "range (deg)",
+        "margin (deg)",
+        "torque limit (N m)",
+    ]);
+    for (i, l) in arm.links.iter().enumerate() {
+        let [lo, hi] = arm.joint_range_rad[i];
+        let (angle, margin) = match &solved {
+            Ok(q) => (
+                format!("{:.2}", q[i].to_degrees()),
+                format!("{:.2}", (q[i] - lo).min(hi - q[i]).to_degrees()),
+            ),
+            Err(_) => ("-".into(), "-".into()),
+        };
+        t.row(vec![
+            format!("{}", i + 1),
+            mm(l.a_m),
+            sig(l.alpha_rad.to_degrees()),
+            mm(l.d_m),
+            sig(l.theta_offset_rad.to_degrees()),
+            angle,
+            format!("[{}, {}]", sig(lo.to_degrees()), sig(hi.to_degrees())),
+            margin,
+            arm.max_torque_n_m[i].map_or_else(|| "not declared".into(), sig),
+        ]);
+    }
+    t.render(out, &[0]);
+    match &solved {
+        Ok(q) => {
+            let condition = condition_number(&arm.jacobian(q));
+            let _ = writeln!(
+                out,
+                "Jacobian condition number {condition:.2} (limit {})",
+                sig(r.max_jacobian_condition)
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(out, "UNREACHABLE: {e}");
+        }
+    }
+}
+
+fn body_lines(out: &mut String, r: &Robot) {
+    let _ = writeln!(
+        out,
+        "moving body: mass {} kg, centre of mass {} mm in A{}",
+        sig(r.body.mass),
+        vec_mm(&[r.body.com.x, r.body.com.y, r.body.com.z]),
+        if r.body_parts.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", r.body_parts)
+        }
+    );
+    if let Some(s) = &r.fixing_support {
+        let _ = writeln!(
+            out,
+            "fixing support: robot frame S at {} mm in B, rotation [{}, {}, {}] deg",
+            vec_mm(&s.offset_m),
+            sig(s.rotation_rad[0].to_degrees()),
+            sig(s.rotation_rad[1].to_degrees()),
+            sig(s.rotation_rad[2].to_degrees())
+        );
+    }
 }
 
 fn experiment_text(e: &Experiment) -> String {

@@ -191,7 +191,9 @@ impl RunResults {
         let outputs: Vec<PathBuf> = RUN_OUTPUTS.iter().map(|f| dir.join(f)).collect();
         output::refuse_overwrite(&outputs, &exp.input_files())?;
         let csv = timeseries::render(exp, &self.series)?;
-        let summary_json = serde_json::to_vec_pretty(&self.summary)
+        let summary_json = self
+            .summary
+            .to_json(exp.robot.joint_kind())
             .map_err(|e| Error::output("summary.json", e))?;
         let resolved_json = serde_json::to_vec_pretty(&summary::resolved(exp))
             .map_err(|e| Error::output("resolved.json", e))?;
@@ -241,8 +243,13 @@ impl RunResults {
                 stop.message
             );
         }
+        let kind = self.experiment.robot.joint_kind();
+        let (noun, effort, unit) = (kind.noun(), kind.effort(), kind.effort_unit());
         for e in &self.series.events {
-            let leg = e.leg.map(|l| format!(" leg {l}")).unwrap_or_default();
+            let leg = e
+                .actuator()
+                .map(|l| format!(" {noun} {l}"))
+                .unwrap_or_default();
             let _ = writeln!(
                 text,
                 "  safety event: {}{leg} {} {} {} crossed at t = {:.9} s (value {:.6} {}){}",
@@ -259,30 +266,66 @@ impl RunResults {
         for a in &summary.actions {
             let _ = writeln!(
                 text,
-                "  action {} ({}, {:.1} {}): peak leg force {:.1} N (leg {}), peak muscle force {:.1} N ({})",
+                "  action {} ({}, {:.1} {}): peak {noun} {effort} {:.1} {unit} ({noun} {}), peak muscle force {:.1} N ({})",
                 a.action, a.label, a.amount, a.unit, a.peak_leg_force_n, a.peak_leg, a.peak_muscle_force_n, a.peak_muscle
             );
         }
         for c in &summary.checkpoints {
             let _ = writeln!(
                 text,
-                "  at {} (action {}, {:.1} {}): peak leg force {:.1} N (leg {}), peak muscle force {:.1} N ({})",
+                "  at {} (action {}, {:.1} {}): peak {noun} {effort} {:.1} {unit} ({noun} {}), peak muscle force {:.1} N ({})",
                 c.name, c.action, c.progress, c.unit, c.peak_leg_force_n, c.peak_leg, c.peak_muscle_force_n, c.peak_muscle
             );
         }
-        let l = &summary.limits;
-        let _ = writeln!(
-            text,
-            "  limits: max leg force {:.1} N of {:.0} N{}; legs {:.1}-{:.1} mm in stroke {:.0}-{:.0} mm; max Jacobian condition {:.1}",
-            l.max_leg_force_n,
-            l.leg_force_limit_n,
-            if l.leg_force_limit_exceeded { " (EXCEEDED)" } else { "" },
-            l.leg_length_range_mm[0],
-            l.leg_length_range_mm[1],
-            l.stroke_mm[0],
-            l.stroke_mm[1],
-            l.max_jacobian_condition
-        );
+        match &summary.limits {
+            crate::output::summary::LimitsReport::Legs(l) => {
+                let _ = writeln!(
+                    text,
+                    "  limits: max leg force {:.1} N of {:.0} N{}; legs {:.1}-{:.1} mm in stroke {:.0}-{:.0} mm; max Jacobian condition {:.1}",
+                    l.max_leg_force_n,
+                    l.leg_force_limit_n,
+                    if l.leg_force_limit_exceeded { " (EXCEEDED)" } else { "" },
+                    l.leg_length_range_mm[0],
+                    l.leg_length_range_mm[1],
+                    l.stroke_mm[0],
+                    l.stroke_mm[1],
+                    l.max_jacobian_condition
+                );
+            }
+            crate::output::summary::LimitsReport::Joints(j) => {
+                let joints: Vec<String> = (0..j.peak_joint_torques_n_m.len())
+                    .map(|i| {
+                        let [lo, hi] = j.joint_angle_range_deg[i];
+                        let [min, max] = j.joint_limits_deg[i];
+                        let limit = j.joint_torque_limits_n_m[i].map_or_else(
+                            || "no limit declared".to_string(),
+                            |t| format!("of {t:.0} N m"),
+                        );
+                        format!(
+                            "joint {} {:.1}-{:.1} deg in [{:.0}, {:.0}] deg, {:.1} N m {limit}",
+                            i + 1,
+                            lo,
+                            hi,
+                            min,
+                            max,
+                            j.peak_joint_torques_n_m[i]
+                        )
+                    })
+                    .collect();
+                let _ = writeln!(
+                    text,
+                    "  limits: max joint torque {:.1} N m{}; {}; max Jacobian condition {:.1}",
+                    j.max_joint_torque_n_m,
+                    if j.joint_torque_limit_exceeded {
+                        " (EXCEEDED)"
+                    } else {
+                        ""
+                    },
+                    joints.join("; "),
+                    j.max_jacobian_condition
+                );
+            }
+        }
         // Which values were fitted: the targets named in the calibration record of the model
         // the experiment runs (written by `reductio calibrate`); every other check is predicted.
         let exp = &self.experiment;
@@ -405,7 +448,14 @@ fn setup_scene(exp: &Experiment, series: &SampleSeries) -> crate::plots::SetupSc
     }
     crate::plots::SetupScene {
         robot: exp.robot.name.clone(),
-        geometry: exp.robot.geometry.clone(),
+        geometry: match &exp.robot.actuation {
+            crate::mechanics::actuator::Actuation::Stewart(p) => {
+                crate::plots::SceneRobot::Legs(p.geometry.clone())
+            }
+            crate::mechanics::actuator::Actuation::Serial(arm) => {
+                crate::plots::SceneRobot::Arm(arm.clone())
+            }
+        },
         has_support: exp.robot.fixing_support.is_some(),
         muscles: exp
             .model

@@ -115,7 +115,10 @@ fn a_high_gain_servo_converges_to_the_path_and_reports_saturation() {
     // A leg force limit just above the load (about 40 N on leg 5 at the start): the command
     // enters the saturation, and the run says so and when.
     let mut exp = base.clone();
-    exp.robot.max_leg_force_n = 42.0;
+    exp.robot
+        .stewart_mut()
+        .expect("a Stewart platform")
+        .max_force_n = 42.0;
     set_solver(&mut exp, Method::Bdf, 1e-6);
     let f = run_forward(&exp)
         .unwrap_or_else(|e| panic!("{e}"))
@@ -136,6 +139,11 @@ fn energy_drift_of_free_motion_shrinks_with_the_tolerance() {
     };
     let system = ForwardSystem {
         mechanism: &mech,
+        legs: &mech
+            .actuation
+            .stewart()
+            .expect("a Stewart platform")
+            .geometry,
         path: &exp.path,
         drive: Drive::LegForces(table),
         initial_leg_forces: Vector6::zeros(),
@@ -179,6 +187,11 @@ fn the_forward_jacobian_is_exact() {
     ] {
         let system = ForwardSystem {
             mechanism: &mech,
+            legs: &mech
+                .actuation
+                .stewart()
+                .expect("a Stewart platform")
+                .geometry,
             path: &exp.path,
             drive,
             initial_leg_forces: inverse.samples[0].leg_forces,

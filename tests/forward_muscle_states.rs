@@ -104,6 +104,11 @@ fn forward_jacobian_is_exact_with_muscle_states() {
     }
     let system = ForwardSystem {
         mechanism: &mech,
+        legs: &mech
+            .actuation
+            .stewart()
+            .expect("a Stewart platform")
+            .geometry,
         path: &exp.path,
         drive: Drive::PrescribedLegs {
             baumgarte_rate: 50.0,
@@ -133,6 +138,11 @@ fn forward_jacobian_is_exact_with_muscle_states() {
         .expect("equilibrium");
     let system = ForwardSystem {
         mechanism: &mech,
+        legs: &mech
+            .actuation
+            .stewart()
+            .expect("a Stewart platform")
+            .geometry,
         path: &exp.path,
         drive: Drive::PrescribedLegs {
             baumgarte_rate: 50.0,
@@ -212,6 +222,11 @@ fn muscle_state_tolerance_scale_and_breakpoints() {
     let mech = runner::mechanism(&exp);
     let system = ForwardSystem {
         mechanism: &mech,
+        legs: &mech
+            .actuation
+            .stewart()
+            .expect("a Stewart platform")
+            .geometry,
         path: &exp.path,
         drive: Drive::PrescribedLegs {
             baumgarte_rate: 50.0,

@@ -408,7 +408,10 @@ fn tree() -> tempfile::TempDir {
 #[test]
 fn fuzz_robot_loader() {
     let path = Path::new("models/fuzz-robot.yaml");
-    fuzz("robot", 1, shipped("models", "geometry:"), |text| {
+    // Stewart platforms (`geometry:`) and serial arms (`serial:`).
+    let mut robots = shipped("models", "geometry:");
+    robots.extend(shipped("models", "serial:"));
+    fuzz("robot", 1, robots, |text| {
         let parsed = reductio::config::parse_yaml(path, text)
             .and_then(|f| reductio::config::robot::resolve_robot(path, f));
         match parsed {

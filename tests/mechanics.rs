@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{hexapod, mechanism, params, Rng};
+use common::{hexapod, mechanism, params, unlimited, Rng};
 use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 use reductio::mechanics::inverse::{Mechanism, Muscle};
 use reductio::mechanics::muscle_path::MusclePath;
@@ -117,8 +117,9 @@ fn static_equilibrium_holds_about_an_independent_point() {
         let mut moment = Vector3::zeros();
         let mut scale = 0.0f64;
         for i in 0..6 {
-            let at = pose.transform_point(&m.geometry.platform[i]);
-            let f = id.leg_forces[i] * (at - m.geometry.base[i]).normalize();
+            let g = &hexapod();
+            let at = pose.transform_point(&g.platform[i]);
+            let f = id.leg_forces[i] * (at - g.base[i]).normalize();
             force += f;
             moment += at.cross(&f);
             scale = scale.max(f.norm());
@@ -155,7 +156,7 @@ fn one_muscle_along_the_axis_loads_every_leg_equally() {
     // the axial distance between the joint planes and f the Zajac tension at L_mt = 0.3 m.
     let prm = params(500.0, 0.2, 0.0, 0.0);
     let m = Mechanism {
-        geometry: hexapod(),
+        actuation: unlimited(hexapod()),
         body: MassProperties {
             mass: 5.0,
             com: Vector3::zeros(),

@@ -18,10 +18,15 @@ fn experiment(name: &str) -> Experiment {
     load_experiment(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The experiment's Stewart platform.
+fn stewart(exp: &Experiment) -> &reductio::mechanics::actuator::StewartPlatform {
+    exp.robot.stewart().expect("a Stewart platform")
+}
+
 /// The longest leg (m) on the planned path at `t` in action 0.
 fn longest_leg(exp: &Experiment, t: f64) -> f64 {
     let pose = exp.path.state(0, t).pose;
-    exp.robot.geometry.kinematics(&pose).lengths.max()
+    stewart(exp).geometry.kinematics(&pose).lengths.max()
 }
 
 /// Sets the stroke maximum to the longest leg at `t_star` and checks that no leg reaches it
@@ -36,7 +41,10 @@ fn stroke_ends_at(exp: &mut Experiment, t_star: f64) {
             "premise: no crossing before {t_star} s"
         );
     }
-    exp.robot.max_leg_length_m = bound;
+    exp.robot
+        .stewart_mut()
+        .expect("a Stewart platform")
+        .stroke_m[1] = bound;
 }
 
 #[test]
@@ -113,7 +121,10 @@ fn a_leg_force_crossing_is_recorded_and_stops_only_when_declared() {
     let first = full.samples.first().expect("samples").peak_leg().0;
     let last = full.samples.last().expect("samples").peak_leg().0;
     assert!(last > first + 1.0, "{first} -> {last} N");
-    exp.robot.max_leg_force_n = 0.5 * (first + last);
+    exp.robot
+        .stewart_mut()
+        .expect("a Stewart platform")
+        .max_force_n = 0.5 * (first + last);
     let r = run_inverse_until_stop(&exp, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.stop.reason, StopKind::Completed);
     let e = r

@@ -15,6 +15,16 @@ fn support_robot() -> reductio::config::robot::Robot {
     load_robot(Path::new("models/hexapod-support-arm.yaml")).expect("the shipped robot loads")
 }
 
+/// The platform's joints in B and A (after the fixing support).
+fn placed(r: &reductio::config::robot::Robot) -> &reductio::mechanics::stewart::StewartGeometry {
+    &r.stewart().expect("a Stewart platform").geometry
+}
+
+/// The joints in the robot frame S (before the fixing support).
+fn frame(r: &reductio::config::robot::Robot) -> &reductio::mechanics::stewart::StewartGeometry {
+    r.robot_frame_geometry.as_ref().expect("a Stewart platform")
+}
+
 fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
     Pose {
         position: pose.position + twist.linear * h,
@@ -30,19 +40,17 @@ fn the_support_places_both_rings_by_one_rigid_transform() {
     assert!((o - Vector3::new(0.0, 0.25, 0.0)).norm() < 1e-15);
     for i in 0..6 {
         // No rotation declared: every joint is its ring joint moved by the offset.
-        assert!((r.geometry.base[i] - r.robot_frame_geometry.base[i] - o).norm() < 1e-15);
-        assert!((r.geometry.platform[i] - r.robot_frame_geometry.platform[i] - o).norm() < 1e-15);
+        assert!((placed(&r).base[i] - frame(&r).base[i] - o).norm() < 1e-15);
+        assert!((placed(&r).platform[i] - frame(&r).platform[i] - o).norm() < 1e-15);
     }
     // Legs at the reduced pose are those of the ring robot: the platform is only moved.
-    let ring = r.robot_frame_geometry.leg_lengths(&Pose::identity());
-    let placed = r.geometry.leg_lengths(&Pose::identity());
-    assert!((ring - placed).amax() < 1e-15);
+    let ring = frame(&r).leg_lengths(&Pose::identity());
+    let on_bone = placed(&r).leg_lengths(&Pose::identity());
+    assert!((ring - on_bone).amax() < 1e-15);
     // Moving the offset moves the joints and nothing else.
     let moved = r.with_support_offset([0.0, 0.1, 0.05]);
     assert!(
-        (moved.geometry.base[3] - r.robot_frame_geometry.base[3] - Vector3::new(0.0, 0.1, 0.05))
-            .norm()
-            < 1e-15
+        (placed(&moved).base[3] - frame(&r).base[3] - Vector3::new(0.0, 0.1, 0.05)).norm() < 1e-15
     );
     assert_eq!(moved.body, r.body);
 }
@@ -56,20 +64,20 @@ fn a_rotated_support_keeps_leg_lengths_at_the_reduced_pose_and_rotates_the_joint
         offset_m: [0.0, 0.25, 0.0],
         rotation_rad: turn,
     };
-    rotated.geometry = support.place(&r.robot_frame_geometry);
+    rotated.stewart_mut().expect("a Stewart platform").geometry = support.place(frame(&r));
     let rz = UnitQuaternion::from_euler_angles(0.0, 0.0, turn[2]);
     for i in 0..6 {
-        let want = Vector3::new(0.0, 0.25, 0.0) + rz * r.robot_frame_geometry.platform[i];
-        assert!((rotated.geometry.platform[i] - want).norm() < 1e-15);
+        let want = Vector3::new(0.0, 0.25, 0.0) + rz * frame(&r).platform[i];
+        assert!((placed(&rotated).platform[i] - want).norm() < 1e-15);
     }
-    let a = rotated.geometry.leg_lengths(&Pose::identity());
-    let b = r.robot_frame_geometry.leg_lengths(&Pose::identity());
+    let a = placed(&rotated).leg_lengths(&Pose::identity());
+    let b = frame(&r).leg_lengths(&Pose::identity());
     assert!((a - b).amax() < 1e-14);
 }
 
 #[test]
 fn support_robot_jacobian_matches_finite_differences() {
-    let g = support_robot().geometry;
+    let g = placed(&support_robot()).clone();
     let mut rng = Rng(17);
     for _ in 0..50 {
         let pose = rng.pose();
@@ -91,7 +99,7 @@ fn support_robot_static_equilibrium_about_b_origin() {
     // works about A's origin), on the support-arm robot with its own moving body.
     let r = support_robot();
     let mut m = mechanism(Vector3::new(0.0, 0.0, -9.81));
-    m.geometry = r.geometry.clone();
+    m.actuation = r.actuation.clone();
     m.body = r.body.clone();
     let mut rng = Rng(23);
     for _ in 0..20 {
@@ -103,8 +111,8 @@ fn support_robot_static_equilibrium_about_b_origin() {
         let mut moment = Vector3::zeros();
         let mut scale = 0.0f64;
         for i in 0..6 {
-            let at = pose.transform_point(&m.geometry.platform[i]);
-            let f = id.leg_forces[i] * (at - m.geometry.base[i]).normalize();
+            let at = pose.transform_point(&placed(&r).platform[i]);
+            let f = id.leg_forces[i] * (at - placed(&r).base[i]).normalize();
             force += f;
             moment += at.cross(&f);
             scale = scale.max(f.norm());
@@ -148,8 +156,8 @@ fn robot_file_round_trips_through_the_writer() {
     std::fs::write(&file, text).expect("write");
     let back = load_robot(&file).expect("reloads");
     for i in 0..6 {
-        assert!((back.geometry.base[i] - r.geometry.base[i]).norm() < 1e-9);
-        assert!((back.geometry.platform[i] - r.geometry.platform[i]).norm() < 1e-9);
+        assert!((placed(&back).base[i] - placed(&r).base[i]).norm() < 1e-9);
+        assert!((placed(&back).platform[i] - placed(&r).platform[i]).norm() < 1e-9);
     }
     assert_eq!(back.fixing_support, r.fixing_support);
     assert_eq!(back.body.mass, r.body.mass);

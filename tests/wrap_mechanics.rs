@@ -150,6 +150,11 @@ fn rajagopal_forward_jacobian_is_exact_while_wrapping() {
     let inverse = run_inverse(&exp, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
     let system = ForwardSystem {
         mechanism: &mech,
+        legs: &mech
+            .actuation
+            .stewart()
+            .expect("a Stewart platform")
+            .geometry,
         path: &exp.path,
         drive: Drive::PrescribedLegs {
             baumgarte_rate: 50.0,

@@ -83,10 +83,12 @@ pub struct ExperimentFile {
     #[serde(default)]
     pub forward: Option<ForwardSpec>,
     /// Safety limits whose first crossing ends the run (exit code 5): any of `leg-stroke`,
-    /// `leg-force`, `jacobian-condition` (see [`crate::safety`]). Default: none (the stroke
-    /// and condition limits end a run anyway, as a numerical failure, exit code 3).
+    /// `leg-force`, `jacobian-condition` for a Stewart platform, `joint-range`, `joint-torque`,
+    /// `jacobian-condition` for a serial arm (see [`crate::safety`]). Default: none (the
+    /// stroke, range and condition limits end a run anyway, as a numerical failure, exit
+    /// code 3).
     #[serde(default)]
-    pub stop_on: Vec<crate::safety::LimitKind>,
+    pub stop_on: Option<Spanned<Vec<crate::safety::LimitKind>>>,
 }
 
 /// Forward-dynamics settings as written.
@@ -675,6 +677,64 @@ fn resolve_profile(c: &Checker, field: &str, spec: &ProfileSpec) -> Result<Profi
     })
 }
 
+/// What the experiment asks of its robot that only a Stewart platform offers (forward
+/// dynamics), and `stop_on` limits the robot does not have, refused with the field and line.
+fn check_robot_kind(
+    c: &Checker,
+    file: &ExperimentFile,
+    robot: &super::robot::Robot,
+) -> Result<(), InputError> {
+    let kind = robot.joint_kind();
+    if robot.stewart().is_none() && file.analysis == Analysis::Forward {
+        return Err(c.error_at(
+            "robot",
+            &file.robot,
+            format!(
+                "robot '{}' is a serial arm: forward dynamics (`analysis: forward`) drives the \
+                 legs of a Stewart platform and is not offered for an arm; use `analysis: \
+                 inverse`",
+                robot.name
+            ),
+        ));
+    }
+    if robot.stewart().is_none() {
+        for (i, check) in file.checks.iter().enumerate() {
+            if let CheckSpec::PeakLegForce(v) = check {
+                return Err(c.error_at(
+                    &format!("checks[{i}].peak-leg-force"),
+                    &v.name,
+                    format!(
+                        "robot '{}' is a serial arm: its efforts are joint torques (N m), not leg \
+                         forces (N); this check compares a leg force",
+                        robot.name
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(stop_on) = &file.stop_on {
+        if let Some(k) = stop_on.value.iter().find(|k| !k.applies_to(kind)) {
+            let offered: Vec<&str> = crate::safety::LimitKind::ALL
+                .iter()
+                .filter(|l| l.applies_to(kind))
+                .map(|l| l.name())
+                .collect();
+            return Err(c.error_at(
+                "stop_on",
+                stop_on,
+                format!(
+                    "`{}` is not a limit of robot '{}' ({}s); its limits are {}",
+                    k.name(),
+                    robot.name,
+                    kind.noun(),
+                    offered.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Read an experiment file and the robot and model files it names; check and resolve all three.
 pub fn load_experiment(path: &Path) -> Result<Experiment, InputError> {
     load_experiment_as(path, false)
@@ -1074,6 +1134,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         });
     }
 
+    check_robot_kind(&c, &file, &robot)?;
     let forward = match (&file.analysis, &file.forward) {
         (Analysis::Forward, Some(spec)) => Some(resolve_forward(
             &c,
@@ -1182,7 +1243,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         checkpoints,
         checks,
         figures: file.outputs.figures,
-        stop_on: file.stop_on,
+        stop_on: file.stop_on.map(|s| s.value).unwrap_or_default(),
         calibration,
     })
 }

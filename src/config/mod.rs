@@ -14,6 +14,7 @@ pub mod calibration;
 pub mod experiment;
 pub mod model;
 pub mod robot;
+pub mod serial;
 pub mod wrap;
 pub mod yaml_errors;
 

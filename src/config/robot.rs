@@ -33,6 +33,7 @@
 //! moves the joints, not the declared centre of mass.
 
 use super::Checker;
+use crate::mechanics::actuator::{Actuation, Actuators, StewartPlatform};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::rigid_body::MassProperties;
 use crate::mechanics::stewart::StewartGeometry;
@@ -52,10 +53,15 @@ pub struct RobotFile {
     pub description: String,
     /// Where the numbers come from.
     pub source: String,
-    /// Joint layout.
-    pub geometry: GeometrySpec,
-    /// Leg limits.
-    pub legs: LegSpec,
+    /// Joint layout of a Stewart platform (give this and `legs`, or `serial`).
+    #[serde(default)]
+    pub geometry: Option<Spanned<GeometrySpec>>,
+    /// Leg limits of a Stewart platform.
+    #[serde(default)]
+    pub legs: Option<Spanned<LegSpec>>,
+    /// A 6-axis serial arm instead of a Stewart platform ([`super::serial`]).
+    #[serde(default)]
+    pub serial: Option<Spanned<super::serial::SerialSpec>>,
     /// Platform + fixing support + distal fragment.
     pub moving_body: BodySpec,
     /// Largest acceptable condition number of the leg Jacobian (default 1000).
@@ -171,33 +177,68 @@ pub struct BodySpec {
 }
 
 /// The resolved robot, SI units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
     /// Name.
     pub name: String,
     /// Source of the numbers.
     pub source: String,
-    /// Joints (m) in B (base) and A (platform), after the fixing support.
-    #[serde(serialize_with = "serialize_geometry")]
-    pub geometry: StewartGeometry,
-    /// Joints (m) in the robot frame S, before the fixing support (equal to `geometry` without one).
-    #[serde(serialize_with = "serialize_geometry")]
-    pub robot_frame_geometry: StewartGeometry,
-    /// The fixing support, if declared.
+    /// The actuators: a Stewart platform (joints in B and A after the fixing support, stroke,
+    /// force limit) or a serial arm.
+    pub actuation: Actuation,
+    /// Stewart platform: joints (m) in the robot frame S, before the fixing support (equal to
+    /// the platform's joints without one). `None` for a serial arm.
+    pub robot_frame_geometry: Option<StewartGeometry>,
+    /// The fixing support of a Stewart platform, if declared (a serial arm's is its tool
+    /// transform).
     pub fixing_support: Option<FixingSupport>,
-    /// Shortest leg (m).
-    pub min_leg_length_m: f64,
-    /// Longest leg (m).
-    pub max_leg_length_m: f64,
-    /// Leg force limit (N).
-    pub max_leg_force_n: f64,
     /// Moving body.
-    #[serde(serialize_with = "serialize_body")]
     pub body: MassProperties,
     /// What the body is made of.
     pub body_parts: String,
     /// Largest acceptable Jacobian condition number.
     pub max_jacobian_condition: f64,
+}
+
+impl Serialize for Robot {
+    /// `resolved.json`'s robot: for a Stewart platform the joints, stroke and force limit (the
+    /// layout of every earlier version); for a serial arm its `serial` section in SI.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        struct Geometry<'a>(&'a StewartGeometry);
+        impl Serialize for Geometry<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                serialize_geometry(self.0, s)
+            }
+        }
+        struct Body<'a>(&'a MassProperties);
+        impl Serialize for Body<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                serialize_body(self.0, s)
+            }
+        }
+        let mut m = s.serialize_map(None)?;
+        m.serialize_entry("name", &self.name)?;
+        m.serialize_entry("source", &self.source)?;
+        match &self.actuation {
+            Actuation::Stewart(p) => {
+                m.serialize_entry("geometry", &Geometry(&p.geometry))?;
+                let frame = self.robot_frame_geometry.as_ref().unwrap_or(&p.geometry);
+                m.serialize_entry("robot_frame_geometry", &Geometry(frame))?;
+                m.serialize_entry("fixing_support", &self.fixing_support)?;
+                m.serialize_entry("min_leg_length_m", &p.stroke_m[0])?;
+                m.serialize_entry("max_leg_length_m", &p.stroke_m[1])?;
+                m.serialize_entry("max_leg_force_n", &p.max_force_n)?;
+            }
+            Actuation::Serial(arm) => {
+                m.serialize_entry("serial", &super::serial::SerialOut::new(arm))?;
+            }
+        }
+        m.serialize_entry("body", &Body(&self.body))?;
+        m.serialize_entry("body_parts", &self.body_parts)?;
+        m.serialize_entry("max_jacobian_condition", &self.max_jacobian_condition)?;
+        m.end()
+    }
 }
 
 fn serialize_geometry<S: serde::Serializer>(g: &StewartGeometry, s: S) -> Result<S::Ok, S::Error> {
@@ -244,10 +285,13 @@ pub fn load_robot(path: &Path) -> Result<Robot, crate::error::InputError> {
     resolve_robot(path, file)
 }
 
-/// Check a parsed robot file and convert it to SI.
-pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error::InputError> {
-    let c = Checker { file: path };
-    let robot_frame_geometry = match &file.geometry {
+/// The Stewart platform's joints in S, stroke (m) and force limit (N), checked.
+fn resolve_stewart(
+    c: &Checker,
+    geometry: &GeometrySpec,
+    legs: &LegSpec,
+) -> Result<(StewartGeometry, [f64; 2], f64), crate::error::InputError> {
+    let robot_frame_geometry = match geometry {
         GeometrySpec::Generator(g) => {
             let half =
                 |field: &str, v: &Spanned<f64>| c.in_range(field, v, 0.0, 60.0, 1f64.to_radians());
@@ -304,22 +348,79 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         }
     };
     let leg = |field: &str, v: &Spanned<f64>| c.bounded(field, v, (1e-3, ROBOT_SIZE_MM), "mm", MM);
-    let min_leg_length_m = leg("legs.min_length_mm", &file.legs.min_length_mm)?;
-    let max_leg_length_m = leg("legs.max_length_mm", &file.legs.max_length_mm)?;
+    let min_leg_length_m = leg("legs.min_length_mm", &legs.min_length_mm)?;
+    let max_leg_length_m = leg("legs.max_length_mm", &legs.max_length_mm)?;
     if max_leg_length_m <= min_leg_length_m {
         return Err(c.error_at(
             "legs.max_length_mm",
-            &file.legs.max_length_mm,
+            &legs.max_length_mm,
             "expected max_length_mm > min_length_mm",
         ));
     }
-    let max_leg_force_n = c.bounded(
-        "legs.max_force_n",
-        &file.legs.max_force_n,
-        (1e-3, 1e7),
-        "N",
-        1.0,
-    )?;
+    let max_leg_force_n =
+        c.bounded("legs.max_force_n", &legs.max_force_n, (1e-3, 1e7), "N", 1.0)?;
+    Ok((
+        robot_frame_geometry,
+        [min_leg_length_m, max_leg_length_m],
+        max_leg_force_n,
+    ))
+}
+
+/// Check a parsed robot file and convert it to SI.
+pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error::InputError> {
+    let c = Checker { file: path };
+    enum Kind {
+        Stewart((StewartGeometry, [f64; 2], f64)),
+        Serial(crate::mechanics::serial::SerialArm),
+    }
+    let kind =
+        match (&file.geometry, &file.legs, &file.serial) {
+            (Some(g), Some(l), None) => Kind::Stewart(resolve_stewart(&c, &g.value, &l.value)?),
+            (None, None, Some(s)) => {
+                Kind::Serial(super::serial::resolve_serial(&c, &s.value, ROBOT_SIZE_MM)?)
+            }
+            (Some(_), _, Some(s)) => {
+                return Err(c.error_at(
+                    "serial",
+                    s,
+                    "choose one of `geometry` (a Stewart platform) or `serial` (a serial arm)",
+                ))
+            }
+            (_, Some(l), Some(_)) => {
+                return Err(c.error_at(
+                    "legs",
+                    l,
+                    "a serial arm has no `legs`: its limits are `serial.joint_range_deg` and \
+                 `serial.max_torque_n_m`",
+                ))
+            }
+            (Some(g), None, None) => {
+                return Err(c.error_at(
+                    "legs",
+                    g,
+                    "a Stewart platform needs `legs` (min_length_mm, max_length_mm, max_force_n)",
+                ))
+            }
+            (None, Some(l), None) => {
+                return Err(c.error_at(
+                    "geometry",
+                    l,
+                    "`legs` belongs to a Stewart platform: give its `geometry` too",
+                ))
+            }
+            (None, None, None) => return Err(c.error(
+                "geometry",
+                "expected `geometry` and `legs` (a Stewart platform) or `serial` (a serial arm)",
+            )),
+        };
+    if let (Kind::Serial(_), Some(s)) = (&kind, &file.fixing_support) {
+        return Err(c.error_at(
+            "fixing_support.offset_mm",
+            &s.offset_mm,
+            "a serial arm holds the fragment through `serial.tool`; `fixing_support` places a \
+             Stewart platform",
+        ));
+    }
     let b = &file.moving_body;
     let mass = c.bounded("moving_body.mass_kg", &b.mass_kg, (1e-6, 1e4), "kg", 1.0)?;
     let com = c.bounded_vector("moving_body.com_mm", &b.com_mm, ROBOT_SIZE_MM, "mm", MM)?;
@@ -387,19 +488,28 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
             ));
         }
     }
-    let geometry = fixing_support.as_ref().map_or_else(
-        || robot_frame_geometry.clone(),
-        |s| s.place(&robot_frame_geometry),
-    );
+    let (actuation, robot_frame_geometry) = match kind {
+        Kind::Stewart((frame, stroke_m, max_force_n)) => {
+            let geometry = fixing_support
+                .as_ref()
+                .map_or_else(|| frame.clone(), |s| s.place(&frame));
+            (
+                Actuation::Stewart(StewartPlatform {
+                    geometry,
+                    stroke_m,
+                    max_force_n,
+                }),
+                Some(frame),
+            )
+        }
+        Kind::Serial(arm) => (Actuation::Serial(arm), None),
+    };
     Ok(Robot {
         name: file.name,
         source: file.source,
-        geometry,
+        actuation,
         robot_frame_geometry,
         fixing_support,
-        min_leg_length_m,
-        max_leg_length_m,
-        max_leg_force_n,
         body: MassProperties {
             mass,
             com,
@@ -411,15 +521,40 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
 }
 
 impl Robot {
-    /// Number of actuators (the legs of the Stewart platform): the columns per actuator in
-    /// `timeseries.csv` and a leg-force table ([`crate::schema`]).
+    /// Number of actuators (the legs of the Stewart platform, the joints of a serial arm): the
+    /// columns per actuator in `timeseries.csv` and a leg-force table ([`crate::schema`]).
     pub fn actuator_count(&self) -> usize {
-        self.geometry.leg_count()
+        self.actuation.count()
+    }
+
+    /// The Stewart platform, if the robot is one.
+    pub fn stewart(&self) -> Option<&StewartPlatform> {
+        self.actuation.stewart()
+    }
+
+    /// The Stewart platform, if the robot is one, to change (a study or test that moves a
+    /// limit).
+    pub fn stewart_mut(&mut self) -> Option<&mut StewartPlatform> {
+        match &mut self.actuation {
+            Actuation::Stewart(p) => Some(p),
+            Actuation::Serial(_) => None,
+        }
+    }
+
+    /// What the actuators are (legs or joints), for units and names.
+    pub fn joint_kind(&self) -> crate::mechanics::actuator::JointKind {
+        self.actuation.joint_kind()
     }
 
     /// The same robot with the fixing-support offset `offset_m` (m, in B): the joints are placed
-    /// again (see the module docs); a robot without a support gets one with no rotation.
+    /// again (see the module docs); a robot without a support gets one with no rotation. A
+    /// serial arm (which has no fixing support; the calibration loader refuses the kind) is
+    /// returned unchanged.
     pub fn with_support_offset(&self, offset_m: [f64; 3]) -> Robot {
+        let (Actuation::Stewart(_), Some(frame)) = (&self.actuation, &self.robot_frame_geometry)
+        else {
+            return self.clone();
+        };
         let support = FixingSupport {
             offset_m,
             rotation_rad: self
@@ -428,19 +563,26 @@ impl Robot {
                 .map_or([0.0; 3], |s| s.rotation_rad),
         };
         let mut out = self.clone();
-        out.geometry = support.place(&self.robot_frame_geometry);
+        if let Actuation::Stewart(p) = &mut out.actuation {
+            p.geometry = support.place(frame);
+        }
         out.fixing_support = Some(support);
         out
     }
 
     /// The robot as a robot file (explicit joints in S, mm and deg), preceded by `header` (each
-    /// line a YAML comment), with `record` as its calibration provenance.
+    /// line a YAML comment), with `record` as its calibration provenance. Stewart platforms
+    /// only (what `reductio calibrate` writes); a serial arm is an error.
     pub fn to_yaml(
         &self,
         header: &str,
         description: &str,
         record: Option<&super::model::CalibrationRecord>,
     ) -> Result<String, String> {
+        let (Actuation::Stewart(p), Some(frame)) = (&self.actuation, &self.robot_frame_geometry)
+        else {
+            return Err("only a Stewart platform is written back as a robot file".into());
+        };
         let mm = |v: &Vector3<f64>| [v.x, v.y, v.z].map(|x| round(x / MM, 1e-6));
         let i = &self.body.inertia_com;
         let out = RobotOut {
@@ -449,14 +591,14 @@ impl Robot {
             source: &self.source,
             geometry: GeometryOut {
                 joints: JointsOut {
-                    base_mm: self.robot_frame_geometry.base.iter().map(mm).collect(),
-                    platform_mm: self.robot_frame_geometry.platform.iter().map(mm).collect(),
+                    base_mm: frame.base.iter().map(mm).collect(),
+                    platform_mm: frame.platform.iter().map(mm).collect(),
                 },
             },
             legs: LegsOut {
-                min_length_mm: round(self.min_leg_length_m / MM, 1e-6),
-                max_length_mm: round(self.max_leg_length_m / MM, 1e-6),
-                max_force_n: self.max_leg_force_n,
+                min_length_mm: round(p.stroke_m[0] / MM, 1e-6),
+                max_length_mm: round(p.stroke_m[1] / MM, 1e-6),
+                max_force_n: p.max_force_n,
             },
             moving_body: BodyOut {
                 mass_kg: self.body.mass,

@@ -1,25 +1,30 @@
 //! Inverse dynamics along a prescribed pose path: Kane's equation (Li et al. 2015, Eq. 3) solved
-//! for the leg forces,
+//! for the actuator efforts,
 //!
 //! ```text
-//!   M(q) du/dt + C(q,u) u = Jᵀ F_a + G(q) + F_m(q,u)
-//!   F_a = J⁻ᵀ (M du/dt + C u - G - F_m),     F_m = Σ_k f_k · (-[e_k; (R d_k) × e_k])
+//!   M(q) du/dt + C(q,u) u = W + G(q) + F_m(q,u),     W the wrench the robot applies
+//!   W = M du/dt + C u - G - F_m,     F_m = Σ_k f_k · (-[e_k; (R d_k) × e_k])
+//!   Stewart legs (Eq. 9):  W = Jᵀ F_a,  F_a = J⁻ᵀ W  (N)
+//!   serial arm:            τ = Jᵀ W                 (N m), J the arm's geometric Jacobian
 //! ```
+//!
+//! The robot enters only through [`Actuators`] ([`super::actuator`]).
 
+use super::actuator::{Actuation, ActuatorKinematics, Actuators};
 use super::muscle_path::MusclePathState;
 use super::pose::{Acceleration, Pose, Twist};
 use super::rigid_body::MassProperties;
-use super::stewart::{LegKinematics, StewartGeometry};
+use super::serial::ReachFault;
 use crate::muscle::excitation::Excitation;
 use crate::muscle::{LawError, MuscleInput, MuscleLaw, MuscleOutput, PerState, INLINE_STATES};
 use crate::scalar::Scalar;
 use nalgebra::{Vector3, Vector6};
 
-/// Everything needed to compute leg forces from a motion: robot, body, muscles, gravity.
+/// Everything needed to compute actuator efforts from a motion: robot, body, muscles, gravity.
 #[derive(Debug)]
 pub struct Mechanism {
-    /// Leg joints.
-    pub geometry: StewartGeometry,
+    /// The robot's actuators (a Stewart platform or a serial arm).
+    pub actuation: Actuation,
     /// Moving body.
     pub body: MassProperties,
     /// Gravitational acceleration in B (m/s²).
@@ -48,6 +53,8 @@ pub enum PoseFault {
     DegenerateMuscle(usize),
     /// J is exactly singular (the LU factorisation failed).
     SingularJacobian,
+    /// The robot cannot take the pose (a serial arm out of reach).
+    Unreachable(ReachFault),
     /// The muscle-state vector has `got` entries, the laws need `expected`.
     StateCount {
         /// Sum of the laws' state counts.
@@ -73,9 +80,10 @@ pub struct MuscleLoads<T: Scalar = f64> {
 /// Result of inverse dynamics at one instant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InverseDynamics {
-    /// Leg kinematics (lengths, directions, J).
-    pub legs: LegKinematics,
-    /// Leg forces `F_a` (N), positive pushing the platform along `+n_i`.
+    /// Actuator kinematics (leg lengths or joint angles, J).
+    pub legs: ActuatorKinematics,
+    /// Actuator efforts: leg forces `F_a` (N), positive pushing the platform along `+n_i`, or
+    /// joint torques `τ` (N m), positive about the joint axis `+z_{i-1}`.
     pub leg_forces: Vector6<f64>,
     /// Muscle states and resultant.
     pub muscles: MuscleLoads,
@@ -206,8 +214,9 @@ impl Mechanism {
             - muscles.wrench
     }
 
-    /// Leg forces `F_a = J⁻ᵀ (M du/dt + C u - G - F_m)` at one instant `time` (s) of a
-    /// prescribed motion, with muscle-law states `states` (empty for stateless laws).
+    /// Actuator efforts at one instant `time` (s) of a prescribed motion: leg forces
+    /// `F_a = J⁻ᵀ (M du/dt + C u - G - F_m)` or joint torques `τ = Jᵀ (M du/dt + C u - G - F_m)`,
+    /// with muscle-law states `states` (empty for stateless laws).
     pub fn inverse_dynamics(
         &self,
         time: f64,
@@ -216,11 +225,16 @@ impl Mechanism {
         accel: &Acceleration,
         states: &[f64],
     ) -> Result<InverseDynamics, PoseFault> {
-        let legs = self.geometry.kinematics(pose);
+        let legs = self
+            .actuation
+            .kinematics(pose)
+            .map_err(PoseFault::Unreachable)?;
         let muscles = self.muscle_loads(time, pose, twist, states)?;
         let rhs = self.required_wrench(pose, twist, accel, &muscles);
-        let lu = legs.jacobian.transpose().lu();
-        let leg_forces = lu.solve(&rhs).ok_or(PoseFault::SingularJacobian)?;
+        let leg_forces = self
+            .actuation
+            .efforts(&legs, &rhs)
+            .ok_or(PoseFault::SingularJacobian)?;
         Ok(InverseDynamics {
             legs,
             leg_forces,

@@ -1,6 +1,7 @@
 //! `summary.json` (peaks, checkpoints, checks, limits) and `resolved.json` (the resolved inputs).
 
 use crate::config::experiment::Experiment;
+use crate::mechanics::actuator::Actuators;
 use crate::path::{Motion, Profile};
 use crate::runner::{progress_unit, ActionSummary, CheckOutcome, SampleSeries};
 use serde::Serialize;
@@ -33,9 +34,48 @@ pub struct CheckpointValues {
     pub peak_muscle: String,
 }
 
-/// Robot limits over the whole run.
+/// Robot limits over the whole run: a Stewart platform's legs or a serial arm's joints.
 #[derive(Debug, Clone, Serialize)]
-pub struct LimitsReport {
+#[serde(untagged)]
+pub enum LimitsReport {
+    /// Stewart platform.
+    Legs(LegLimits),
+    /// Serial arm.
+    Joints(JointLimits),
+}
+
+impl LimitsReport {
+    /// Largest Jacobian condition number reached.
+    pub fn max_jacobian_condition(&self) -> f64 {
+        match self {
+            LimitsReport::Legs(l) => l.max_jacobian_condition,
+            LimitsReport::Joints(j) => j.max_jacobian_condition,
+        }
+    }
+}
+
+/// A serial arm's limits over the whole run.
+#[derive(Debug, Clone, Serialize)]
+pub struct JointLimits {
+    /// Largest joint torque magnitude over the run (N m).
+    pub max_joint_torque_n_m: f64,
+    /// Largest torque magnitude per joint over the run (N m).
+    pub peak_joint_torques_n_m: Vec<f64>,
+    /// The declared torque limit per joint (N m), `null` where the robot file declares none.
+    pub joint_torque_limits_n_m: Vec<Option<f64>>,
+    /// Whether a declared limit was exceeded somewhere.
+    pub joint_torque_limit_exceeded: bool,
+    /// Smallest and largest angle reached per joint (deg).
+    pub joint_angle_range_deg: Vec<[f64; 2]>,
+    /// The joint ranges (deg).
+    pub joint_limits_deg: Vec<[f64; 2]>,
+    /// Largest Jacobian condition number reached.
+    pub max_jacobian_condition: f64,
+}
+
+/// A Stewart platform's limits over the whole run.
+#[derive(Debug, Clone, Serialize)]
+pub struct LegLimits {
     /// Largest leg force magnitude over the run (N).
     pub max_leg_force_n: f64,
     /// The robot's leg force limit (N).
@@ -93,6 +133,114 @@ pub struct StopSummary {
     pub message: String,
 }
 
+/// The robot limits over the samples of a run.
+fn limits_report(exp: &Experiment, results: &SampleSeries) -> LimitsReport {
+    let max_jacobian_condition = results
+        .samples
+        .iter()
+        .map(|s| s.jacobian_condition)
+        .fold(0.0, f64::max);
+    let declared = exp.robot.actuation.limits();
+    let Some(platform) = exp.robot.stewart() else {
+        let n = exp.robot.actuator_count();
+        let mut peaks = vec![0.0f64; n];
+        let mut range = vec![[f64::INFINITY, f64::NEG_INFINITY]; n];
+        for s in &results.samples {
+            for i in 0..n {
+                peaks[i] = peaks[i].max(s.leg_forces[i].abs());
+                let q = s.leg_lengths[i].to_degrees();
+                range[i] = [range[i][0].min(q), range[i][1].max(q)];
+            }
+        }
+        let limits = declared.max_effort.to_vec();
+        return LimitsReport::Joints(JointLimits {
+            max_joint_torque_n_m: peaks.iter().copied().fold(0.0, f64::max),
+            joint_torque_limit_exceeded: peaks
+                .iter()
+                .zip(&limits)
+                .any(|(p, l)| l.is_some_and(|l| *p > l)),
+            peak_joint_torques_n_m: peaks,
+            joint_torque_limits_n_m: limits,
+            joint_angle_range_deg: range,
+            joint_limits_deg: declared
+                .range
+                .iter()
+                .map(|r| r.map(f64::to_degrees))
+                .collect(),
+            max_jacobian_condition,
+        });
+    };
+    let max_leg = results
+        .samples
+        .iter()
+        .map(|s| s.peak_leg().0)
+        .fold(0.0, f64::max);
+    let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in &results.samples {
+        lmin = lmin.min(s.leg_lengths.min());
+        lmax = lmax.max(s.leg_lengths.max());
+    }
+    LimitsReport::Legs(LegLimits {
+        max_leg_force_n: max_leg,
+        leg_force_limit_n: platform.max_force_n,
+        leg_force_limit_exceeded: max_leg > platform.max_force_n,
+        leg_length_range_mm: [lmin * 1e3, lmax * 1e3],
+        stroke_mm: [platform.stroke_m[0] * 1e3, platform.stroke_m[1] * 1e3],
+        max_jacobian_condition,
+    })
+}
+
+/// The keys of `summary.json` that name a leg force, and their names for a serial arm's joint
+/// torques (N m): `summary.json` of an arm is written with these ([`Summary::to_json`]).
+const JOINT_KEYS: [(&str, &str); 5] = [
+    ("leg_forces_n", "joint_torques_n_m"),
+    ("peak_leg_force_n", "peak_joint_torque_n_m"),
+    ("peak_leg", "peak_joint"),
+    ("leg_force_growth_n_per_s", "joint_torque_growth_n_m_per_s"),
+    ("leg_force_change_n_per_s", "joint_torque_change_n_m_per_s"),
+];
+
+fn rename_keys(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(map) => {
+            let entries: Vec<(String, serde_json::Value)> =
+                std::mem::take(map).into_iter().collect();
+            for (k, mut x) in entries {
+                rename_keys(&mut x);
+                let key = JOINT_KEYS
+                    .iter()
+                    .find(|(leg, _)| *leg == k)
+                    .map_or(k, |(_, joint)| (*joint).to_string());
+                map.insert(key, x);
+            }
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(rename_keys),
+        _ => {}
+    }
+}
+
+impl Summary {
+    /// `summary.json`'s bytes (pretty JSON). A serial arm's summary names its efforts as joint
+    /// torques in N m (`peak_joint_torque_n_m`, `joint_torques_n_m`, ...) instead of leg
+    /// forces in N; its keys are then in alphabetical order.
+    ///
+    /// # Errors
+    /// A serialisation error.
+    pub fn to_json(
+        &self,
+        kind: crate::mechanics::actuator::JointKind,
+    ) -> serde_json::Result<Vec<u8>> {
+        match kind {
+            crate::mechanics::actuator::JointKind::Prismatic => serde_json::to_vec_pretty(self),
+            crate::mechanics::actuator::JointKind::Revolute => {
+                let mut v = serde_json::to_value(self)?;
+                rename_keys(&mut v);
+                serde_json::to_vec_pretty(&v)
+            }
+        }
+    }
+}
+
 /// Build the summary of a run.
 pub fn summarize(
     exp: &Experiment,
@@ -131,31 +279,7 @@ pub fn summarize(
             }
         })
         .collect();
-    let max_leg = results
-        .samples
-        .iter()
-        .map(|s| s.peak_leg().0)
-        .fold(0.0, f64::max);
-    let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    for s in &results.samples {
-        lmin = lmin.min(s.leg_lengths.min());
-        lmax = lmax.max(s.leg_lengths.max());
-    }
-    let limits = LimitsReport {
-        max_leg_force_n: max_leg,
-        leg_force_limit_n: exp.robot.max_leg_force_n,
-        leg_force_limit_exceeded: max_leg > exp.robot.max_leg_force_n,
-        leg_length_range_mm: [lmin * 1e3, lmax * 1e3],
-        stroke_mm: [
-            exp.robot.min_leg_length_m * 1e3,
-            exp.robot.max_leg_length_m * 1e3,
-        ],
-        max_jacobian_condition: results
-            .samples
-            .iter()
-            .map(|s| s.jacobian_condition)
-            .fold(0.0, f64::max),
-    };
+    let limits = limits_report(exp, results);
     Summary {
         experiment: exp.name.clone(),
         analysis: format!("{:?}", exp.analysis).to_lowercase(),
@@ -227,10 +351,19 @@ pub fn resolved(exp: &Experiment) -> Resolved<'_> {
         units: "SI: m, s, kg, N, rad",
         orientation_convention:
             "R (B from A) = Rz(rz) Ry(ry) Rx(rx): fixed-axis X-Y-Z angles about B's axes",
-        sign_conventions:
-            "leg force > 0 pushes the platform along +n_i (from base joint to platform joint); \
+        sign_conventions: match exp.robot.joint_kind() {
+            crate::mechanics::actuator::JointKind::Prismatic => {
+                "leg force > 0 pushes the platform along +n_i (from base joint to platform joint); \
                            muscle tension >= 0 pulls the distal point towards the proximal point; \
-                           all moments about A's origin",
+                           all moments about A's origin"
+            }
+            crate::mechanics::actuator::JointKind::Revolute => {
+                "joint torque (N m) > 0 turns the distal link about +z_(i-1) of its DH frame, \
+                     tau = J^T W with W the wrench the arm applies to the fragment; muscle \
+                     tension >= 0 pulls the distal point towards the proximal point; all moments \
+                     about A's origin"
+            }
+        },
         experiment: exp,
         start_pose: (p.start.position.into(), p.start.fixed_xyz_angles()),
         pivot_in_a_m: p.pivot.into(),

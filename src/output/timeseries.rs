@@ -3,16 +3,19 @@
 
 use crate::config::experiment::Experiment;
 use crate::error::Error;
+use crate::mechanics::actuator::JointKind;
 use crate::path::Motion;
 use crate::runner::SampleSeries;
 use crate::schema::{number, ActionKind, Schema};
 
-/// The layout of `exp`'s time series: the robot's actuators, the model's muscles.
+/// The layout of `exp`'s time series: the robot's actuators (legs or joints), the model's
+/// muscles.
 pub fn schema_of(exp: &Experiment) -> Schema {
-    Schema::new(
-        exp.robot.actuator_count(),
-        exp.model.muscles.iter().map(|m| m.name.clone()).collect(),
-    )
+    let muscles = exp.model.muscles.iter().map(|m| m.name.clone()).collect();
+    match exp.robot.joint_kind() {
+        JointKind::Prismatic => Schema::new(exp.robot.actuator_count(), muscles),
+        JointKind::Revolute => Schema::joints(exp.robot.actuator_count(), muscles),
+    }
 }
 
 /// Column names, in order.
@@ -23,6 +26,8 @@ pub fn header(exp: &Experiment) -> Vec<String> {
 /// The whole CSV as bytes.
 pub fn render(exp: &Experiment, results: &SampleSeries) -> Result<Vec<u8>, Error> {
     let schema = schema_of(exp);
+    // Leg lengths in mm, joint angles in deg.
+    let scale = exp.robot.joint_kind().coordinate_scale();
     let mut w = csv::Writer::from_writer(Vec::new());
     let err = |e: csv::Error| Error::output("timeseries.csv", e);
     let header = schema.header();
@@ -49,7 +54,7 @@ pub fn render(exp: &Experiment, results: &SampleSeries) -> Result<Vec<u8>, Error
         row.extend([kind.as_str().to_string(), mm, deg]);
         row.extend(s.pose.position.iter().map(|v| number(v * 1e3)));
         row.extend(s.pose.fixed_xyz_angles().map(|a| number(a.to_degrees())));
-        row.extend(s.leg_lengths.iter().map(|l| number(l * 1e3)));
+        row.extend(s.leg_lengths.iter().map(|l| number(l * scale)));
         row.extend(s.leg_forces.iter().map(|&f| number(f)));
         row.push(number(s.jacobian_condition));
         for k in 0..s.muscle_forces.len() {

@@ -364,6 +364,18 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
         ));
     }
     let robot = load_robot(&robot_file)?;
+    let Some(platform) = robot.stewart().cloned() else {
+        return Err(c.error_at(
+            "robot",
+            &file.robot,
+            format!(
+                "robot '{}' is a serial arm: the planners check leg stroke and leg force \
+                 limits and write prescribed-leg forward experiments, so they need a Stewart \
+                 platform",
+                robot.name
+            ),
+        ));
+    };
     let model = load_model(&model_file)?;
 
     // Displacement.
@@ -475,8 +487,8 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
             MAEDA_TRACTION_N,
             true,
         )?,
-        leg_length_m: [robot.min_leg_length_m, robot.max_leg_length_m],
-        max_leg_force_n: robot.max_leg_force_n,
+        leg_length_m: platform.stroke_m,
+        max_leg_force_n: platform.max_force_n,
         max_jacobian_condition: robot.max_jacobian_condition,
         max_speed_m_s: opt(
             &c,

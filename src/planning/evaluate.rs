@@ -8,6 +8,7 @@
 
 use super::case::{Constraints, FractureCase};
 use super::plan::Plan;
+use crate::mechanics::actuator::Actuators;
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Pose, Twist};
 use crate::mechanics::stewart::condition_number;
@@ -148,7 +149,7 @@ impl<'a> PoseEvaluator<'a> {
         PoseEvaluator {
             case,
             mech: Mechanism {
-                geometry: case.robot.geometry.clone(),
+                actuation: case.robot.actuation.clone(),
                 body: case.robot.body.clone(),
                 gravity: Vector3::from(case.gravity_m_s2),
                 muscles: case.model.build_muscles(),
@@ -159,7 +160,18 @@ impl<'a> PoseEvaluator<'a> {
     /// Clearance, quasi-static forces and robot state at `pose`.
     pub fn evaluate(&self, pose: &Pose) -> PoseEval {
         let clearance = self.case.geometry.clearance(pose);
-        let legs = self.case.robot.geometry.kinematics(pose);
+        // A fracture case's robot is a Stewart platform (checked at load), whose kinematics
+        // exist at every pose; an unreachable pose would count as infinitely bad.
+        let Ok(legs) = self.mech.actuation.kinematics(pose) else {
+            return PoseEval {
+                clearance,
+                leg_lengths: Vector6::repeat(f64::NAN),
+                leg_forces: Vector6::repeat(f64::INFINITY),
+                condition: f64::INFINITY,
+                muscle_forces: vec![f64::INFINITY; self.mech.muscles.len()],
+                traction: f64::INFINITY,
+            };
+        };
         let condition = condition_number(&legs.jacobian);
         let rest = Twist::zero();
         let loads = self
@@ -169,7 +181,7 @@ impl<'a> PoseEvaluator<'a> {
         match loads {
             Ok(id) => PoseEval {
                 clearance,
-                leg_lengths: legs.lengths,
+                leg_lengths: legs.values,
                 leg_forces: id.leg_forces,
                 condition,
                 muscle_forces: id.muscles.outputs.iter().map(|o| o.tension).collect(),
@@ -177,7 +189,7 @@ impl<'a> PoseEvaluator<'a> {
             },
             Err(_) => PoseEval {
                 clearance,
-                leg_lengths: legs.lengths,
+                leg_lengths: legs.values,
                 leg_forces: Vector6::repeat(f64::INFINITY),
                 condition: f64::INFINITY,
                 muscle_forces: vec![f64::INFINITY; self.mech.muscles.len()],

@@ -94,10 +94,15 @@ pub fn write_paper_figures(
         if panels.is_empty() {
             continue;
         }
+        let joints = data.actuators == crate::schema::ActuatorColumns::Joints;
+        let what = match (figure.muscles, joints) {
+            (false, true) => figure.title.replace("Rod forces", "Joint torques"),
+            _ => figure.title.to_string(),
+        };
         let title = if opts.title_prefix.is_empty() {
-            figure.title.to_string()
+            what
         } else {
-            format!("{}: {}", opts.title_prefix, figure.title)
+            format!("{}: {}", opts.title_prefix, what)
         };
         let spec = ChartSpec {
             title,
@@ -149,13 +154,17 @@ fn action_panel(
             .collect();
         ("Muscle force (N)", series)
     } else {
+        let (noun, y_label) = match data.actuators {
+            crate::schema::ActuatorColumns::Legs => ("Rod", "Rod force (N)"),
+            crate::schema::ActuatorColumns::Joints => ("Joint", "Joint torque (N m)"),
+        };
         let series = action
             .leg_forces
             .iter()
             .enumerate()
-            .map(|(leg, forces)| series(format!("Rod {}", leg + 1), forces))
+            .map(|(leg, forces)| series(format!("{noun} {}", leg + 1), forces))
             .collect();
-        ("Rod force (N)", series)
+        (y_label, series)
     };
     Panel::new(title, x_label.to_string(), y_label, series)
 }

@@ -6,18 +6,22 @@
 //! along -X, from the hip). One row per pose. Drawn from a run's resolved robot and model and
 //! the poses of its saved samples; nothing is simulated here.
 //!
-//! Shown per pose: base joints b_i (in B) and platform joints c + R a_i, the legs between them,
+//! Shown per pose, for a Stewart platform: base joints b_i (in B) and platform joints c + R a_i,
+//! the legs between them,
 //! the fixing support (from the distal fragment's axis to the platform's joint centroid, when the
 //! robot declares one) and the base mount (from the proximal fragment's axis to the base
 //! centroid), the proximal fragment (B's origin to 250 mm along +X), the distal fragment (A's
 //! origin to 200 mm along -X of A) and each muscle's path: the straight load line p_k -> c + R d_k,
 //! or for a muscle given by its whole path (a wrapped model) the polyline through its path
 //! points, proximal ones in B and distal ones at c + R x (a wrap arc is drawn as the chord
-//! between the points it joins).
+//! between the points it joins). For a serial arm, instead of the legs: the arm as the polyline
+//! through its DH frame origins (base, joints, flange) at the joint values of the pose (closed
+//! form, [`crate::mechanics::serial`]), and the tool (flange to A's origin).
 
 use super::chart::{line_chart, ChartSpec, Markers, Panel, Series};
 use super::PlotError;
 use crate::mechanics::pose::Pose;
+use crate::mechanics::serial::SerialArm;
 use crate::mechanics::stewart::StewartGeometry;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
@@ -27,14 +31,23 @@ use std::path::{Path, PathBuf};
 pub struct SetupScene {
     /// Robot name (for the title).
     pub robot: String,
-    /// Joints: base in B, platform in A.
-    pub geometry: StewartGeometry,
+    /// The robot to draw.
+    pub geometry: SceneRobot,
     /// Whether the robot holds the bone through a fixing support (draw the support arm).
     pub has_support: bool,
     /// Every muscle's path.
     pub muscles: Vec<SetupMuscle>,
     /// The poses to draw, each with a caption.
     pub poses: Vec<(String, Pose)>,
+}
+
+/// The robot of a set-up figure.
+#[derive(Debug, Clone)]
+pub enum SceneRobot {
+    /// A Stewart platform: base joints in B, platform joints in A.
+    Legs(StewartGeometry),
+    /// A serial arm.
+    Arm(SerialArm),
 }
 
 /// A muscle as the figure draws it.
@@ -65,19 +78,88 @@ fn centroid(points: &[Vector3<f64>; 6]) -> Vector3<f64> {
     points.iter().sum::<Vector3<f64>>() / 6.0
 }
 
+/// Each muscle's path at `pose` in the view `(i, j)`.
+fn muscle_series(scene: &SetupScene, pose: &Pose, i: usize, j: usize, series: &mut Vec<Series>) {
+    for muscle in &scene.muscles {
+        let placed: Vec<Vector3<f64>> = muscle
+            .points
+            .iter()
+            .map(|(on_a, x)| if *on_a { pose.transform_point(x) } else { *x })
+            .collect();
+        series.push(Series::new(
+            "muscle paths",
+            placed.iter().map(|x| x[i] * 1e3).collect(),
+            placed.iter().map(|x| x[j] * 1e3).collect(),
+        ));
+    }
+}
+
+/// The three views of a serial arm at `pose`: its links through the DH frame origins, the
+/// tool from the flange to A's origin, the fragments and the muscles. An unreachable pose
+/// draws no arm (the run reports it).
+fn arm_panels(
+    scene: &SetupScene,
+    arm: &SerialArm,
+    caption: &str,
+    pose: &Pose,
+    site: &Vector3<f64>,
+    distal_tip: &Vector3<f64>,
+    panels: &mut Vec<Panel>,
+) {
+    let origins: Option<Vec<Vector3<f64>>> = arm.inverse(pose).ok().map(|q| {
+        arm.frames(&q)
+            .iter()
+            .map(|f| f.translation.vector)
+            .collect()
+    });
+    for (view, i, j) in VIEWS {
+        let mut series = vec![
+            segment(
+                "proximal fragment",
+                &Vector3::zeros(),
+                &Vector3::new(0.25, 0.0, 0.0),
+                i,
+                j,
+            ),
+            segment("distal fragment", site, distal_tip, i, j),
+        ];
+        if let Some(o) = &origins {
+            series.push(Series::new(
+                "arm (DH frame origins)",
+                o.iter().map(|p| p[i] * 1e3).collect(),
+                o.iter().map(|p| p[j] * 1e3).collect(),
+            ));
+            series.push(segment("tool (flange to fragment)", &o[6], site, i, j));
+        }
+        muscle_series(scene, pose, i, j, &mut series);
+        panels.push(Panel::new(
+            format!("{caption}: {view}"),
+            format!("{} (mm)", ["X", "Y", "Z"][i]),
+            format!("{} (mm)", ["X", "Y", "Z"][j]),
+            series,
+        ));
+    }
+}
+
 /// Draw `scene` to `out_stem.svg` and `out_stem.png`; returns both paths.
 pub fn write_setup_figure(scene: &SetupScene, out_stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    let g = &scene.geometry;
     let mut panels = Vec::new();
     for (caption, pose) in &scene.poses {
+        let site = pose.transform_point(&Vector3::zeros());
+        let distal_tip = pose.transform_point(&Vector3::new(-0.2, 0.0, 0.0));
+        let g = match &scene.geometry {
+            SceneRobot::Legs(g) => g,
+            SceneRobot::Arm(arm) => {
+                arm_panels(scene, arm, caption, pose, &site, &distal_tip, &mut panels);
+                continue;
+            }
+        };
         let platform: Vec<Vector3<f64>> =
             g.platform.iter().map(|a| pose.transform_point(a)).collect();
         let base_c = centroid(&g.base);
         let plat_a = centroid(&g.platform);
         let plat_c = pose.transform_point(&plat_a);
         let bone_at_support = pose.transform_point(&Vector3::new(plat_a.x, 0.0, 0.0));
-        let distal_tip = pose.transform_point(&Vector3::new(-0.2, 0.0, 0.0));
-        let site = pose.transform_point(&Vector3::zeros());
         for (view, i, j) in VIEWS {
             let mut series = Vec::new();
             series.push(segment(
@@ -118,18 +200,7 @@ pub fn write_setup_figure(scene: &SetupScene, out_stem: &Path) -> Result<Vec<Pat
                     j,
                 ));
             }
-            for muscle in &scene.muscles {
-                let placed: Vec<Vector3<f64>> = muscle
-                    .points
-                    .iter()
-                    .map(|(on_a, x)| if *on_a { pose.transform_point(x) } else { *x })
-                    .collect();
-                series.push(Series::new(
-                    "muscle paths",
-                    placed.iter().map(|x| x[i] * 1e3).collect(),
-                    placed.iter().map(|x| x[j] * 1e3).collect(),
-                ));
-            }
+            muscle_series(scene, pose, i, j, &mut series);
             panels.push(Panel::new(
                 format!("{caption}: {view}"),
                 format!("{} (mm)", ["X", "Y", "Z"][i]),

@@ -16,7 +16,7 @@ pub(crate) struct Action {
     pub kind: ActionKind,
     /// Progress of the action (mm or deg), one entry per sample.
     pub progress: Vec<f64>,
-    /// Leg force (N) per leg, per sample.
+    /// Leg force (N) per leg, or joint torque (N m) per joint, per sample.
     pub leg_forces: Vec<Vec<f64>>,
     /// Muscle force (N) per muscle (in [`Timeseries::muscles`] order), per sample.
     pub muscle_forces: Vec<Vec<f64>>,
@@ -27,6 +27,8 @@ pub(crate) struct Action {
 pub(crate) struct Timeseries {
     /// Muscle names in header order.
     pub muscles: Vec<String>,
+    /// Whether the actuators are legs (forces, N) or serial-arm joints (torques, N m).
+    pub actuators: schema::ActuatorColumns,
     /// Actions in increasing index order.
     pub actions: Vec<Action>,
 }
@@ -43,7 +45,7 @@ pub(crate) fn read_timeseries(path: &Path) -> Result<Timeseries, PlotError> {
     let mm_col = table.column(schema::PROGRESS_MM)?;
     let deg_col = table.column(schema::PROGRESS_DEG)?;
     let leg_cols = (0..schema.actuators.max(1))
-        .map(|i| table.column(&schema::leg_force(i)))
+        .map(|i| table.column(&schema.effort(i)))
         .collect::<Result<Vec<_>, _>>()?;
     let muscle_cols = schema
         .muscles
@@ -101,6 +103,7 @@ pub(crate) fn read_timeseries(path: &Path) -> Result<Timeseries, PlotError> {
         }
     }
     Ok(Timeseries {
+        actuators: schema.kind,
         muscles: schema.muscles,
         actions: actions.into_values().collect(),
     })

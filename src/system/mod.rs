@@ -32,6 +32,7 @@
 use crate::dae::{DaeProblem, Segment};
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Pose, Twist};
+use crate::mechanics::stewart::StewartGeometry;
 use crate::muscle::{MuscleInput, PerState, StateKind, INLINE_STATES};
 use crate::path::PlannedPath;
 use crate::scalar::Scalar;
@@ -110,6 +111,9 @@ pub fn soft_saturation<T: Scalar>(x: T, limit: f64) -> T {
 pub struct ForwardSystem<'a> {
     /// Robot, body, muscles, gravity.
     pub mechanism: &'a Mechanism,
+    /// The Stewart platform's joints: forward dynamics drives legs (a serial arm is refused
+    /// when the experiment is loaded).
+    pub legs: &'a StewartGeometry,
     /// The planned path (the reference of the prescribed and servo drives, and the start).
     pub path: &'a PlannedPath,
     /// The drive mode.
@@ -216,7 +220,7 @@ impl ForwardSystem<'_> {
             PieceChoice::InAction(k) => self.path.state(k, t),
             PieceChoice::Piece(p) => self.path.state_in_piece(p, t),
         };
-        let legs = self.mechanism.geometry.kinematics(&s.pose);
+        let legs = self.legs.kinematics(&s.pose);
         LegReference {
             length: legs.lengths,
             rate: legs.jacobian * s.twist.as_vector(),
@@ -229,7 +233,7 @@ impl ForwardSystem<'_> {
         match self.drive {
             Drive::Servo { kp, kd, .. } => {
                 let s = decode(y);
-                let legs = self.mechanism.geometry.kinematics(&s.pose);
+                let legs = self.legs.kinematics(&s.pose);
                 let r = self.reference(t, PieceChoice::At);
                 let rate = legs.jacobian * s.twist.as_vector();
                 Some((r.length - legs.lengths) * kp + (r.rate - rate) * kd)
@@ -300,7 +304,7 @@ impl ForwardSystem<'_> {
         f[ANGULAR_VELOCITY..ANGULAR_VELOCITY + 3].copy_from_slice(s.accel.angular.as_slice());
 
         let mech = self.mechanism;
-        let legs = mech.geometry.kinematics(&s.pose);
+        let legs = self.legs.kinematics(&s.pose);
         let x = muscle_states(y);
         let muscles = match mech.muscle_loads(t, &s.pose, &s.twist, x) {
             Ok(m) => m,

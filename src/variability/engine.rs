@@ -16,21 +16,22 @@
 //! allocated per sample: the muscle forces and band keys go to a reused [`Workspace`].
 
 use crate::config::experiment::{Check, Experiment};
+use crate::mechanics::actuator::{Actuators, EffortMap};
 use crate::mechanics::inverse::Muscle;
 use crate::mechanics::rigid_body::MassProperties;
 use crate::mechanics::stewart::condition_number;
 use crate::muscle::MuscleInput;
 use crate::path::{PathState, Sample};
-use nalgebra::{Const, Vector3, Vector6, LU};
+use nalgebra::{Vector3, Vector6};
 
 use super::sketch;
 use super::study::{LimitKind, Patient, Study};
 
-/// Leg kinematics at one sample.
+/// Actuator kinematics at one sample.
 #[derive(Debug, Clone)]
 struct LegPoint {
     lengths: Vector6<f64>,
-    lu: LU<f64, Const<6>, Const<6>>,
+    efforts: EffortMap,
     condition: f64,
 }
 
@@ -68,11 +69,21 @@ impl PathTable {
         let legs = states
             .iter()
             .map(|st| {
-                let k = exp.robot.geometry.kinematics(&st.pose);
-                LegPoint {
-                    lengths: k.lengths,
-                    condition: condition_number(&k.jacobian),
-                    lu: k.jacobian.transpose().lu(),
+                // A study's robot is a Stewart platform (checked at load), whose kinematics
+                // exist at every pose; NaN lengths would fail the stroke limit.
+                match exp.robot.actuation.kinematics(&st.pose) {
+                    Ok(k) => LegPoint {
+                        lengths: k.values,
+                        condition: condition_number(&k.jacobian),
+                        efforts: exp.robot.actuation.effort_map(&k),
+                    },
+                    Err(_) => LegPoint {
+                        lengths: Vector6::from_element(f64::NAN),
+                        condition: f64::NAN,
+                        efforts: EffortMap::MultiplyTransposed(nalgebra::Matrix6::from_element(
+                            f64::NAN,
+                        )),
+                    },
                 }
             })
             .collect();
@@ -236,8 +247,8 @@ pub fn evaluate_with(
         let rhs = base - wrench;
         let leg = &table.legs[j];
         let f = leg
-            .lu
-            .solve(&rhs)
+            .efforts
+            .apply(&rhs)
             .ok_or_else(|| format!("singular robot pose at t = {time:.4} s"))?;
         if f.iter().chain(&ws.forces).any(|x| !x.is_finite()) {
             return Err(format!("non-finite leg or muscle force at t = {time:.4} s"));

@@ -408,6 +408,17 @@ pub fn load_study(path: &Path) -> Result<Study, InputError> {
             "a study runs inverse dynamics: the experiment must have `analysis: inverse`",
         ));
     }
+    let Some(platform) = experiment.robot.stewart().cloned() else {
+        return Err(c.error_at(
+            "experiment",
+            &file.experiment,
+            format!(
+                "robot '{}' is a serial arm: a study's limits and bands are the legs' of a \
+                 Stewart platform",
+                experiment.robot.name
+            ),
+        ));
+    };
     if experiment.model.muscles.iter().any(|m| {
         crate::config::model::build_law(&m.law, m.parameters)
             .states()
@@ -667,18 +678,19 @@ pub fn load_study(path: &Path) -> Result<Study, InputError> {
     }
 
     let r = &experiment.robot;
+    let [min_leg, max_leg] = platform.stroke_m;
     let mut limits = vec![
         Limit {
-            name: format!("robot leg force limit ({} N)", r.max_leg_force_n),
-            kind: LimitKind::LegForce(r.max_leg_force_n),
+            name: format!("robot leg force limit ({} N)", platform.max_force_n),
+            kind: LimitKind::LegForce(platform.max_force_n),
         },
         Limit {
             name: format!(
                 "robot leg stroke ([{}, {}] mm)",
-                r.min_leg_length_m * 1e3,
-                r.max_leg_length_m * 1e3
+                min_leg * 1e3,
+                max_leg * 1e3
             ),
-            kind: LimitKind::LegStroke(r.min_leg_length_m, r.max_leg_length_m),
+            kind: LimitKind::LegStroke(min_leg, max_leg),
         },
         Limit {
             name: format!("Jacobian condition limit ({})", r.max_jacobian_condition),

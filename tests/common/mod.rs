@@ -46,6 +46,18 @@ impl Rng {
     }
 }
 
+/// A Stewart platform with `geometry` and no stroke or force limit (inverse dynamics only
+/// reads the joints).
+pub fn unlimited(geometry: StewartGeometry) -> reductio::mechanics::actuator::Actuation {
+    reductio::mechanics::actuator::Actuation::Stewart(
+        reductio::mechanics::actuator::StewartPlatform {
+            geometry,
+            stroke_m: [0.0, f64::INFINITY],
+            max_force_n: f64::INFINITY,
+        },
+    )
+}
+
 /// The default hexapod's geometry (m).
 pub fn hexapod() -> StewartGeometry {
     StewartGeometry::from_generator(
@@ -76,7 +88,7 @@ pub fn mechanism(gravity: Vector3<f64>) -> Mechanism {
         excitation: Default::default(),
     };
     Mechanism {
-        geometry: hexapod(),
+        actuation: unlimited(hexapod()),
         body: MassProperties {
             mass: 6.0,
             com: Vector3::new(-0.07, 0.01, 0.02),
