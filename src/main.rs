@@ -114,8 +114,8 @@ enum Command {
         /// Output directory (default: out/<experiment name>/bench).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Relative tolerances (atol = rtol x the experiment's atol/rtol, 1e-2 by default);
-        /// an empty list skips the work-precision study.
+        /// Relative tolerances, at least one (atol = rtol x the experiment's atol/rtol, 1e-2
+        /// by default).
         #[arg(
             long,
             value_delimiter = ',',
@@ -477,20 +477,10 @@ fn plan(paths: &[PathBuf], choice: PlannerChoice, out: Option<&Path>) -> i32 {
     match result {
         Ok(reports) => {
             print!("{}", benchmark::timing_table(&reports));
-            for s in benchmark::summarize(&reports) {
-                println!(
-                    "{}: peak muscle force {:.0}% lower than the baseline on average, {:.0}% in \
-                     the worst case ({}); clearance equal or better in {} of {}; every \
-                     constraint held in {} of {}",
-                    s.planner.name(),
-                    100.0 * s.mean_reduction,
-                    100.0 * s.worst_reduction.0,
-                    s.worst_reduction.1,
-                    s.clearance_equal_or_better,
-                    s.compared,
-                    s.all_held,
-                    s.cases
-                );
+            let summaries = benchmark::summarize(&reports);
+            if !summaries.is_empty() {
+                println!("Against the clinical baseline (reduction of the peak muscle force):");
+                print!("{}", benchmark::summary_table(&summaries));
             }
             println!("wrote {}", out.join("planning.md").display());
             if reports.iter().all(|r| r.all_held()) {

@@ -124,6 +124,33 @@ fn figure_drawn(summaries: &[PlannerSummary]) -> bool {
     summaries.iter().all(|s| s.compared == s.cases)
 }
 
+/// The table of [`summarize`]'s rows against the clinical baseline (Markdown): in
+/// `planning.md`, and printed by `reductio plan` for a benchmark.
+pub fn summary_table(summaries: &[PlannerSummary]) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "| planner | cases compared | mean reduction | worst reduction (case) | clearance equal or better | replay held every constraint |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|---|");
+    for s in summaries {
+        let _ = writeln!(
+            t,
+            "| {} | {} | {:.0}% | {:.0}% ({}) | {} of {} | {} of {} |",
+            s.planner.name(),
+            s.compared,
+            100.0 * s.mean_reduction,
+            100.0 * s.worst_reduction.0,
+            s.worst_reduction.1,
+            s.clearance_equal_or_better,
+            s.compared,
+            s.all_held,
+            s.cases
+        );
+    }
+    t
+}
+
 /// `planning.md`: the summary, then one row per case and planner.
 pub fn benchmark_markdown(reports: &[PlanReport], command: &str) -> String {
     let mut t = String::new();
@@ -142,26 +169,7 @@ pub fn benchmark_markdown(reports: &[PlanReport], command: &str) -> String {
             t,
             "Reduction of the peak muscle force: `1 - peak(planner) / peak(baseline)` per case.\n"
         );
-        let _ = writeln!(
-            t,
-            "| planner | cases compared | mean reduction | worst reduction (case) | clearance equal or better | replay held every constraint |"
-        );
-        let _ = writeln!(t, "|---|---|---|---|---|---|");
-        for s in &summaries {
-            let _ = writeln!(
-                t,
-                "| {} | {} | {:.0}% | {:.0}% ({}) | {} of {} | {} of {} |",
-                s.planner.name(),
-                s.compared,
-                100.0 * s.mean_reduction,
-                100.0 * s.worst_reduction.0,
-                s.worst_reduction.1,
-                s.clearance_equal_or_better,
-                s.compared,
-                s.all_held,
-                s.cases
-            );
-        }
+        t.push_str(&summary_table(&summaries));
         let baseline_held = reports
             .iter()
             .filter(|r| {
@@ -207,39 +215,13 @@ pub fn benchmark_markdown(reports: &[PlanReport], command: &str) -> String {
         let disp = format!("{} / {} / {} / {}", d[0], d[1], d[2], d[3]);
         for p in &r.planners {
             let case = format!("[{0}]({0}/comparison.md)", r.case);
-            match &p.replay {
-                Some(x) => {
-                    let failed: Vec<&str> = x
-                        .constraints
-                        .iter()
-                        .filter(|c| !c.held)
-                        .map(|c| c.name.as_str())
-                        .collect();
-                    let _ = writeln!(
-                        t,
-                        "| {case} | {disp} | {} | {:.1} | {:.1} | {:.3} | {:.1} | {:.1} | {} |",
-                        p.planner.name(),
-                        x.peak_muscle_force_n,
-                        x.peak_rod_force_n,
-                        x.min_clearance_mm,
-                        x.path_length_mm,
-                        x.duration_s,
-                        if x.all_held {
-                            "yes".to_string()
-                        } else {
-                            format!("no: {}", failed.join(", "))
-                        }
-                    );
-                }
-                None => {
-                    let _ = writeln!(
-                        t,
-                        "| {case} | {disp} | {} | | | | | | no path: {} |",
-                        p.planner.name(),
-                        p.failure.as_deref().unwrap_or("")
-                    );
-                }
-            }
+            let _ = writeln!(
+                t,
+                "| {case} | {disp} | {} |{} {} |",
+                p.planner.name(),
+                p.measure_cells(),
+                p.outcome_cell()
+            );
         }
     }
     t

@@ -93,6 +93,42 @@ pub struct PlannerOutcome {
     pub along_path: Vec<[f64; 4]>,
 }
 
+impl PlannerOutcome {
+    /// The replay's measures as Markdown cells, each with its leading space and closing `|`:
+    /// peak muscle (N), peak rod (N), least clearance (mm), path length (mm), duration (s);
+    /// empty cells when there is no path.
+    pub fn measure_cells(&self) -> String {
+        match &self.replay {
+            Some(r) => format!(
+                " {:.1} | {:.1} | {:.3} | {:.1} | {:.1} |",
+                r.peak_muscle_force_n,
+                r.peak_rod_force_n,
+                r.min_clearance_mm,
+                r.path_length_mm,
+                r.duration_s
+            ),
+            None => " | | | | |".to_string(),
+        }
+    }
+
+    /// `yes`, `no: ` and the constraints the replay broke, or `no path: ` and why.
+    pub fn outcome_cell(&self) -> String {
+        match &self.replay {
+            Some(r) if r.all_held => "yes".to_string(),
+            Some(r) => {
+                let failed: Vec<&str> = r
+                    .constraints
+                    .iter()
+                    .filter(|c| !c.held)
+                    .map(|c| c.name.as_str())
+                    .collect();
+                format!("no: {}", failed.join(", "))
+            }
+            None => format!("no path: {}", self.failure.as_deref().unwrap_or("")),
+        }
+    }
+}
+
 /// Serialise paths by their file names only, so `plan.json` is the same wherever it is
 /// written.
 fn file_names<S: serde::Serializer>(paths: &[PathBuf], s: S) -> Result<S::Ok, S::Error> {
@@ -301,39 +337,13 @@ pub fn comparison_table(report: &PlanReport, with_times: bool) -> String {
         } else {
             String::new()
         };
-        match &p.replay {
-            Some(r) => {
-                let failed: Vec<&str> = r
-                    .constraints
-                    .iter()
-                    .filter(|c| !c.held)
-                    .map(|c| c.name.as_str())
-                    .collect();
-                let _ = writeln!(
-                    t,
-                    "| {} | {:.1} | {:.1} | {:.3} | {:.1} | {:.1} |{time} {} |",
-                    p.planner.name(),
-                    r.peak_muscle_force_n,
-                    r.peak_rod_force_n,
-                    r.min_clearance_mm,
-                    r.path_length_mm,
-                    r.duration_s,
-                    if r.all_held {
-                        "yes".to_string()
-                    } else {
-                        format!("no: {}", failed.join(", "))
-                    }
-                );
-            }
-            None => {
-                let _ = writeln!(
-                    t,
-                    "| {} | | | | | |{time} no path: {} |",
-                    p.planner.name(),
-                    p.failure.as_deref().unwrap_or("")
-                );
-            }
-        }
+        let _ = writeln!(
+            t,
+            "| {} |{}{time} {} |",
+            p.planner.name(),
+            p.measure_cells(),
+            p.outcome_cell()
+        );
     }
     t
 }
