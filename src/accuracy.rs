@@ -226,7 +226,8 @@ pub fn estimate(
             );
             failed.warning = max_error.is_none().then(|| {
                 format!(
-                    "no error estimate: the reference solve at rtol {:.1e} failed, so the                      accuracy of this run is not verified",
+                    "no error estimate: the reference solve at rtol {:.1e} failed, so the \
+                     accuracy of this run is not verified",
                     reference.rtol
                 )
             });
