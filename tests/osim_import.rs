@@ -656,6 +656,11 @@ fn a_knee_angle_outside_the_coordinate_range_is_refused() {
         out.contains("outside the range") && out.contains("knee_angle"),
         "{out}"
     );
+    // The range reads in plain degrees, with the file's radians beside it.
+    assert!(
+        out.contains("[-120.000281, 9.998114] deg ([-2.0944, 0.1745] rad in the file)"),
+        "{out}"
+    );
     let (code, out) = import_cli(
         &osim,
         &["--fracture-fraction", "0.5", "--knee-angle-deg", "-30"],

@@ -697,12 +697,17 @@ pub(crate) fn import_text(
         .find(|(n, _, _)| n == posture.knee_coordinate())
     {
         if !(*lo..=*hi).contains(&opts.knee_angle_rad) {
+            // The file's range is in rad; in degrees it is shown to 1e-6 deg, so that
+            // -2.0944 rad reads -120 deg rather than -119.99999986287999.
+            let deg = |x: f64| crate::config::num((x.to_degrees() * 1e6).round() / 1e6);
             return Err(OsimError::InvalidOption(format!(
-                "knee angle {} deg is outside the range [{}, {}] deg of coordinate {name} \
-                 (line {line}); its splines would be extrapolated",
+                "knee angle {} deg is outside the range [{}, {}] deg ([{}, {}] rad in the file) \
+                 of coordinate {name} (line {line}); its splines would be extrapolated",
                 crate::config::num(opts.knee_angle_rad.to_degrees()),
-                crate::config::num(lo.to_degrees()),
-                crate::config::num(hi.to_degrees()),
+                deg(*lo),
+                deg(*hi),
+                crate::config::num(*lo),
+                crate::config::num(*hi),
             )));
         }
     }
