@@ -40,6 +40,18 @@ pub enum Motion {
     },
 }
 
+impl Motion {
+    /// The action kind of this motion (the `action_kind` column of `timeseries.csv`).
+    pub fn kind(&self) -> crate::schema::ActionKind {
+        use crate::schema::ActionKind;
+        match self {
+            Motion::Translate(_) => ActionKind::Translate,
+            Motion::Rotate(_) => ActionKind::Rotate,
+            Motion::Move { .. } => ActionKind::Move,
+        }
+    }
+}
+
 /// The speed profile of one action.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]

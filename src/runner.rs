@@ -10,7 +10,6 @@ use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
 use crate::path::{Motion, Sample};
 use crate::safety::{LimitInputs, LimitKind, SafetyEvent, SafetyLimits};
-use crate::schema::ActionKind;
 use nalgebra::{Vector3, Vector6};
 use serde::Serialize;
 
@@ -875,11 +874,12 @@ pub struct ActionSummary {
 
 /// Unit name and scale from SI for an action's progress.
 pub fn progress_unit(motion: &Motion) -> (&'static str, &'static str, f64) {
-    match motion {
-        Motion::Translate(_) => (ActionKind::Translate.as_str(), "mm", 1e3),
-        Motion::Rotate(_) => (ActionKind::Rotate.as_str(), "deg", 1f64.to_degrees()),
-        Motion::Move { .. } => (ActionKind::Move.as_str(), "%", 100.0),
-    }
+    let (unit, scale) = match motion {
+        Motion::Translate(_) => ("mm", 1e3),
+        Motion::Rotate(_) => ("deg", 1f64.to_degrees()),
+        Motion::Move { .. } => ("%", 100.0),
+    };
+    (motion.kind().as_str(), unit, scale)
 }
 
 /// Statistics per action.

@@ -316,6 +316,18 @@ impl RunResults {
                 nalgebra::Vector3::from(s.offset_m).norm() * 1e3
             );
         }
+        if exp.figures && !self.series.completed() {
+            let _ = writeln!(
+                text,
+                "  figures: none (the run stopped before the path's end)"
+            );
+        } else if exp.figures {
+            let kinds: Vec<_> = exp.path.actions.iter().map(|a| a.motion.kind()).collect();
+            let skipped = crate::plots::skipped_figures(&kinds, !exp.model.muscles.is_empty());
+            if !skipped.is_empty() {
+                let _ = writeln!(text, "  figures skipped: {}", skipped.join(", "));
+            }
+        }
         for c in &summary.checks {
             let role = if fitted.contains(&c.name.as_str()) {
                 "fitted"

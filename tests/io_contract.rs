@@ -859,3 +859,30 @@ fn show_an_experiment_gives_actions_checks_and_its_start_pose() {
     assert!(o.stdout.is_empty());
     assert!(String::from_utf8_lossy(&o.stderr).contains("sample_rate_hz"));
 }
+
+#[test]
+fn a_one_action_run_draws_the_figures_that_apply_and_says_which_it_skipped() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = tempfile::tempdir().expect("temp dir");
+    let (code, text) = reductio(
+        root,
+        &[
+            os("run"),
+            root.join("experiments/stretch-inverse.yaml").as_os_str(),
+            os("--out"),
+            out.path().as_os_str(),
+        ],
+    );
+    assert_eq!(code, 0, "{text}");
+    // One translation: Figures 4 and 6 apply; 5 and 7 (rotations) are skipped, and said so.
+    assert!(
+        text.contains("figures skipped: fig5 (no rotation action), fig7 (no rotation action)"),
+        "{text}"
+    );
+    for stem in ["fig4", "fig6"] {
+        assert!(out.path().join(format!("{stem}.png")).exists(), "{stem}");
+    }
+    for stem in ["fig5", "fig7"] {
+        assert!(!out.path().join(format!("{stem}.png")).exists(), "{stem}");
+    }
+}

@@ -5,7 +5,7 @@ use crate::config::experiment::Experiment;
 use crate::error::Error;
 use crate::path::Motion;
 use crate::runner::SampleSeries;
-use crate::schema::{number, ActionKind, Schema};
+use crate::schema::{number, Schema};
 
 /// The layout of `exp`'s time series: the robot's actuators, the model's muscles.
 pub fn schema_of(exp: &Experiment) -> Schema {
@@ -32,20 +32,14 @@ pub fn render(exp: &Experiment, results: &SampleSeries) -> Result<Vec<u8>, Error
         row.clear();
         row.push(number(s.time));
         row.push((s.action + 1).to_string());
-        let (kind, mm, deg) = match exp.path.actions[s.action].motion {
-            Motion::Translate(_) => (
-                ActionKind::Translate,
-                number(s.progress * 1e3),
-                String::new(),
-            ),
-            Motion::Rotate(_) => (
-                ActionKind::Rotate,
-                String::new(),
-                number(s.progress.to_degrees()),
-            ),
+        let motion = exp.path.actions[s.action].motion;
+        let (mm, deg) = match motion {
+            Motion::Translate(_) => (number(s.progress * 1e3), String::new()),
+            Motion::Rotate(_) => (String::new(), number(s.progress.to_degrees())),
             // Progress of a combined move is a fraction (see resolved.json), not mm or deg.
-            Motion::Move { .. } => (ActionKind::Move, String::new(), String::new()),
+            Motion::Move { .. } => (String::new(), String::new()),
         };
+        let kind = motion.kind();
         row.extend([kind.as_str().to_string(), mm, deg]);
         row.extend(s.pose.position.iter().map(|v| number(v * 1e3)));
         row.extend(s.pose.fixed_xyz_angles().map(|a| number(a.to_degrees())));

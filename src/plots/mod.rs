@@ -29,7 +29,7 @@ use std::path::PathBuf;
 pub use bars::{bar_chart, BarChartSpec, BarGroup, BarPanel};
 pub use chart::{chart_files, line_chart, ChartSpec, Markers, Panel, Scale, Series};
 pub use columns::{plot_columns, ColumnPlot};
-pub use paper::{write_paper_figures, FigureOptions};
+pub use paper::{skipped_figures, write_paper_figures, FigureOptions};
 pub use setup::{write_setup_figure, SetupMuscle, SetupScene};
 
 /// Everything that can go wrong while reading results or writing figures.

@@ -79,9 +79,10 @@ pub fn write_paper_figures(
     opts: &FigureOptions,
 ) -> Result<Vec<PathBuf>, PlotError> {
     let data = read_timeseries(timeseries_csv)?;
+    let kinds: Vec<ActionKind> = data.actions.iter().map(|a| a.kind).collect();
     let mut written = Vec::new();
     for figure in &FIGURES {
-        if figure.muscles && data.muscles.is_empty() {
+        if skip_reason(figure, &kinds, !data.muscles.is_empty()).is_some() {
             continue;
         }
         let panels: Vec<Panel> = data
@@ -109,6 +110,33 @@ pub fn write_paper_figures(
         written.extend(line_chart(&spec, &out_dir.join(figure.file_stem))?);
     }
     Ok(written)
+}
+
+/// Why `figure` is not drawn for a run whose actions have `kinds`, if it is not.
+fn skip_reason(figure: &Figure, kinds: &[ActionKind], has_muscles: bool) -> Option<&'static str> {
+    if figure.muscles && !has_muscles {
+        Some("the model has no muscles")
+    } else if !kinds.contains(&figure.kind) {
+        Some(match figure.kind {
+            ActionKind::Translate => "no translation action",
+            ActionKind::Rotate => "no rotation action",
+            ActionKind::Move => "no combined move",
+        })
+    } else {
+        None
+    }
+}
+
+/// The figures [`write_paper_figures`] skips for a run whose actions have `kinds`, each as
+/// `"fig5 (no rotation action)"`. Combined moves (`ActionKind::Move`) have no figure of their
+/// own: a path made only of them gets none of Figures 4-7.
+pub fn skipped_figures(kinds: &[ActionKind], has_muscles: bool) -> Vec<String> {
+    FIGURES
+        .iter()
+        .filter_map(|f| {
+            skip_reason(f, kinds, has_muscles).map(|r| format!("{} ({r})", f.file_stem))
+        })
+        .collect()
 }
 
 /// The `n`-th panel (0-based, gives the letter) of a figure: forces during `action`.
