@@ -20,6 +20,8 @@
 //! REDUCTIO_FUZZ_CASES=170000 cargo test --release --test fuzz -- --nocapture
 //! ```
 
+mod common;
+
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use reductio::error::InputError;
@@ -342,9 +344,20 @@ fn fuzz(
     seeds: Vec<String>,
     check: impl Fn(&str) -> Result<(), TestCaseError>,
 ) {
+    fuzz_n(name, target, cases(), seeds, check);
+}
+
+/// [`fuzz`] with `n` inputs.
+fn fuzz_n(
+    name: &str,
+    target: u8,
+    n: u32,
+    seeds: Vec<String>,
+    check: impl Fn(&str) -> Result<(), TestCaseError>,
+) {
     assert!(!seeds.is_empty(), "{name}: no seeds");
     let config = Config {
-        cases: cases(),
+        cases: n,
         failure_persistence: None,
         max_shrink_iters: 2000,
         ..Config::default()
@@ -354,9 +367,8 @@ fn fuzz(
     let result = runner.run(&near_valid(seeds), |text| check(&text));
     let s = start.elapsed().as_secs_f64();
     println!(
-        "fuzz {name}: {} inputs in {s:.2} s ({:.0} inputs/s)",
-        cases(),
-        f64::from(cases()) / s.max(1e-9)
+        "fuzz {name}: {n} inputs in {s:.2} s ({:.0} inputs/s)",
+        f64::from(n) / s.max(1e-9)
     );
     if let Err(e) = result {
         panic!("fuzz {name}: {e}");
@@ -604,25 +616,21 @@ fn small_osim() -> String {
     )
 }
 
-#[test]
-fn fuzz_osim_importer() {
+/// Fuzz `import-osim` from `seed` (which itself imports) with `opts`: no panic, clean
+/// rejections, and what the importer accepts, the model loader accepts.
+fn fuzz_osim(name: &str, target: u8, n: u32, seed: String, opts: &reductio::osim::ImportOptions) {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("fuzz.osim");
-    let opts = reductio::osim::ImportOptions {
-        femur_body: "femur".into(),
-        fracture: reductio::osim::FractureLevel::Fraction(0.5),
-        model_name: "fuzz".into(),
-        ..reductio::osim::ImportOptions::default()
-    };
     // The seed itself imports: the mutations start from a valid model.
-    std::fs::write(&path, small_osim()).expect("write");
-    let seed = reductio::osim::import_osim(&path, &opts).expect("the seed model imports");
-    seed.to_checked_yaml("fuzz")
+    std::fs::write(&path, &seed).expect("write");
+    let imported = reductio::osim::import_osim(&path, opts).expect("the seed model imports");
+    imported
+        .to_checked_yaml("fuzz")
         .expect("the seed model's YAML loads");
     let yaml_path = dir.path().join("fuzz.yaml");
-    fuzz("osim", 6, vec![small_osim()], |text| {
+    fuzz_n(name, target, n, vec![seed], |text| {
         std::fs::write(&path, text).expect("write");
-        let yaml = reductio::osim::import_osim(&path, &opts)
+        let yaml = reductio::osim::import_osim(&path, opts)
             .and_then(|m| m.to_checked_yaml("reductio import-osim fuzz.osim"));
         match yaml {
             // What the importer accepts, the model loader accepts.
@@ -637,6 +645,33 @@ fn fuzz_osim_importer() {
             Err(e) => clean(&e.to_string(), &path),
         }
     });
+}
+
+#[test]
+fn fuzz_osim_importer() {
+    let opts = reductio::osim::ImportOptions {
+        femur_body: "femur".into(),
+        fracture: reductio::osim::FractureLevel::Fraction(0.5),
+        model_name: "fuzz".into(),
+        ..reductio::osim::ImportOptions::default()
+    };
+    fuzz_osim("osim", 6, cases(), small_osim(), &opts);
+}
+
+/// The whole gait2392 model (576 kB, 92 muscles, splines and conditional points) as the seed,
+/// from `shared/data/` beside the repository (as in `tests/osim_export.rs`). One input in 16 of the other targets' count
+/// (at least 4): each import of the full model takes milliseconds, not microseconds.
+#[test]
+fn fuzz_osim_importer_on_gait2392() {
+    let file = common::beside("shared/data/gait2392/gait2392_thelen2003muscle.osim")
+        .expect("shared/data/gait2392 beside the repository");
+    let seed = std::fs::read_to_string(&file).expect("read gait2392");
+    let opts = reductio::osim::ImportOptions {
+        fracture: reductio::osim::FractureLevel::Fraction(0.5),
+        model_name: "fuzz-gait2392".into(),
+        ..reductio::osim::ImportOptions::default()
+    };
+    fuzz_osim("osim-gait2392", 7, (cases() / 16).max(4), seed, &opts);
 }
 
 #[test]

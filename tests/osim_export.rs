@@ -4,6 +4,9 @@
 //! nothing written. gait2392 (in `../shared/data/`) always; Rajagopal 2016 when the .osim is
 //! present (it states no licence and is not in the repository).
 
+mod common;
+
+use common::beside;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -504,15 +507,6 @@ fn bad_input_is_refused_with_nothing_written() {
     assert!(e.contains("broken.osim:3:"), "{e}");
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-/// The first existing `rel` beside the repository or one of its parent directories.
-fn beside(rel: &str) -> Option<PathBuf> {
-    root()
-        .ancestors()
-        .skip(1)
-        .map(|a| a.join(rel))
-        .find(|p| p.exists())
 }
 
 #[test]

@@ -4,6 +4,8 @@
 //! beside the repository), OpenSim 4.6's lengths at 55 poses.
 
 mod common;
+
+use common::beside;
 use common::osim::knee_axes;
 use nalgebra::Vector3;
 use reductio::config::model::load_model;
@@ -236,15 +238,6 @@ fn bad_wrap_objects_are_located_errors() {
         }
         std::fs::remove_file(&file).unwrap();
     }
-}
-
-/// The first existing `rel` beside the repository or one of its parent directories.
-fn beside(rel: &str) -> Option<PathBuf> {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .skip(1)
-        .map(|a| a.join(rel))
-        .find(|p| p.exists())
 }
 
 /// The real model, if present: `REDUCTIO_RAJAGOPAL_OSIM`, or `data/Rajagopal2016.osim` beside

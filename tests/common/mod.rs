@@ -12,6 +12,16 @@ use reductio::muscle::MuscleParameters;
 
 pub mod osim;
 
+/// The first existing `rel` beside the repository or beside one of its parent directories (the
+/// reference data, `shared/data/`, ships beside the repository, not in it).
+pub fn beside(rel: &str) -> Option<std::path::PathBuf> {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .skip(1)
+        .map(|a| a.join(rel))
+        .find(|p| p.exists())
+}
+
 /// A small deterministic pseudo-random generator (xorshift64*), so tests are reproducible.
 pub struct Rng(pub u64);
 
