@@ -518,27 +518,7 @@ fn fuzz_leg_force_csv_reader() {
 /// rotates about z and sits 0.4 m below the hip, one muscle crossing a mid-shaft fracture over
 /// a wrap cylinder and one that does not cross.
 fn small_osim() -> String {
-    let axis = |name: &str, coordinate: &str, axis: &str, function: &str| {
-        format!(
-            "<TransformAxis name=\"{name}\"><coordinates>{coordinate}</coordinates>\
-             <axis>{axis}</axis>{function}</TransformAxis>\n"
-        )
-    };
-    let constant = |v: f64| format!("<Constant name=\"function\"><value>{v}</value></Constant>");
-    let knee = [
-        axis(
-            "rotation1",
-            "knee_angle",
-            "0 0 1",
-            "<LinearFunction name=\"function\"><coefficients>1 0</coefficients></LinearFunction>",
-        ),
-        axis("rotation2", "", "0 1 0", &constant(0.0)),
-        axis("rotation3", "", "1 0 0", &constant(0.0)),
-        axis("translation1", "", "1 0 0", &constant(0.0)),
-        axis("translation2", "", "0 1 0", &constant(-0.4)),
-        axis("translation3", "", "0 0 1", &constant(0.0)),
-    ]
-    .concat();
+    let (knee, hip) = (common::osim::knee_axes(), common::osim::GROUND_AND_HIP);
     let point = |name: &str, body: &str, p: [f64; 3]| {
         format!(
             "<PathPoint name=\"{name}\"><socket_parent_frame>/bodyset/{body}</socket_parent_frame>\
@@ -593,11 +573,7 @@ fn small_osim() -> String {
 <Body name="tibia"/>
 </objects></BodySet>
 <JointSet><objects>
-<WeldJoint name="ground_pelvis"><socket_parent_frame>ground</socket_parent_frame><socket_child_frame>pelvis</socket_child_frame></WeldJoint>
-<PinJoint name="hip"><socket_parent_frame>pelvis_offset</socket_parent_frame><socket_child_frame>/bodyset/femur</socket_child_frame>
-<coordinates><Coordinate name="hip_flexion"/></coordinates>
-<frames><PhysicalOffsetFrame name="pelvis_offset"><socket_parent>/bodyset/pelvis</socket_parent><translation>-0.07 -0.07 0.08</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame></frames>
-</PinJoint>
+{hip}
 <CustomJoint name="knee"><socket_parent_frame>femur_offset</socket_parent_frame><socket_child_frame>tibia_offset</socket_child_frame>
 <coordinates><Coordinate name="knee_angle"><range>-2 0.2</range></Coordinate></coordinates>
 <frames>

@@ -2,7 +2,7 @@
 //! `shared/data/gait2392/muscles.csv`, the SimmSpline, and error reporting.
 
 mod common;
-use common::osim::knee_axes;
+use common::osim::{knee_axes, GROUND_AND_HIP};
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
@@ -39,7 +39,7 @@ fn muscle(name: &str, points: &[String]) -> String {
 /// Pelvis (welded to ground), femur (pin hip at pelvis (-0.07, -0.07, 0.08)), tibia (knee:
 /// rotation about z by knee_angle, constant translation (0, -0.4, 0)).
 fn small_model(muscles: &str) -> String {
-    let knee = knee_axes();
+    let (knee, hip) = (knee_axes(), GROUND_AND_HIP);
     format!(
         r#"<?xml version="1.0" encoding="UTF-8" ?>
 <OpenSimDocument Version="40000">
@@ -47,11 +47,7 @@ fn small_model(muscles: &str) -> String {
 <credits>Test authors. License: CC0.</credits>
 <BodySet><objects><Body name="pelvis"/><Body name="femur"/><Body name="tibia"/></objects></BodySet>
 <JointSet><objects>
-<WeldJoint name="ground_pelvis"><socket_parent_frame>ground</socket_parent_frame><socket_child_frame>pelvis</socket_child_frame></WeldJoint>
-<PinJoint name="hip"><socket_parent_frame>pelvis_offset</socket_parent_frame><socket_child_frame>/bodyset/femur</socket_child_frame>
-<coordinates><Coordinate name="hip_flexion"/></coordinates>
-<frames><PhysicalOffsetFrame name="pelvis_offset"><socket_parent>/bodyset/pelvis</socket_parent><translation>-0.07 -0.07 0.08</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame></frames>
-</PinJoint>
+{hip}
 <CustomJoint name="knee"><socket_parent_frame>femur_offset</socket_parent_frame><socket_child_frame>tibia_offset</socket_child_frame>
 <coordinates><Coordinate name="knee_angle"/></coordinates>
 <frames>

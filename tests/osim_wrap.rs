@@ -6,7 +6,7 @@
 mod common;
 
 use common::beside;
-use common::osim::knee_axes;
+use common::osim::{knee_axes, GROUND_AND_HIP};
 use nalgebra::Vector3;
 use reductio::config::model::load_model;
 use reductio::mechanics::pose::{Pose, Twist};
@@ -27,7 +27,7 @@ fn temp_file(tag: &str, ext: &str, text: &str) -> PathBuf {
 /// floating body `loose` joined to nothing; `tibia_wraps` is the tibia's WrapObjectSet content,
 /// `wrap` the muscle's PathWrapSet content.
 fn model(tibia_wraps: &str, wrap: &str) -> String {
-    let knee = knee_axes();
+    let (knee, hip) = (knee_axes(), GROUND_AND_HIP);
     let point = |name: &str, body: &str, p: &str| {
         format!(
             "<PathPoint name=\"{name}\"><socket_parent_frame>/bodyset/{body}</socket_parent_frame>\
@@ -51,11 +51,7 @@ fn model(tibia_wraps: &str, wrap: &str) -> String {
 </objects></WrapObjectSet></Body>
 </objects></BodySet>
 <JointSet><objects>
-<WeldJoint name="ground_pelvis"><socket_parent_frame>ground</socket_parent_frame><socket_child_frame>pelvis</socket_child_frame></WeldJoint>
-<PinJoint name="hip"><socket_parent_frame>pelvis_offset</socket_parent_frame><socket_child_frame>/bodyset/femur</socket_child_frame>
-<coordinates><Coordinate name="hip_flexion"/></coordinates>
-<frames><PhysicalOffsetFrame name="pelvis_offset"><socket_parent>/bodyset/pelvis</socket_parent><translation>-0.07 -0.07 0.08</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame></frames>
-</PinJoint>
+{hip}
 <CustomJoint name="knee"><socket_parent_frame>/bodyset/femur</socket_parent_frame><socket_child_frame>/bodyset/tibia</socket_child_frame>
 <coordinates><Coordinate name="knee_angle"/></coordinates>
 <SpatialTransform>{knee}</SpatialTransform>

@@ -31,3 +31,12 @@ pub fn knee_axes() -> String {
     ]
     .concat()
 }
+
+/// The ground-pelvis weld and the hip pin joint (femur on the pelvis, hip centre at
+/// (-0.07, -0.07, 0.08) m in the pelvis) of the small models, one XML line each.
+pub const GROUND_AND_HIP: &str = "\
+<WeldJoint name=\"ground_pelvis\"><socket_parent_frame>ground</socket_parent_frame><socket_child_frame>pelvis</socket_child_frame></WeldJoint>
+<PinJoint name=\"hip\"><socket_parent_frame>pelvis_offset</socket_parent_frame><socket_child_frame>/bodyset/femur</socket_child_frame>
+<coordinates><Coordinate name=\"hip_flexion\"/></coordinates>
+<frames><PhysicalOffsetFrame name=\"pelvis_offset\"><socket_parent>/bodyset/pelvis</socket_parent><translation>-0.07 -0.07 0.08</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame></frames>
+</PinJoint>";
