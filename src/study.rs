@@ -462,10 +462,10 @@ fn setup_scene(exp: &Experiment, series: &SampleSeries) -> crate::plots::SetupSc
         robot: exp.robot.name.clone(),
         geometry: match &exp.robot.actuation {
             crate::mechanics::actuator::Actuation::Stewart(p) => {
-                crate::plots::SceneRobot::Legs(p.geometry.clone())
+                crate::plots::SceneRobot::Legs(Box::new(p.geometry.clone()))
             }
             crate::mechanics::actuator::Actuation::Serial(arm) => {
-                crate::plots::SceneRobot::Arm(arm.clone())
+                crate::plots::SceneRobot::Arm(Box::new(arm.clone()))
             }
         },
         has_support: exp.robot.fixing_support.is_some(),

@@ -45,9 +45,9 @@ pub struct SetupScene {
 #[derive(Debug, Clone)]
 pub enum SceneRobot {
     /// A Stewart platform: base joints in B, platform joints in A.
-    Legs(StewartGeometry),
+    Legs(Box<StewartGeometry>),
     /// A serial arm.
-    Arm(SerialArm),
+    Arm(Box<SerialArm>),
 }
 
 /// A muscle as the figure draws it.
