@@ -86,7 +86,8 @@ moving_body:
     - [0.0023, 0.0056, 0.0]
     - [0.0, 0.0, 0.0202]
   parts: "fixing support 1.0 kg, distal fragment 1.5 kg (the arm's links are not carried)"
-# The arm's geometric Jacobian mixes m (translation rows) and 1 (rotation rows); at the start
-# pose its 2-norm condition number is about 6 (`reductio show`); near the wrist singularity
-# (q5 -> 0) it grows without bound. 1000 refuses poses within about 0.1 deg of it.
+# The arm's geometric Jacobian mixes m (translation rows) and 1 (rotation rows); its 2-norm
+# condition number is 9.7 at the start pose (`reductio show`) and at most 9.7 along the Table 1
+# path (q5 stays within -50..-33 deg); it grows without bound towards the wrist singularity
+# q5 = 0. 1000, as in the hexapod files.
 max_jacobian_condition: 1000
