@@ -224,6 +224,18 @@ impl MusclePath {
         twist: &Twist<T>,
     ) -> Option<MusclePathState<T>> {
         let rotation = pose.rotation.to_rotation_matrix().into_inner();
+        self.evaluate_rotated(pose, &rotation, twist)
+    }
+
+    /// [`evaluate`](Self::evaluate) with `pose`'s rotation matrix `R` (B from A) given, for a
+    /// caller that evaluates many muscles at one pose (bit for bit the same result).
+    pub fn evaluate_rotated<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        rotation: &Matrix3<T>,
+        twist: &Twist<T>,
+    ) -> Option<MusclePathState<T>> {
+        let rotation = *rotation;
         let place = |fragment: Fragment, x: &Vector3<f64>| -> Vector3<T> {
             let x = x.map(T::cst);
             match fragment {
@@ -231,14 +243,14 @@ impl MusclePath {
                 Fragment::Distal => pose.position + rotation * x,
             }
         };
-        let placed: Vec<Placed<T>> = self
-            .points
-            .iter()
-            .map(|p| Placed {
+        // Point `j` in B, placed where it is needed (no list allocated per call).
+        let placed = |j: usize| {
+            let p = &self.points[j];
+            Placed {
                 at: place(p.fragment, &p.location),
                 fragment: p.fragment,
-            })
-            .collect();
+            }
+        };
         // Which segment the cylinder takes, and how.
         let mut chosen: Option<(usize, SegmentWrap<T>)> = None;
         let mut cylinder_pose = None;
@@ -250,7 +262,7 @@ impl MusclePath {
             };
             let mut best = f64::INFINITY;
             for j in w.range.0..w.range.1 {
-                let (a, b) = (&placed[j], &placed[j + 1]);
+                let (a, b) = (&placed(j), &placed(j + 1));
                 let result = if a.fragment == b.fragment && a.fragment == w.fragment {
                     self.static_wrap[j].map(|s| SegmentWrap {
                         kind: s.kind,
@@ -302,7 +314,7 @@ impl MusclePath {
             Some(Vector6::new(e.x, e.y, e.z, m.x, m.y, m.z))
         };
         for j in 0..self.points.len() - 1 {
-            let (a, b) = (&placed[j], &placed[j + 1]);
+            let (a, b) = (&placed(j), &placed(j + 1));
             match (&chosen, &cylinder_pose) {
                 (Some((k, s)), Some((w, centre, axes))) if *k == j => {
                     // The straight parts locate the load point; the rates come from the whole

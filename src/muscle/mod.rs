@@ -196,6 +196,13 @@ pub trait MuscleLaw: Debug + Send + Sync {
     /// Tension, fibre length and exact partial derivatives.
     fn evaluate(&self, input: &MuscleInput, states: &[f64]) -> MuscleOutput;
 
+    /// The tension `f_mt` (N) alone: bit for bit [`evaluate`](Self::evaluate)'s, for callers that
+    /// need nothing else (the Monte Carlo patients). A law overrides it where skipping the
+    /// partials saves time.
+    fn tension(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        self.evaluate(input, states).tension
+    }
+
     /// State residuals `g` into `out` (`out.len() == self.states().len()`); see the module docs.
     fn state_residuals(&self, _input: &MuscleInput, _states: &[f64], _out: &mut [f64]) {}
 

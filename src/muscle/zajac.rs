@@ -124,6 +124,18 @@ impl MuscleLaw for ZajacPassive {
         "zajac-passive"
     }
 
+    /// The tension of [`tension_and_slope`](ZajacPassive::tension_and_slope), with the same
+    /// operations, without the slope.
+    fn tension(&self, input: &MuscleInput, _states: &[f64]) -> f64 {
+        let p = &self.params;
+        let fibre = RigidTendonFibre::new(p, input.length);
+        if !fibre.taut {
+            return 0.0;
+        }
+        let shape = ZajacPassiveCurve.value(fibre.length / p.optimal_fibre_length_m);
+        p.max_isometric_force_n * shape * fibre.cos_pennation
+    }
+
     fn evaluate(&self, input: &MuscleInput, _states: &[f64]) -> MuscleOutput {
         let (tension, slope, fibre) = self.tension_and_slope(input.length);
         MuscleOutput {

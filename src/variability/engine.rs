@@ -21,7 +21,7 @@ use crate::mechanics::rigid_body::MassProperties;
 use crate::mechanics::stewart::condition_number;
 use crate::muscle::MuscleInput;
 use crate::path::{PathState, Sample};
-use nalgebra::{Const, Vector3, Vector6, LU};
+use nalgebra::{Const, Matrix3, Vector3, Vector6, LU};
 
 use super::sketch;
 use super::study::{LimitKind, Patient, Study};
@@ -41,6 +41,8 @@ pub struct PathTable {
     pub plan: Vec<Sample>,
     /// Path state at each sample.
     pub states: Vec<PathState>,
+    /// The rotation matrix `R` (B from A) of each sample's pose.
+    rotations: Vec<Matrix3<f64>>,
     /// Index of each checkpoint's sample.
     pub checkpoint_samples: Vec<usize>,
     legs: Vec<LegPoint>,
@@ -63,6 +65,10 @@ impl PathTable {
         let states: Vec<PathState> = plan
             .iter()
             .map(|s| exp.path.state(s.action, s.time))
+            .collect();
+        let rotations = states
+            .iter()
+            .map(|st| st.pose.rotation.to_rotation_matrix().into_inner())
             .collect();
         let gravity = Vector3::from(exp.gravity_m_s2);
         let legs = states
@@ -100,6 +106,7 @@ impl PathTable {
         Self {
             plan,
             states,
+            rotations,
             checkpoint_samples,
             legs,
             body_terms,
@@ -205,28 +212,29 @@ pub fn evaluate_with(
 
     for (j, (s, st)) in table.plan.iter().zip(&table.states).enumerate() {
         let time = s.time;
+        let rotation = &table.rotations[j];
         let mut wrench = Vector6::<f64>::zeros();
         for (k, m) in muscles.iter().enumerate() {
             let path = m
                 .path
-                .evaluate(&st.pose, &st.twist)
+                .evaluate_rotated(&st.pose, rotation, &st.twist)
                 .ok_or_else(|| format!("muscle '{}' has zero length at t = {time:.4} s", m.name))?;
             let input = MuscleInput {
                 length: path.length,
                 speed: path.speed,
                 excitation: m.excitation.at(time),
             };
-            let out = if m.law.states().is_empty() {
-                m.law.evaluate(&input, &[])
+            let tension = if m.law.states().is_empty() {
+                m.law.tension(&input, &[])
             } else {
                 let x = m
                     .law
                     .initial_states(&input)
                     .map_err(|e| format!("muscle '{}' at t = {time:.4} s: {e}", m.name))?;
-                m.law.evaluate(&input, &x)
+                m.law.tension(&input, &x)
             };
-            wrench += path.unit_wrench() * out.tension;
-            ws.forces[k] = out.tension;
+            wrench += path.unit_wrench() * tension;
+            ws.forces[k] = tension;
         }
         let base = if table.body_varies {
             body_term(&patient.body, &table.gravity, st)

@@ -26,10 +26,10 @@ use crate::runner;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use super::engine::{evaluate, Outcome, PathTable, Workspace};
-use super::sketch::Bands;
+use super::sketch::{Accumulator, Bands};
 use super::study::{load_study, Study};
 
 /// A deterministic slice `index/count` of the samples.
@@ -100,8 +100,18 @@ pub struct StudyRecord {
     pub scalars: Vec<String>,
 }
 
+/// Samples a worker takes at a time from the shared counter: small enough to keep both cores
+/// busy to the end on a loaded machine, large enough that the counter is not contended.
+const BLOCK: u64 = 8;
+
 /// Run samples `[first, end)` of `study` over all cores. `progress` is called with the number of
 /// samples finished so far; `None` when `stop` was raised (Ctrl-C).
+///
+/// One worker per thread, each with its own [`Workspace`] and band [`Accumulator`], takes blocks
+/// of [`BLOCK`] samples from a shared counter until none are left; the rows are then put in
+/// index order and the accumulators added. A sample's row depends only on its index, and the
+/// histograms only on the multiset of keys, so the result is the same for any number of threads
+/// and any interleaving.
 pub fn simulate(
     study: &Study,
     table: &PathTable,
@@ -112,44 +122,55 @@ pub fn simulate(
 ) -> Option<(Vec<Row>, Bands)> {
     let channels = 6 + study.experiment.model.muscles.len();
     let n = end.saturating_sub(first);
-    let chunks = (4 * rayon::current_num_threads() as u64).clamp(1, n.max(1));
-    let done = std::sync::atomic::AtomicU64::new(0);
-    let parts: Vec<Option<(Vec<Row>, Bands)>> = (0..chunks)
+    let workers = (rayon::current_num_threads() as u64).clamp(1, n.max(1));
+    let next = AtomicU64::new(first);
+    let done = AtomicU64::new(0);
+    let parts: Vec<Option<(Vec<Row>, Accumulator)>> = (0..workers)
         .into_par_iter()
-        .map(|c| {
-            let (a, b) = (first + n * c / chunks, first + n * (c + 1) / chunks);
+        .map(|_| {
             let mut ws = Workspace::default();
-            let mut bands = Bands::new(table.len(), channels);
-            let mut rows = Vec::with_capacity((b - a) as usize);
-            for index in a..b {
-                if stop.load(Ordering::Relaxed) {
-                    return None;
+            let mut bands = Accumulator::new(table.len(), channels);
+            let mut rows = Vec::new();
+            loop {
+                let a = next.fetch_add(BLOCK, Ordering::Relaxed);
+                if a >= end {
+                    break;
                 }
-                let values = study.draw(index);
-                let result = study
-                    .patient(&values)
-                    .and_then(|p| evaluate(study, table, &p, &mut ws, true));
-                if result.is_ok() {
-                    bands.add_sample(&ws.keys);
+                for index in a..a.saturating_add(BLOCK).min(end) {
+                    if stop.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    let values = study.draw(index);
+                    let result = study
+                        .patient(&values)
+                        .and_then(|p| evaluate(study, table, &p, &mut ws, true));
+                    if result.is_ok() {
+                        bands.add_sample(&ws.keys);
+                    }
+                    rows.push(Row {
+                        index,
+                        values,
+                        result,
+                    });
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                 }
-                rows.push(Row {
-                    index,
-                    values,
-                    result,
-                });
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             }
             Some((rows, bands))
         })
         .collect();
     let mut rows = Vec::with_capacity(n as usize);
-    let mut bands = Bands::new(table.len(), channels);
+    let mut bands: Option<Accumulator> = None;
     for p in parts {
         let (r, b) = p?;
         rows.extend(r);
-        bands.merge(&b).ok()?;
+        match &mut bands {
+            None => bands = Some(b),
+            Some(all) => all.absorb(b).ok()?,
+        }
     }
-    Some((rows, bands))
+    rows.sort_unstable_by_key(|r| r.index);
+    let bands = bands.unwrap_or_else(|| Accumulator::new(table.len(), channels));
+    Some((rows, bands.into_bands()))
 }
 
 /// The `samples.csv` header.

@@ -17,6 +17,19 @@
 //! and does not depend on the order: shards merged in any grouping give bit for bit the bands of
 //! the unsharded run. Memory is 8 bytes per occupied bucket per cell (a 10 % spread of a force
 //! occupies about 18 buckets), bounded by the spread, not by the number of samples.
+//!
+//! ## Adding samples fast
+//! [`Bands`] is the sparse form that is written, read, merged and queried. Samples are added to an
+//! [`Accumulator`] instead: per cell a count of the zero bucket and two dense windows of counts,
+//! one per sign, indexed by the bucket's magnitude, so adding a value is one increment at a
+//! computed address (no search, no insertion). The paper's population (2155 times x 14 channels)
+//! occupies about 660 buckets per cell after 2000 samples, spread over windows of about 2000
+//! counts in all: a sorted list of that size took some 400 ns per insertion into the middle (a
+//! search and a move of half the list), a window takes a few. A window grows (with some slack)
+//! when a value falls outside it, which happens about `ln n` times per cell for `n` samples. Its
+//! memory, 4 bytes per bucket between the smallest and the largest magnitude of each sign, is
+//! bounded by the spread like the sparse form's. [`Accumulator::into_bands`] lists the non-zero
+//! counts in key order, the same histogram whatever the order or grouping of the samples.
 
 use std::io::{Read, Write};
 
@@ -65,18 +78,38 @@ struct Cell {
 }
 
 impl Cell {
-    fn add(&mut self, k: i32, n: u32) {
-        // Most adds hit the last bucket touched or one near it: search, then insert.
-        match self.buckets.binary_search_by_key(&k, |b| b.0) {
-            Ok(i) => self.buckets[i].1 += n,
-            Err(i) => self.buckets.insert(i, (k, n)),
-        }
-    }
-
+    /// Add `other`'s counts: one pass over both sorted lists.
     fn merge(&mut self, other: &Cell) {
-        for &(k, n) in &other.buckets {
-            self.add(k, n);
+        if other.buckets.is_empty() {
+            return;
         }
+        if self.buckets.is_empty() {
+            self.buckets.clone_from(&other.buckets);
+            return;
+        }
+        let (a, b) = (&self.buckets, &other.buckets);
+        let mut merged = Vec::with_capacity(a.len() + b.len());
+        let (mut i, mut j) = (0, 0);
+        while i < a.len() && j < b.len() {
+            match a[i].0.cmp(&b[j].0) {
+                std::cmp::Ordering::Less => {
+                    merged.push(a[i]);
+                    i += 1;
+                }
+                std::cmp::Ordering::Greater => {
+                    merged.push(b[j]);
+                    j += 1;
+                }
+                std::cmp::Ordering::Equal => {
+                    merged.push((a[i].0, a[i].1 + b[j].1));
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+        merged.extend_from_slice(&a[i..]);
+        merged.extend_from_slice(&b[j..]);
+        self.buckets = merged;
     }
 
     /// The nearest-rank `percent`-th percentile of `total` values.
@@ -90,6 +123,225 @@ impl Cell {
             }
         }
         f64::NAN
+    }
+}
+
+/// Dense counts of the bucket magnitudes `lo .. lo + counts.len()` of one sign.
+#[derive(Debug, Clone, Default)]
+struct Window {
+    lo: u32,
+    counts: Vec<u32>,
+}
+
+impl Window {
+    #[inline]
+    fn add(&mut self, magnitude: u32) {
+        match self
+            .counts
+            .get_mut(magnitude.wrapping_sub(self.lo) as usize)
+        {
+            Some(c) => *c += 1,
+            None => self.grow_and_add(magnitude),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn grow_and_add(&mut self, magnitude: u32) {
+        self.include(magnitude, magnitude);
+        self.counts[(magnitude - self.lo) as usize] += 1;
+    }
+
+    /// One past the largest magnitude held.
+    fn hi(&self) -> u32 {
+        self.lo + self.counts.len() as u32
+    }
+
+    /// Widen to hold the magnitudes `a..=b` (`1 <= a <= b`), with slack on the sides that grow.
+    fn include(&mut self, a: u32, b: u32) {
+        let slack = 8 + self.counts.len() as u32 / 4;
+        let (lo, hi) = if self.counts.is_empty() {
+            (a.saturating_sub(slack).max(1), b + 1 + slack)
+        } else {
+            let (lo, hi) = (self.lo, self.hi());
+            let new_lo = if a < lo {
+                a.saturating_sub(slack).max(1)
+            } else {
+                lo
+            };
+            let new_hi = if b >= hi { b + 1 + slack } else { hi };
+            (new_lo, new_hi)
+        };
+        if (lo, hi) == (self.lo, self.hi()) {
+            return;
+        }
+        let mut counts = vec![0; (hi - lo) as usize];
+        if !self.counts.is_empty() {
+            let at = (self.lo - lo) as usize;
+            counts[at..at + self.counts.len()].copy_from_slice(&self.counts);
+        }
+        self.lo = lo;
+        self.counts = counts;
+    }
+
+    /// Add `other`'s counts.
+    fn absorb(&mut self, other: &Window) {
+        let Some(first) = other.counts.iter().position(|&n| n > 0) else {
+            return;
+        };
+        let last = other.counts.iter().rposition(|&n| n > 0).unwrap_or(first);
+        let (a, b) = (other.lo + first as u32, other.lo + last as u32);
+        self.include(a, b);
+        let at = (a - self.lo) as usize;
+        for (c, &n) in self.counts[at..]
+            .iter_mut()
+            .zip(&other.counts[first..=last])
+        {
+            *c += n;
+        }
+    }
+
+    /// The non-zero `(magnitude, count)`, by increasing magnitude.
+    fn occupied(&self) -> impl DoubleEndedIterator<Item = (u32, u32)> + '_ {
+        (self.lo..self.hi())
+            .zip(self.counts.iter().copied())
+            .filter(|&(_, n)| n > 0)
+    }
+}
+
+/// One cell of an [`Accumulator`]: the zero bucket and a window per sign.
+#[derive(Debug, Clone, Default)]
+struct DenseCell {
+    zero: u32,
+    negative: Window,
+    positive: Window,
+}
+
+impl DenseCell {
+    /// The occupied buckets in increasing key order, as the sparse [`Cell`].
+    fn to_cell(&self) -> Cell {
+        let negative = self
+            .negative
+            .occupied()
+            .rev()
+            .map(|(m, n)| (-(m as i32), n));
+        let zero = (self.zero > 0).then_some((0, self.zero));
+        let positive = self.positive.occupied().map(|(m, n)| (m as i32, n));
+        Cell {
+            buckets: negative.chain(zero).chain(positive).collect(),
+        }
+    }
+}
+
+impl DenseCell {
+    #[inline]
+    fn add(&mut self, k: i32) {
+        match k.signum() {
+            1 => self.positive.add(k.unsigned_abs()),
+            -1 => self.negative.add(k.unsigned_abs()),
+            _ => self.zero += 1,
+        }
+    }
+}
+
+/// Samples held back by an [`Accumulator`] before they are counted.
+const BATCH: usize = 64;
+/// Cells counted together when a batch is counted.
+const CELL_BLOCK: usize = 16;
+
+/// Histograms of `channels` quantities at `times` output times, in the form that adds samples
+/// fast (see the module notes); [`into_bands`](Self::into_bands) gives the [`Bands`].
+///
+/// Samples are held back in batches of [`BATCH`] and counted [`CELL_BLOCK`] cells at a time,
+/// every sample of the batch for those cells before the next cells: a cell's window is then
+/// fetched from memory once per batch instead of once per sample (the windows of a population
+/// are far larger than the caches, and counting sample by sample waited on memory for each
+/// increment).
+#[derive(Debug, Clone)]
+pub struct Accumulator {
+    times: usize,
+    channels: usize,
+    samples: u64,
+    cells: Vec<DenseCell>,
+    /// Keys of the samples not counted yet, sample-major.
+    pending: Vec<i32>,
+}
+
+impl Accumulator {
+    /// Empty histograms.
+    pub fn new(times: usize, channels: usize) -> Self {
+        Self {
+            times,
+            channels,
+            samples: 0,
+            cells: vec![DenseCell::default(); times * channels],
+            pending: Vec::new(),
+        }
+    }
+
+    /// Add one sample's keys (`times x channels`, time-major, from [`key`]).
+    ///
+    /// # Panics
+    /// If `keys` does not hold exactly one key per cell (a bug of the caller).
+    pub fn add_sample(&mut self, keys: &[i32]) {
+        assert_eq!(keys.len(), self.cells.len(), "one key per band cell");
+        if self.pending.capacity() == 0 {
+            self.pending.reserve_exact(BATCH * self.cells.len());
+        }
+        self.pending.extend_from_slice(keys);
+        self.samples += 1;
+        if self.pending.len() == BATCH * self.cells.len() {
+            self.count_pending();
+        }
+    }
+
+    /// Count the held-back samples.
+    fn count_pending(&mut self) {
+        let n = self.cells.len();
+        if n == 0 {
+            self.pending.clear();
+            return;
+        }
+        for (block, cells) in self.cells.chunks_mut(CELL_BLOCK).enumerate() {
+            let at = block * CELL_BLOCK;
+            for sample in self.pending.chunks_exact(n) {
+                for (cell, &k) in cells.iter_mut().zip(&sample[at..]) {
+                    cell.add(k);
+                }
+            }
+        }
+        self.pending.clear();
+    }
+
+    /// Add another accumulator of the same shape to this one.
+    pub fn absorb(&mut self, mut other: Accumulator) -> Result<(), String> {
+        if other.times != self.times || other.channels != self.channels {
+            return Err(format!(
+                "band shapes differ: {} x {} against {} x {}",
+                other.times, other.channels, self.times, self.channels
+            ));
+        }
+        self.count_pending();
+        other.count_pending();
+        for (a, b) in self.cells.iter_mut().zip(&other.cells) {
+            a.zero += b.zero;
+            a.negative.absorb(&b.negative);
+            a.positive.absorb(&b.positive);
+        }
+        self.samples += other.samples;
+        Ok(())
+    }
+
+    /// The sparse histograms (cell by cell, each window freed once listed).
+    pub fn into_bands(mut self) -> Bands {
+        self.count_pending();
+        self.pending = Vec::new();
+        Bands {
+            times: self.times,
+            channels: self.channels,
+            samples: self.samples,
+            cells: self.cells.into_iter().map(|c| c.to_cell()).collect(),
+        }
     }
 }
 
@@ -126,14 +378,6 @@ impl Bands {
         self.channels
     }
 
-    /// Add one sample's keys (`times x channels`, time-major, from [`key`]).
-    pub fn add_sample(&mut self, keys: &[i32]) {
-        for (cell, &k) in self.cells.iter_mut().zip(keys) {
-            cell.add(k, 1);
-        }
-        self.samples += 1;
-    }
-
     /// Add another set of histograms (same shape) to this one.
     pub fn merge(&mut self, other: &Bands) -> Result<(), String> {
         if other.times != self.times || other.channels != self.channels {
@@ -161,12 +405,15 @@ impl Bands {
         for v in [self.times as u64, self.channels as u64, self.samples] {
             w.write_all(&v.to_le_bytes())?;
         }
+        let mut bytes = Vec::new();
         for c in &self.cells {
-            w.write_all(&(c.buckets.len() as u32).to_le_bytes())?;
+            bytes.clear();
+            bytes.extend_from_slice(&(c.buckets.len() as u32).to_le_bytes());
             for (k, n) in &c.buckets {
-                w.write_all(&k.to_le_bytes())?;
-                w.write_all(&n.to_le_bytes())?;
+                bytes.extend_from_slice(&k.to_le_bytes());
+                bytes.extend_from_slice(&n.to_le_bytes());
             }
+            w.write_all(&bytes)?;
         }
         Ok(())
     }
@@ -191,19 +438,25 @@ impl Bands {
             .ok_or("band file too large")?;
         let mut cells = Vec::with_capacity(cells_n);
         let mut b4 = [0u8; 4];
+        let mut bytes = Vec::new();
         for _ in 0..cells_n {
             r.read_exact(&mut b4).map_err(|e| e.to_string())?;
             let len = u32::from_le_bytes(b4) as usize;
             if len > 1 << 20 {
                 return Err("band file corrupt (bucket count)".into());
             }
-            let mut buckets = Vec::with_capacity(len);
-            for _ in 0..len {
-                r.read_exact(&mut b4).map_err(|e| e.to_string())?;
-                let k = i32::from_le_bytes(b4);
-                r.read_exact(&mut b4).map_err(|e| e.to_string())?;
-                buckets.push((k, u32::from_le_bytes(b4)));
-            }
+            bytes.resize(8 * len, 0);
+            r.read_exact(&mut bytes).map_err(|e| e.to_string())?;
+            let word = |b: &[u8]| [b[0], b[1], b[2], b[3]];
+            let buckets: Vec<(i32, u32)> = bytes
+                .chunks_exact(8)
+                .map(|b| {
+                    (
+                        i32::from_le_bytes(word(&b[..4])),
+                        u32::from_le_bytes(word(&b[4..])),
+                    )
+                })
+                .collect();
             if buckets.windows(2).any(|w| w[0].0 >= w[1].0) {
                 return Err("band file corrupt (bucket order)".into());
             }
@@ -246,12 +499,18 @@ mod tests {
         let xs: Vec<f64> = (0..n)
             .map(|i| ((i * 7919) % n) as f64 * 0.37 - 50.0)
             .collect();
-        let mut all = Bands::new(1, 1);
-        let mut parts = [Bands::new(1, 1), Bands::new(1, 1), Bands::new(1, 1)];
+        let mut all = Accumulator::new(1, 1);
+        let mut parts = [
+            Accumulator::new(1, 1),
+            Accumulator::new(1, 1),
+            Accumulator::new(1, 1),
+        ];
         for (i, &x) in xs.iter().enumerate() {
             all.add_sample(&[key(x)]);
             parts[i % 3].add_sample(&[key(x)]);
         }
+        let parts = parts.map(Accumulator::into_bands);
+        let all = all.into_bands();
         let mut sorted = xs.clone();
         sorted.sort_by(f64::total_cmp);
         for p in [5, 50, 95] {
@@ -269,5 +528,60 @@ mod tests {
         let mut bytes = Vec::new();
         all.write(&mut bytes).unwrap();
         assert_eq!(Bands::read(&bytes[..]).unwrap(), all);
+    }
+
+    /// The accumulator's histogram is the sorted, counted list of the keys, whatever the
+    /// grouping: values of both signs, exact zeros, tiny values and windows that grow on either
+    /// side (the values arrive in an order that makes them widen many times).
+    #[test]
+    fn accumulated_histograms_are_the_counted_keys_in_any_grouping() {
+        let n = 3000u64;
+        let xs: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let t = ((i * 7919) % n) as f64 / n as f64;
+                let wide = (t - 0.4) * 10f64.powi((i % 7) as i32 - 3);
+                let zeros = if i % 5 == 0 { 0.0 } else { 100.0 + 50.0 * t };
+                [wide, zeros]
+            })
+            .collect();
+        let expected: Vec<Vec<(i32, u32)>> = (0..2)
+            .map(|c| {
+                let mut keys: Vec<i32> = xs.iter().map(|x| key(x[c])).collect();
+                keys.sort_unstable();
+                let mut counted: Vec<(i32, u32)> = Vec::new();
+                for k in keys {
+                    match counted.last_mut() {
+                        Some(last) if last.0 == k => last.1 += 1,
+                        _ => counted.push((k, 1)),
+                    }
+                }
+                counted
+            })
+            .collect();
+        let sample = |x: &[f64; 2]| [key(x[0]), key(x[1])];
+        let mut whole = Accumulator::new(1, 2);
+        for x in &xs {
+            whole.add_sample(&sample(x));
+        }
+        let whole = whole.into_bands();
+        assert_eq!(whole.samples, n);
+        for (c, want) in expected.iter().enumerate() {
+            assert_eq!(&whole.cells[c].buckets, want, "channel {c}");
+        }
+        // Accumulators absorbed into one another, and sparse histograms merged, in two groupings.
+        let mut first = Accumulator::new(1, 2);
+        let mut second = Accumulator::new(1, 2);
+        for (i, x) in xs.iter().enumerate() {
+            if i % 3 == 1 { &mut second } else { &mut first }.add_sample(&sample(x));
+        }
+        let mut absorbed = second.clone();
+        absorbed.absorb(first.clone()).unwrap();
+        assert_eq!(absorbed.into_bands(), whole);
+        let mut merged = first.into_bands();
+        merged.merge(&second.into_bands()).unwrap();
+        assert_eq!(merged, whole);
+        assert!(Accumulator::new(2, 2)
+            .absorb(Accumulator::new(1, 2))
+            .is_err());
     }
 }
