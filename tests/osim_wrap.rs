@@ -4,7 +4,9 @@
 //! beside the repository), OpenSim 4.6's lengths at 55 poses.
 
 mod common;
-use common::osim::knee_axes;
+
+use common::beside;
+use common::osim::{knee_axes, GROUND_AND_HIP};
 use nalgebra::Vector3;
 use reductio::config::model::load_model;
 use reductio::mechanics::pose::{Pose, Twist};
@@ -25,7 +27,7 @@ fn temp_file(tag: &str, ext: &str, text: &str) -> PathBuf {
 /// floating body `loose` joined to nothing; `tibia_wraps` is the tibia's WrapObjectSet content,
 /// `wrap` the muscle's PathWrapSet content.
 fn model(tibia_wraps: &str, wrap: &str) -> String {
-    let knee = knee_axes();
+    let (knee, hip) = (knee_axes(), GROUND_AND_HIP);
     let point = |name: &str, body: &str, p: &str| {
         format!(
             "<PathPoint name=\"{name}\"><socket_parent_frame>/bodyset/{body}</socket_parent_frame>\
@@ -49,11 +51,7 @@ fn model(tibia_wraps: &str, wrap: &str) -> String {
 </objects></WrapObjectSet></Body>
 </objects></BodySet>
 <JointSet><objects>
-<WeldJoint name="ground_pelvis"><socket_parent_frame>ground</socket_parent_frame><socket_child_frame>pelvis</socket_child_frame></WeldJoint>
-<PinJoint name="hip"><socket_parent_frame>pelvis_offset</socket_parent_frame><socket_child_frame>/bodyset/femur</socket_child_frame>
-<coordinates><Coordinate name="hip_flexion"/></coordinates>
-<frames><PhysicalOffsetFrame name="pelvis_offset"><socket_parent>/bodyset/pelvis</socket_parent><translation>-0.07 -0.07 0.08</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame></frames>
-</PinJoint>
+{hip}
 <CustomJoint name="knee"><socket_parent_frame>/bodyset/femur</socket_parent_frame><socket_child_frame>/bodyset/tibia</socket_child_frame>
 <coordinates><Coordinate name="knee_angle"/></coordinates>
 <SpatialTransform>{knee}</SpatialTransform>
@@ -236,15 +234,6 @@ fn bad_wrap_objects_are_located_errors() {
         }
         std::fs::remove_file(&file).unwrap();
     }
-}
-
-/// The first existing `rel` beside the repository or one of its parent directories.
-fn beside(rel: &str) -> Option<PathBuf> {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .skip(1)
-        .map(|a| a.join(rel))
-        .find(|p| p.exists())
 }
 
 /// The real model, if present: `REDUCTIO_RAJAGOPAL_OSIM`, or `data/Rajagopal2016.osim` beside
