@@ -245,7 +245,7 @@ impl DenseCell {
 }
 
 /// Samples held back by an [`Accumulator`] before they are counted.
-const BATCH: usize = 64;
+const BATCH: usize = 256;
 /// Cells counted together when a batch is counted.
 const CELL_BLOCK: usize = 16;
 
@@ -253,10 +253,12 @@ const CELL_BLOCK: usize = 16;
 /// fast (see the module notes); [`into_bands`](Self::into_bands) gives the [`Bands`].
 ///
 /// Samples are held back in batches of [`BATCH`] and counted [`CELL_BLOCK`] cells at a time,
-/// every sample of the batch for those cells before the next cells: a cell's window is then
-/// fetched from memory once per batch instead of once per sample (the windows of a population
-/// are far larger than the caches, and counting sample by sample waited on memory for each
-/// increment).
+/// every sample of the batch for those cells before the next cells: the windows of a block (about
+/// 90 kB for the paper's population) then stay in cache while the batch is counted, instead of
+/// being fetched from memory for each increment (the windows of all cells, some 170 MB, are far
+/// larger than the caches). A cell's window spans about 90 cache lines, so a batch of 64 samples
+/// still found most lines cold (counting took 10 % of the run at 2000 patients); 256 reuse them
+/// (5 %), for 31 MB of held-back keys per worker.
 #[derive(Debug, Clone)]
 pub struct Accumulator {
     times: usize,
