@@ -278,7 +278,11 @@ fn forward_dynamics_and_leg_limits_are_refused_at_load_with_file_field_and_line(
     let e = load_experiment(&file).expect_err("forward with an arm");
     assert_eq!(e.field, "robot");
     let text = std::fs::read_to_string(&file).expect("read");
-    let robot_line = text.lines().position(|l| l.starts_with("robot:")).expect("robot") + 1;
+    let robot_line = text
+        .lines()
+        .position(|l| l.starts_with("robot:"))
+        .expect("robot")
+        + 1;
     assert_eq!(e.location.as_ref().map(|l| l.line), Some(robot_line as u64));
     assert!(
         e.message.contains("serial arm") && e.message.contains("forward"),
@@ -316,7 +320,12 @@ fn an_unreachable_pose_and_a_joint_out_of_range_end_the_run_with_time_and_joint(
     }
     let run = run_inverse_until_stop(&exp, |_, _| {}).expect("runs");
     assert!(run.stop.failed);
-    assert_eq!(run.stop.reason, StopKind::NumericalFailure, "{:?}", run.stop);
+    assert_eq!(
+        run.stop.reason,
+        StopKind::NumericalFailure,
+        "{:?}",
+        run.stop
+    );
     match run.stop.error {
         Some(NumericalError::Unreachable { time, ref reason }) => {
             assert!(time > 1.5 && time < 2.5, "{time}");
