@@ -57,6 +57,23 @@ pub enum StudyCommand {
         #[arg(long, default_value_t = sobol::DEFAULT_BOOTSTRAP)]
         bootstrap: usize,
     },
+    /// Exact local sensitivities of a study's nominal experiment: the derivative of the peak rod
+    /// and muscle force at every checkpoint and in every action with respect to every declared
+    /// parameter (one per scalar draw), by dual numbers through inverse dynamics, with its
+    /// elasticity and a central-difference column; writes sensitivity.csv and sensitivity.md.
+    /// A peak that ties (two entries within 1e-9) is flagged, with no derivative.
+    ///
+    /// Exit code 0: written; 2: invalid input, or a parameter without an exact derivative
+    /// (named: a load point of a wrapped muscle, a law without exact partials); 3: the nominal
+    /// run fails.
+    Sensitivity {
+        /// The study YAML file (its experiment is inverse; only the parameters are used, not
+        /// their distributions).
+        study: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Merge the shard directories of one study into the result of the unsharded run.
     Merge {
         /// The shard directories (any order).
@@ -119,6 +136,44 @@ pub fn run(command: StudyCommand) -> i32 {
             r
         }
         StudyCommand::Merge { dirs, out } => montecarlo::merge(&dirs, &out, &stop),
+        StudyCommand::Sensitivity { study, out } => {
+            let command = format!(
+                "reductio sensitivity {} --out {}",
+                study.display(),
+                out.display()
+            );
+            return match reductio::sensitivity::run_study(&study, &out, &command) {
+                Ok(w) => {
+                    let ties = w.table.cells.iter().flatten().filter(|c| c.tie).count();
+                    for f in &w.files {
+                        println!("wrote {}", f.display());
+                    }
+                    println!(
+                        "{} peaks x {} parameters; largest relative difference from the \
+                         central differences: {:.1e}",
+                        w.table.peaks.len(),
+                        w.table.parameters.len(),
+                        w.table
+                            .cells
+                            .iter()
+                            .flatten()
+                            .filter_map(|c| c.relative_difference())
+                            .fold(0.0, f64::max)
+                    );
+                    if ties > 0 {
+                        eprintln!(
+                            "warning: {ties} derivatives not given: the peak ties with an entry \
+                             of another derivative (TIE in sensitivity.md)"
+                        );
+                    }
+                    reductio::error::EXIT_OK
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    e.exit_code()
+                }
+            };
+        }
         StudyCommand::Sobol {
             study,
             samples,

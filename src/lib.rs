@@ -66,6 +66,7 @@ pub mod runner;
 pub mod safety;
 pub mod scalar;
 pub mod schema;
+pub mod sensitivity;
 pub mod show;
 pub mod study;
 pub mod system;

@@ -3,18 +3,21 @@
 //! Runs the experiment once, with its own analysis (its outputs go to `<out>/run/`), then writes
 //! `<out>/README.md`: the model and its assumptions, the departures from the paper, the
 //! experiment's declared targets against reproduced values, the declared checks, the measured
-//! literature loads against the model, a one-at-a-time sensitivity table, and Figures 4-7 (copied
-//! from the run directory by [`collect_figures`] when the run has written them there).
+//! literature loads against the model, a table of exact local sensitivities (elasticities of the
+//! checkpoint peaks with respect to parameter groups, [`crate::sensitivity`], with a
+//! central-difference column), and Figures 4-7 (copied from the run directory by
+//! [`collect_figures`] when the run has written them there).
 //!
-//! The literature comparison and the sensitivity table are taken at the experiment's last
-//! declared checkpoint (the end of the stretch in `experiments/paper-table1.yaml`); the
-//! sensitivity runs are inverse dynamics at the checkpoints ([`runner::run_checkpoints`]).
+//! The literature comparison is taken at the experiment's last declared checkpoint (the end of
+//! the stretch in `experiments/paper-table1.yaml`); the sensitivities at every checkpoint, by
+//! inverse dynamics there ([`runner::run_checkpoints`]).
 
 use crate::config::experiment::{Check, Experiment};
 use crate::config::model::Model;
-use crate::error::{Error, NumericalError};
+use crate::error::Error;
 use crate::output::{ensure_dir, write_atomic};
 use crate::runner::{self, SampleSeries};
+use crate::sensitivity;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -69,23 +72,6 @@ pub fn collect_figures(
     Ok((copied, missing))
 }
 
-/// Values at the key checkpoint used by the sensitivity table.
-#[derive(Debug, Clone, Copy)]
-struct Peaks {
-    rod_n: f64,
-    muscle_n: f64,
-}
-
-/// Peak rod and muscle force at checkpoint `cp` of `exp`.
-fn peaks_at(exp: &Experiment, cp: usize) -> Result<Peaks, NumericalError> {
-    let r = runner::run_checkpoints(exp)?;
-    let s = &r.samples[r.checkpoint_samples[cp]];
-    Ok(Peaks {
-        rod_n: s.peak_leg().0,
-        muscle_n: s.peak_muscle().0,
-    })
-}
-
 /// One-at-a-time perturbations: name, what is scaled, and the function that scales it.
 type Perturb = fn(&mut Experiment, f64);
 
@@ -130,6 +116,35 @@ fn perturbations() -> Vec<(&'static str, &'static str, Perturb)> {
             },
         ),
     ]
+}
+
+/// The direction of a group of [`perturbations`] at scale 1: the derivative of the constants
+/// with respect to the scale `s` (each scaled constant's own value).
+fn group_direction(exp: &Experiment, group: &str) -> sensitivity::Direction {
+    let mut dir = sensitivity::Direction::zero(exp);
+    let transverse = |p: [f64; 3]| nalgebra::Vector3::new(0.0, p[1], p[2]);
+    for (m, d) in exp.model.muscles.iter().zip(&mut dir.muscles) {
+        let c = &m.parameters;
+        match group {
+            "F0" => d.constants[0] = c.max_isometric_force_n,
+            "L0" => d.constants[1] = c.optimal_fibre_length_m,
+            "L_ts" => d.constants[2] = c.tendon_slack_length_m,
+            "pennation" => d.constants[3] = c.pennation_angle_rad,
+            "load points" => {
+                d.proximal = transverse(m.proximal_in_b_m);
+                d.distal = transverse(m.distal_in_a_m);
+            }
+            _ => {}
+        }
+    }
+    if group == "robot radii" {
+        let g = &exp.robot.geometry;
+        for i in 0..6 {
+            dir.base[i] = nalgebra::Vector3::new(0.0, g.base[i].y, g.base[i].z);
+            dir.platform[i] = nalgebra::Vector3::new(0.0, g.platform[i].y, g.platform[i].z);
+        }
+    }
+    dir
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -222,8 +237,8 @@ pub fn write_report(
             exp.robot.name
         );
     }
-    if let Some(cp) = key_checkpoint {
-        write_sensitivity(&mut md, &exp, cp)?;
+    if !exp.checkpoints.is_empty() {
+        write_sensitivity(&mut md, &exp)?;
     }
     let _ = writeln!(md, "\n## Figures 4-7\n");
     let paper_says = [
@@ -543,52 +558,81 @@ fn write_literature(md: &mut String, exp: &Experiment, results: &SampleSeries, c
     );
 }
 
-fn write_sensitivity(md: &mut String, exp: &Experiment, cp: usize) -> Result<(), Error> {
-    let nominal = peaks_at(exp, cp)?;
+fn write_sensitivity(md: &mut String, exp: &Experiment) -> Result<(), Error> {
     let _ = writeln!(
         md,
-        "\n## Sensitivity (one at a time, ±10%)\n\n\
-         Change of the peak rod and peak muscle force at `{}` (nominal {:.1} N and {:.1} N) when one\n\
-         parameter group is scaled by 0.9 or 1.1, the rest held at the calibrated values.\n\n\
-         | group | what is scaled | rod -10% | rod +10% | muscle -10% | muscle +10% |\n|---|---|---|---|---|---|",
-        exp.checkpoints[cp].name,
-        nominal.rod_n,
-        nominal.muscle_n
+        "\n## Local sensitivity (exact derivatives)\n\n\
+         Elasticity `d ln peak / d ln s` of the peak rod and peak muscle force at each checkpoint\n\
+         when one parameter group is scaled by `s` about the calibrated values (`s = 1`), and\n\
+         `d peak / d s` (N per unit scale): exact, by dual numbers through inverse dynamics and the\n\
+         muscle laws (`src/sensitivity.rs`), against a central difference with `s = 1 ± {:e}`. A\n\
+         peak that ties with an entry of another derivative is marked TIE (not differentiable).\n\
+         `reductio sensitivity STUDY.yaml --out DIR` gives the same for every parameter of a study.\n\n\
+         | group | what is scaled | peak | d peak / d s (N) | elasticity | elasticity, central difference | relative difference |\n|---|---|---|---|---|---|---|",
+        sensitivity::FACTOR_STEP
     );
-    let mut largest = ("", 0.0);
+    if let Err(Error::Usage(why)) = sensitivity::require_inverse(exp) {
+        let _ = writeln!(md, "| all | - | - | refused: {why} | - | - | - |");
+        return Ok(());
+    }
+    let mut largest: Option<(String, String, f64)> = None;
     for (name, what, perturb) in perturbations() {
-        let mut cells = Vec::new();
-        let mut rods = Vec::new();
-        let mut mus = Vec::new();
-        for s in [0.9, 1.1] {
-            let mut e = exp.clone();
-            perturb(&mut e, s);
-            match peaks_at(&e, cp) {
-                Ok(p) => {
-                    rods.push(pct(rel(p.rod_n, nominal.rod_n)));
-                    mus.push(pct(rel(p.muscle_n, nominal.muscle_n)));
-                    let size = rel(p.rod_n, nominal.rod_n).abs();
-                    if size > largest.1 {
-                        largest = (name, size);
-                    }
-                }
-                Err(err) => {
-                    rods.push(format!("fails: {err}"));
-                    mus.push("-".into());
+        let parameter = sensitivity::Parameter {
+            label: name.into(),
+            what: what.into(),
+            unit: "1".into(),
+            nominal: 1.0,
+            factor: true,
+            step: sensitivity::FACTOR_STEP,
+            direction: group_direction(exp, name),
+            perturbed: Box::new(move |h| {
+                let mut e = exp.clone();
+                perturb(&mut e, 1.0 + h);
+                Ok(e)
+            }),
+        };
+        let table = match sensitivity::table(exp, std::slice::from_ref(&parameter), false) {
+            Ok(t) => t,
+            Err(Error::Usage(why)) => {
+                let _ = writeln!(md, "| {name} | {what} | all | refused: {why} | - | - | - |");
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        for (q, peak) in table.peak_names.iter().enumerate() {
+            let c = &table.cells[q][0];
+            let e = table.elasticity(q, 0, c.derivative);
+            let fd = table.elasticity(q, 0, c.central_difference);
+            let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.6}"));
+            let exact = if c.tie {
+                "TIE".into()
+            } else {
+                c.derivative.map_or("-".into(), |v| format!("{v:.1}"))
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {} | {peak} ({}) | {exact} | {} | {} | {} |",
+                if q == 0 { name } else { "" },
+                if q == 0 { what } else { "" },
+                table.carriers[q].0,
+                f(e),
+                f(fd),
+                c.relative_difference()
+                    .map_or("-".into(), |v| format!("{v:.0e}"))
+            );
+            if let (Some(v), true) = (e, table.peaks[q].force == sensitivity::Force::Rod) {
+                if largest.as_ref().map_or(true, |l| v.abs() > l.2.abs()) {
+                    largest = Some((name.to_string(), peak.clone(), v));
                 }
             }
         }
-        cells.extend(rods);
-        cells.extend(mus);
-        let _ = writeln!(md, "| {name} | {what} | {} |", cells.join(" | "));
     }
-    let _ = writeln!(
-        md,
-        "\nThe group that moves the rod peak at `{}` most: **{}** ({}).",
-        exp.checkpoints[cp].name,
-        largest.0,
-        pct(largest.1)
-    );
+    if let Some((name, peak, v)) = largest {
+        let _ = writeln!(
+            md,
+            "\nThe group with the largest elasticity of a rod peak: **{name}** ({v:+.2} for the {peak})."
+        );
+    }
     Ok(())
 }
 

@@ -367,7 +367,7 @@ fn report_writes_the_readme_with_its_tables() {
         "## Departures from the paper",
         "## Reported against reproduced",
         "## Measured loads from the literature",
-        "## Sensitivity (one at a time, ±10%)",
+        "## Local sensitivity (exact derivatives)",
         "## Figures 4-7",
         "contracture (rest-length-factor",
     ] {

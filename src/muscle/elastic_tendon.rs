@@ -37,9 +37,11 @@ use super::equilibrium::find_root;
 use super::registry::LawEntry;
 use super::zajac::passive_energy;
 use super::{
-    check_input, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo,
-    StateInfo, StateJacobian, StateKind,
+    check_input, seeded_constants, ConstantPartials, LawError, MuscleInput, MuscleLaw,
+    MuscleOutput, MuscleParameters, ParameterInfo, StateInfo, StateJacobian, StateKind,
 };
+use crate::scalar::Scalar;
+use num_dual::Dual64;
 
 /// Tendon strain at `F0`, `ε0`: key `tendon_strain_at_f0`, dimensionless, default 0.04,
 /// bounds (0, 0.2]. Thelen 2003 used 0.033-0.04, Millard 2012 0.049.
@@ -175,6 +177,57 @@ impl SeriesFibre {
         }
     }
 
+    /// Tendon force `f_t` and fibre force `F_f` (N) at `(L_mt, w)` with the constants
+    /// `c = [F0, L0, L_ts, α0]`, the length and `w` in any [`Scalar`] (dual numbers give exact
+    /// derivatives with respect to the constants); the same formulas as [`at`](Self::at), the
+    /// branches taken on the real parts, the curves through value and exact derivative (tested
+    /// equal to [`at`](Self::at)).
+    pub fn forces_in<S: Scalar>(&self, c: &[S; 4], length: S, w: S) -> (S, S) {
+        let [f0, l0, lts, a0] = *c;
+        let strain = (length - w - lts) / lts;
+        let tendon = S::chain(
+            self.tendon.value(strain.re()),
+            &[(self.tendon.derivative(strain.re()), strain)],
+        );
+        let h = l0 * a0.sin();
+        let lm = (w * w + h * h).sqrt();
+        let cos_a = if lm.re() > 0.0 { w / lm } else { S::zero() };
+        let curve = ZajacPassiveCurve;
+        let x = lm / l0;
+        let shape = S::chain(curve.value(x.re()), &[(curve.derivative(x.re()), x)]);
+        let lc = l0 * S::cst(ZAJAC_CLAMP);
+        let wc2 = lc * lc - h * h;
+        let wc = if wc2.re() > 0.0 {
+            wc2.sqrt()
+        } else {
+            S::zero()
+        };
+        let below = w - wc;
+        let reg = if below.re() < 0.0 {
+            below * S::cst(SLACK_STIFFNESS) / l0
+        } else {
+            S::zero()
+        };
+        (f0 * tendon, f0 * (shape * cos_a + reg))
+    }
+
+    /// `∂f_t/∂c` and `∂g/∂c` (`g = f_t - F_f`) at `(length, w)`, by one dual evaluation per
+    /// constant.
+    pub fn constant_partials(&self, length: f64, w: f64) -> ConstantPartials {
+        let mut tension = [0.0; 4];
+        let mut residual = [0.0; 4];
+        for j in 0..4 {
+            let c = seeded_constants(&self.params, j);
+            let (ft, ff) = self.forces_in(&c, Dual64::from_re(length), Dual64::from_re(w));
+            tension[j] = ft.eps;
+            residual[j] = ft.eps - ff.eps;
+        }
+        ConstantPartials {
+            tension,
+            residuals: smallvec::smallvec![residual],
+        }
+    }
+
     /// Stored energy (J) of tendon and fibre at `(length, w)`, zero at slack.
     pub fn energy(&self, length: f64, w: f64) -> f64 {
         let p = &self.params;
@@ -262,6 +315,10 @@ impl MuscleLaw for ElasticTendon {
     /// the regularisation; found by bracketing).
     fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
         Ok(vec![self.series.equilibrium(self.kind(), input)?])
+    }
+
+    fn constant_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<ConstantPartials> {
+        Some(self.series.constant_partials(input.length, states[0]))
     }
 
     fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {

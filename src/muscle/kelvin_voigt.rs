@@ -19,8 +19,12 @@
 //! *Biomechanics*, ch. 7); the passive spring is Zajac's (Zajac 1989). No states.
 
 use super::registry::LawEntry;
-use super::zajac::ZajacPassive;
-use super::{MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo, PerState};
+use super::zajac::{tension_in, ZajacPassive};
+use super::{
+    seeded_constants, ConstantPartials, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
+    ParameterInfo, PerState,
+};
+use num_dual::Dual64;
 
 /// The damping coefficient `c`: key `damping_n_s_per_m`, N s/m, default 100, bounds [0, 1e5].
 pub const DAMPING: ParameterInfo = ParameterInfo {
@@ -109,6 +113,26 @@ impl MuscleLaw for ZajacKelvinVoigt {
             d_tension_d_speed: d_speed,
             d_tension_d_states: PerState::new(),
         }
+    }
+
+    /// `f_zajac + c cos²α dL_mt/dt` with the constants as dual numbers ([`tension_in`]); zero
+    /// partials where the tension is clamped at zero.
+    fn constant_partials(&self, input: &MuscleInput, _states: &[f64]) -> Option<ConstantPartials> {
+        let c = self.law.damping_n_s_per_m;
+        let tension = std::array::from_fn(|j| {
+            let constants = seeded_constants(&self.spring.params, j);
+            let (spring, cos_a) = tension_in(&constants, Dual64::from_re(input.length));
+            let raw = spring + cos_a * cos_a * (c * input.speed);
+            if cos_a.re > 0.0 && raw.re > 0.0 {
+                raw.eps
+            } else {
+                0.0
+            }
+        });
+        Some(ConstantPartials {
+            tension,
+            residuals: smallvec::SmallVec::new(),
+        })
     }
 
     fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {

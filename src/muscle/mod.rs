@@ -149,6 +149,42 @@ impl StateJacobian {
     }
 }
 
+/// Exact partial derivatives with respect to the muscle's constants `c = [F0, L0, L_ts, α0]`
+/// (N, m, m, rad; the order of [`CONSTANTS`]) at fixed `L_mt`, `dL_mt/dt`, states and excitation.
+///
+/// With them and [`MuscleOutput`]'s partials with respect to length, speed and states, the
+/// caller chains a parameter derivative exactly; for algebraic states `0 = g(L_mt, x, c)` through
+/// the implicit-function theorem, `dx = -(∂g/∂x)⁻¹ (∂g/∂L_mt dL_mt + ∂g/∂(dL_mt/dt) d(dL_mt/dt)
+/// + ∂g/∂c dc)`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ConstantPartials {
+    /// `∂f_mt/∂c_j` (N per unit of `c_j`).
+    pub tension: [f64; 4],
+    /// `∂g_i/∂c_j`, one row per state (empty for a law without states).
+    pub residuals: smallvec::SmallVec<[[f64; 4]; INLINE_STATES]>,
+}
+
+/// The muscle constants [`ConstantPartials`] differentiates by, in order, with their SI units.
+pub const CONSTANTS: [(&str, &str); 4] = [
+    ("max_isometric_force", "N"),
+    ("optimal_fibre_length", "m"),
+    ("tendon_slack_length", "m"),
+    ("pennation_angle", "rad"),
+];
+
+/// The constants `[F0, L0, L_ts, α0]` of `p` as dual numbers, each seeded along direction `j`
+/// (`ε` on constant `j` only): the input of a law's [`MuscleLaw::constant_partials`] by
+/// forward-mode automatic differentiation, one evaluation per constant.
+pub fn seeded_constants(p: &MuscleParameters, j: usize) -> [num_dual::Dual64; 4] {
+    let c = [
+        p.max_isometric_force_n,
+        p.optimal_fibre_length_m,
+        p.tendon_slack_length_m,
+        p.pennation_angle_rad,
+    ];
+    std::array::from_fn(|i| num_dual::Dual64::new(c[i], if i == j { 1.0 } else { 0.0 }))
+}
+
 /// Why a law cannot provide initial states.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -213,6 +249,13 @@ pub trait MuscleLaw: Debug + Send + Sync {
 
     /// Stored elastic energy `E` (J), zero at slack.
     fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64;
+
+    /// Exact partials of the tension and state residuals with respect to the muscle's constants
+    /// (see [`ConstantPartials`]); `None` for a law that does not provide them (callers refuse
+    /// the derivative rather than approximate it).
+    fn constant_partials(&self, _input: &MuscleInput, _states: &[f64]) -> Option<ConstantPartials> {
+        None
+    }
 
     /// Power absorbed by the non-conservative elements `D` (W); zero by default.
     fn dissipated_power(&self, _input: &MuscleInput, _states: &[f64]) -> f64 {

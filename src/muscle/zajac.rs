@@ -21,7 +21,12 @@
 
 use super::curves::{Curve, ZajacPassiveCurve, ZAJAC_CLAMP};
 use super::registry::LawEntry;
-use super::{MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, PerState};
+use super::{
+    seeded_constants, ConstantPartials, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
+    PerState,
+};
+use crate::scalar::Scalar;
+use num_dual::Dual64;
 
 /// Normalised fibre length below which Eq. 2 is clamped to zero.
 pub const CLAMP_NORMALISED_LENGTH: f64 = ZAJAC_CLAMP;
@@ -86,6 +91,42 @@ pub fn passive_energy(params: &MuscleParameters, lm: f64) -> f64 {
     params.max_isometric_force_n * l0 * (curve.integral(lm / l0) - floor).max(0.0)
 }
 
+/// Eq. 2 with the constants `c = [F0, L0, L_ts, α0]` and the length in any [`Scalar`] (dual
+/// numbers give exact derivatives with respect to the constants): the tension (N) and `cos α`,
+///
+/// ```text
+///   w = L_mt - L_ts,  h = L0 sin α0,  L_m = sqrt(w² + h²),  cos α = w / L_m
+///   f_mt = F0 f̃_pe(L_m / L0) cos α,    0 when w <= 0 (slack)
+/// ```
+///
+/// The branches (slack, the clamp of [`ZajacPassiveCurve`]) are taken on the real parts, and
+/// the curve enters through its value and exact derivative ([`Scalar::chain`]); the value equals
+/// [`ZajacPassive::tension_and_slope`]'s (tested).
+pub fn tension_in<S: Scalar>(c: &[S; 4], length: S) -> (S, S) {
+    let [f0, l0, lts, a0] = *c;
+    let w = length - lts;
+    if w.re() <= 0.0 {
+        return (S::zero(), S::zero());
+    }
+    let h = l0 * a0.sin();
+    let lm = (w * w + h * h).sqrt();
+    let cos_a = w / lm;
+    let x = lm / l0;
+    let curve = ZajacPassiveCurve;
+    let shape = S::chain(curve.value(x.re()), &[(curve.derivative(x.re()), x)]);
+    (f0 * shape * cos_a, cos_a)
+}
+
+/// `∂f_mt/∂[F0, L0, L_ts, α0]` of [`tension_in`] at `length` (m), by one dual evaluation per
+/// constant.
+pub fn tension_constant_partials(params: &MuscleParameters, length: f64) -> [f64; 4] {
+    std::array::from_fn(|j| {
+        tension_in(&seeded_constants(params, j), Dual64::from_re(length))
+            .0
+            .eps
+    })
+}
+
 /// Zajac's passive law with a rigid tendon.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZajacPassive {
@@ -133,6 +174,13 @@ impl MuscleLaw for ZajacPassive {
             d_tension_d_speed: 0.0,
             d_tension_d_states: PerState::new(),
         }
+    }
+
+    fn constant_partials(&self, input: &MuscleInput, _states: &[f64]) -> Option<ConstantPartials> {
+        Some(ConstantPartials {
+            tension: tension_constant_partials(&self.params, input.length),
+            residuals: smallvec::SmallVec::new(),
+        })
     }
 
     /// `F0 L0 ∫ f̃_pe dl̃` over the fibre's stretch past the clamp (equal to `∫ f_mt dL_mt` from

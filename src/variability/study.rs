@@ -285,8 +285,23 @@ impl Target {
         )
     }
 
+    /// The catalogue name (`tendon_slack_length`, `fixation_y`).
+    pub fn catalogue_name(self) -> String {
+        match self {
+            Target::MaxIsometricForce => "max_isometric_force".into(),
+            Target::OptimalFibreLength => "optimal_fibre_length".into(),
+            Target::TendonSlackLength => "tendon_slack_length".into(),
+            Target::PennationAngle => "pennation_angle".into(),
+            Target::FixedPathLength => "fixed_path_length".into(),
+            Target::BodyMass => "body_mass".into(),
+            Target::Proximal(a) => format!("proximal_{}", AXES[a]),
+            Target::Distal(a) => format!("distal_{}", AXES[a]),
+            Target::Fixation(a) => format!("fixation_{}", AXES[a]),
+            Target::BodyCom(a) => format!("body_com_{}", AXES[a]),
+        }
+    }
     /// SI per unit of a written offset.
-    fn offset_scale(self) -> f64 {
+    pub fn offset_scale(self) -> f64 {
         match self {
             Target::MaxIsometricForce | Target::BodyMass => 1.0,
             Target::PennationAngle => 1f64.to_radians(),

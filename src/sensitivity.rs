@@ -1,0 +1,927 @@
+//! Exact local sensitivities of the peak forces of an inverse run: the derivative of the peak rod
+//! force and the peak muscle force, at each checkpoint and in each action, with respect to a
+//! parameter, at its nominal value. Forward-mode automatic differentiation (dual numbers), no
+//! finite differences.
+//!
+//! A parameter is a [`Direction`] in the space of the experiment's constants (every muscle's
+//! `F0, L0, L_ts, α0`, path length and load points, the moving body's mass and centre of mass,
+//! the robot's joints): the derivative is the directional derivative along it. At one sample of
+//! the prescribed path (pose `q`, twist `u`, acceleration `du/dt`, all independent of the
+//! parameters) inverse dynamics (Eq. 3) is evaluated with every constant a dual number
+//! `p + ε δp`:
+//!
+//! ```text
+//!   F_a = J⁻ᵀ (M du/dt + C u - G - Σ_k f_k w_k)          Eqs. 3-9, 13
+//!   J_i = [n_iᵀ, ((R a_i) × n_i)ᵀ],  l_i = c + R a_i - b_i      joints a_i, b_i dual (Eq. 9)
+//!   L_mt,k = L_fixed + |c + R d_k - p_k|,  w_k = -[e_k; (R d_k) × e_k]     (Eqs. 10-14)
+//!   δf_k = ∂f/∂L_mt δL_mt + ∂f/∂L̇_mt δL̇_mt + ∂f/∂x δx + ∂f/∂c δc       (the law's exact partials)
+//!   δx   = -(∂g/∂x)⁻¹ (∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc)     (algebraic states, 0 = g)
+//! ```
+//!
+//! `c = [F0, L0, L_ts, α0]`; the law gives `∂f/∂c` and `∂g/∂c` itself
+//! ([`crate::muscle::MuscleLaw::constant_partials`], by dual numbers through its formulas), and
+//! the implicit-function theorem carries the derivative through an algebraic fibre equilibrium
+//! (`elastic-tendon`). The `ε` parts of `F_a` and `f_k` are the exact derivatives.
+//!
+//! A peak is a maximum over legs (`|F_a,i|`) or muscles and, per action, over the action's
+//! samples; its derivative is that of the arg-max entry. When another entry is within a relative
+//! [`TIE_TOLERANCE`] of the maximum the peak is not differentiable (its one-sided derivatives may
+//! differ): it is reported as a tie, with no derivative.
+//!
+//! Refused (an [`Error::Usage`], exit 2, naming the parameter): a forward experiment (forward
+//! sensitivities are not implemented), a law without exact constant partials, or a direction that
+//! moves the load points of a wrapped muscle (the study and report perturb the straight-line load
+//! points; a wrapped path's own points are not differentiated here).
+
+use crate::config::experiment::{Analysis, Experiment};
+use crate::error::Error;
+use crate::mechanics::inverse::Mechanism;
+use crate::mechanics::pose::{Acceleration, Pose, Twist};
+use crate::mechanics::rigid_body::stack;
+use crate::muscle::{MuscleInput, StateKind};
+use crate::path::Sample;
+use crate::runner::{self, SampleSeries};
+use crate::variability::study::{Mode, Study, Target};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use num_dual::Dual64;
+use std::fmt::Write as _;
+
+/// Relative distance below which two entries of a maximum tie (the peak is not differentiable).
+pub const TIE_TOLERANCE: f64 = 1e-9;
+
+/// A direction in one muscle's constants (SI units per unit of the parameter).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MuscleDirection {
+    /// `δ[F0, L0, L_ts, α0]` (N, m, m, rad).
+    pub constants: [f64; 4],
+    /// `δL_fixed` (m).
+    pub fixed_length: f64,
+    /// `δp`, the proximal load point in B (m).
+    pub proximal: Vector3<f64>,
+    /// `δd`, the distal load point in A (m).
+    pub distal: Vector3<f64>,
+}
+
+impl MuscleDirection {
+    fn moves_points(&self) -> bool {
+        self.proximal != Vector3::zeros() || self.distal != Vector3::zeros()
+    }
+}
+
+/// A direction in the experiment's constants: the derivative of the constants with respect to
+/// one parameter (SI units per unit of the parameter).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Direction {
+    /// Per muscle, in model order.
+    pub muscles: Vec<MuscleDirection>,
+    /// `δm` (kg).
+    pub body_mass: f64,
+    /// `δr_c`, the centre of mass in A (m).
+    pub body_com: Vector3<f64>,
+    /// `δb_i`, the base joints in B (m).
+    pub base: [Vector3<f64>; 6],
+    /// `δa_i`, the platform joints in A (m).
+    pub platform: [Vector3<f64>; 6],
+}
+
+impl Direction {
+    /// The zero direction of `exp` (nothing moves).
+    pub fn zero(exp: &Experiment) -> Self {
+        Direction {
+            muscles: vec![MuscleDirection::default(); exp.model.muscles.len()],
+            body_mass: 0.0,
+            body_com: Vector3::zeros(),
+            base: [Vector3::zeros(); 6],
+            platform: [Vector3::zeros(); 6],
+        }
+    }
+}
+
+/// Leg forces and muscle tensions at one sample with their derivatives along a [`Direction`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleDerivative {
+    /// `F_a` (N) and `δF_a` (N per unit of the parameter).
+    pub leg_forces: Vector6<Dual64>,
+    /// `f_k` (N) and `δf_k`, per muscle.
+    pub muscle_forces: Vec<Dual64>,
+}
+
+fn dual(value: f64, eps: f64) -> Dual64 {
+    Dual64::new(value, eps)
+}
+
+fn dual3(value: &Vector3<f64>, eps: &Vector3<f64>) -> Vector3<Dual64> {
+    Vector3::from_fn(|i, _| dual(value[i], eps[i]))
+}
+
+fn lift3(v: &Vector3<f64>) -> Vector3<Dual64> {
+    v.map(Dual64::from_re)
+}
+
+/// The Jacobian of Eq. 9 with the joints in `T`: row `i` is `[n_iᵀ, ((R a_i) × n_i)ᵀ]`,
+/// `l_i = c + R a_i - b_i`, `n_i = l_i / |l_i|` (the formula of
+/// [`crate::mechanics::stewart::StewartGeometry::kinematics`], whose joints are constants).
+fn leg_jacobian(
+    pose: &Pose<Dual64>,
+    base: &[Vector3<Dual64>; 6],
+    platform: &[Vector3<Dual64>; 6],
+) -> Matrix6<Dual64> {
+    let mut j = Matrix6::zeros();
+    for i in 0..6 {
+        let arm = pose.rotation * platform[i];
+        let leg = pose.position + arm - base[i];
+        let n = leg / leg.norm();
+        let m = arm.cross(&n);
+        for k in 0..3 {
+            j[(i, k)] = n[k];
+            j[(i, k + 3)] = m[k];
+        }
+    }
+    j
+}
+
+/// `M du/dt + C u - G` (Eqs. 5-8, general centre of mass; the formulas of
+/// [`crate::mechanics::rigid_body::MassProperties`]) with the mass and the centre of mass `r_c`
+/// (in A) in dual numbers:
+///
+/// ```text
+///   r = R r_c,   I_O = R I_c Rᵀ + m (|r|² E - r rᵀ)
+///   [ m (dv/dt - r × dω/dt + ω × (ω × r) - g) ;  m r × (dv/dt - g) + I_O dω/dt + ω × (I_O ω) ]
+/// ```
+fn body_wrench(
+    mass: Dual64,
+    com: &Vector3<Dual64>,
+    inertia_com: &Matrix3<f64>,
+    pose: &Pose<Dual64>,
+    twist: &Twist<Dual64>,
+    accel: &Acceleration<Dual64>,
+    gravity: &Vector3<f64>,
+) -> Vector6<Dual64> {
+    let rot = pose.rotation.to_rotation_matrix().into_inner();
+    let r = rot * com;
+    let io = rot * inertia_com.map(Dual64::from_re) * rot.transpose()
+        + (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * mass;
+    let g = lift3(gravity);
+    let w = twist.angular;
+    let linear = (accel.linear - r.cross(&accel.angular) + w.cross(&w.cross(&r)) - g) * mass;
+    let angular = r.cross(&(accel.linear - g)) * mass + io * accel.angular + w.cross(&(io * w));
+    stack(&linear, &angular)
+}
+
+fn refused(parameter: &str, reason: String) -> Error {
+    Error::Usage(format!(
+        "no exact local sensitivity for parameter '{parameter}': {reason}"
+    ))
+}
+
+/// Leg forces and muscle tensions at sample `s` of the planned path of `exp` (inverse dynamics,
+/// algebraic muscle states in equilibrium, as [`runner::solve_sample`]) with their exact
+/// derivatives along `dir`. `parameter` names the direction in a refusal.
+///
+/// # Errors
+/// [`Error::Usage`] for a law without constant partials or with differential states, or load
+/// points of a wrapped muscle that move; [`Error::Numerical`] where the sample itself fails.
+pub fn sample_derivative(
+    exp: &Experiment,
+    mech: &Mechanism,
+    s: &Sample,
+    dir: &Direction,
+    parameter: &str,
+) -> Result<SampleDerivative, Error> {
+    let state = exp.path.state(s.action, s.time);
+    let pose = Pose {
+        position: lift3(&state.pose.position),
+        rotation: nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::from(
+            state.pose.rotation.coords.map(Dual64::from_re),
+        )),
+    };
+    let twist = Twist {
+        linear: lift3(&state.twist.linear),
+        angular: lift3(&state.twist.angular),
+    };
+    let accel = Acceleration {
+        linear: lift3(&state.accel.linear),
+        angular: lift3(&state.accel.angular),
+    };
+    let geo = &mech.geometry;
+    let base = std::array::from_fn(|i| dual3(&geo.base[i], &dir.base[i]));
+    let platform = std::array::from_fn(|i| dual3(&geo.platform[i], &dir.platform[i]));
+    let jacobian = leg_jacobian(&pose, &base, &platform);
+    let body = &mech.body;
+    let mut rhs = body_wrench(
+        dual(body.mass, dir.body_mass),
+        &dual3(&body.com, &dir.body_com),
+        &body.inertia_com,
+        &pose,
+        &twist,
+        &accel,
+        &mech.gravity,
+    );
+    let states = mech
+        .initial_muscle_states(s.time, &state.pose, &state.twist)
+        .map_err(|f| runner::pose_fault(exp, s.time, f))?;
+    let mut offset = 0;
+    let mut muscle_forces = Vec::with_capacity(mech.muscles.len());
+    for (k, (muscle, d)) in mech.muscles.iter().zip(&dir.muscles).enumerate() {
+        let resolved = &exp.model.muscles[k];
+        let degenerate = || {
+            runner::pose_fault(
+                exp,
+                s.time,
+                crate::mechanics::inverse::PoseFault::DegenerateMuscle(k),
+            )
+        };
+        // Path length, speed and unit wrench, with the load points in dual numbers.
+        let (length, speed, wrench) = if d.moves_points() {
+            if resolved.wrapped_path.is_some() {
+                return Err(refused(
+                    parameter,
+                    format!(
+                        "it moves the load points of '{}', whose path wraps (exact derivatives \
+                         of a wrapped path with respect to its points are not implemented)",
+                        muscle.name
+                    ),
+                ));
+            }
+            let p = dual3(&resolved.proximal_in_b_m.into(), &d.proximal);
+            let arm = pose.rotation * dual3(&resolved.distal_in_a_m.into(), &d.distal);
+            let span = pose.position + arm - p;
+            let n = span.norm();
+            if n.re <= 1e-12 {
+                return Err(degenerate().into());
+            }
+            let e = span / n;
+            let j = stack(&e, &arm.cross(&e));
+            let length = n + dual(resolved.fixed_path_length_m, d.fixed_length);
+            (length, j.dot(&twist.as_vector()), -j)
+        } else {
+            let st = muscle.path.evaluate(&pose, &twist).ok_or_else(degenerate)?;
+            (
+                st.length + dual(0.0, d.fixed_length),
+                st.speed,
+                st.unit_wrench(),
+            )
+        };
+        let info = muscle.law.states();
+        let n = info.len();
+        let x = &states[offset..offset + n];
+        offset += n;
+        if let Some(st) = info.iter().find(|i| i.kind == StateKind::Differential) {
+            return Err(refused(
+                parameter,
+                format!(
+                    "the law '{}' of '{}' has the differential state '{}' (inverse runs refuse it)",
+                    muscle.law.kind(),
+                    muscle.name,
+                    st.name
+                ),
+            ));
+        }
+        let input = MuscleInput {
+            length: length.re,
+            speed: speed.re,
+            excitation: muscle.excitation.at(s.time),
+        };
+        let out = muscle.law.evaluate(&input, x);
+        let moves_constants = d.constants != [0.0; 4];
+        let partials = if moves_constants {
+            Some(muscle.law.constant_partials(&input, x).ok_or_else(|| {
+                refused(
+                    parameter,
+                    format!(
+                        "the law '{}' of '{}' gives no exact partials with respect to its \
+                         constants",
+                        muscle.law.kind(),
+                        muscle.name
+                    ),
+                )
+            })?)
+        } else {
+            None
+        };
+        let dc = |row: &[f64; 4]| {
+            row.iter()
+                .zip(&d.constants)
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
+        };
+        // Algebraic states: δx from the implicit-function theorem, ∂g/∂x δx = -(...).
+        let dx: Vec<f64> = if n == 0 {
+            Vec::new()
+        } else {
+            let jac = muscle.law.state_jacobian(&input, x);
+            let gx = nalgebra::DMatrix::from_fn(n, n, |i, j| jac.d_states[i][j]);
+            let b = nalgebra::DVector::from_fn(n, |i, _| {
+                -(jac.d_length[i] * length.eps
+                    + jac.d_speed[i] * speed.eps
+                    + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i])))
+            });
+            let solved = gx.lu().solve(&b).ok_or_else(|| {
+                Error::Numerical(crate::error::NumericalError::Other {
+                    time: s.time,
+                    reason: format!(
+                        "the fibre equilibrium of '{}' is singular (∂g/∂x not invertible)",
+                        muscle.name
+                    ),
+                })
+            })?;
+            solved.iter().copied().collect()
+        };
+        let d_tension = out.d_tension_d_length * length.eps
+            + out.d_tension_d_speed * speed.eps
+            + out
+                .d_tension_d_states
+                .iter()
+                .zip(&dx)
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
+            + partials.as_ref().map_or(0.0, |p| dc(&p.tension));
+        let tension = dual(out.tension, d_tension);
+        rhs -= wrench * tension;
+        muscle_forces.push(tension);
+    }
+    let leg_forces = jacobian.transpose().lu().solve(&rhs).ok_or_else(|| {
+        runner::pose_fault(
+            exp,
+            s.time,
+            crate::mechanics::inverse::PoseFault::SingularJacobian,
+        )
+    })?;
+    Ok(SampleDerivative {
+        leg_forces,
+        muscle_forces,
+    })
+}
+
+/// Which maximum a peak is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// At checkpoint `k` (0-based, declaration order).
+    Checkpoint(usize),
+    /// Over action `k` (0-based).
+    Action(usize),
+}
+
+/// Rod (largest `|F_a,i|`) or muscle (largest `f_k`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Force {
+    /// The largest leg force magnitude.
+    Rod,
+    /// The largest muscle tension.
+    Muscle,
+}
+
+/// A peak of a run: its value, where it is, and the entries that tie with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Peak {
+    /// Which maximum.
+    pub scope: Scope,
+    /// Of which force.
+    pub force: Force,
+    /// Its value (N).
+    pub value: f64,
+    /// The arg-max: index into the run's samples, and the leg or muscle (0-based).
+    pub at: (usize, usize),
+    /// The other entries within [`TIE_TOLERANCE`] of the maximum (sample, leg or muscle). The
+    /// peak is differentiable along a direction only if every one of them has the arg-max's
+    /// derivative (a maximum of functions with equal values has one-sided derivatives
+    /// `max dᵢ` and `min dᵢ`): the same leg at a repeated pose, for example.
+    pub ties: Vec<(usize, usize)>,
+}
+
+/// The peak of `force` over `samples` (indices into `series.samples`).
+fn peak_of(series: &SampleSeries, samples: &[usize], force: Force, scope: Scope) -> Option<Peak> {
+    let entries: Vec<(usize, usize, f64)> = samples
+        .iter()
+        .flat_map(|&i| {
+            let s = &series.samples[i];
+            let values: Vec<f64> = match force {
+                Force::Rod => s.leg_forces.iter().map(|f| f.abs()).collect(),
+                Force::Muscle => s.muscle_forces.clone(),
+            };
+            values.into_iter().enumerate().map(move |(j, v)| (i, j, v))
+        })
+        .collect();
+    let mut best: Option<(usize, usize, f64)> = None;
+    for &(i, j, v) in &entries {
+        if best.map_or(true, |b| v > b.2) {
+            best = Some((i, j, v));
+        }
+    }
+    let (bi, bj, bv) = best?;
+    let ties = entries
+        .iter()
+        .filter(|&&(i, j, v)| (i, j) != (bi, bj) && (v - bv).abs() <= TIE_TOLERANCE * bv.abs())
+        .map(|&(i, j, _)| (i, j))
+        .collect();
+    Some(Peak {
+        scope,
+        force,
+        value: bv,
+        at: (bi, bj),
+        ties,
+    })
+}
+
+/// Every peak of a run: rod then muscle at each checkpoint, then in each action.
+pub fn peaks(exp: &Experiment, series: &SampleSeries) -> Vec<Peak> {
+    let mut out = Vec::new();
+    let mut scopes: Vec<(Scope, Vec<usize>)> = series
+        .checkpoint_samples
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| (Scope::Checkpoint(k), vec![i]))
+        .collect();
+    for k in 0..exp.path.actions.len() {
+        let idx = (0..series.samples.len())
+            .filter(|&i| series.samples[i].action == k)
+            .collect();
+        scopes.push((Scope::Action(k), idx));
+    }
+    for (scope, idx) in scopes {
+        for force in [Force::Rod, Force::Muscle] {
+            out.extend(peak_of(series, &idx, force, scope));
+        }
+    }
+    out
+}
+
+impl Peak {
+    /// `peak rod force at stretch-20mm`, `peak muscle force in action 2 (translate Y)`.
+    pub fn name(&self, exp: &Experiment) -> String {
+        let force = match self.force {
+            Force::Rod => "peak rod force",
+            Force::Muscle => "peak muscle force",
+        };
+        match self.scope {
+            Scope::Checkpoint(k) => format!("{force} at {}", exp.checkpoints[k].name),
+            Scope::Action(k) => format!(
+                "{force} in action {} ({})",
+                k + 1,
+                exp.path.actions[k].label
+            ),
+        }
+    }
+
+    /// The leg (`leg 5`) or muscle carrying an entry.
+    fn carrier(&self, exp: &Experiment, entry: usize) -> String {
+        match self.force {
+            Force::Rod => format!("leg {}", entry + 1),
+            Force::Muscle => exp.model.muscles[entry].name.clone(),
+        }
+    }
+
+    /// The value of the same peak in another run of the same path (for a finite difference).
+    fn value_in(&self, exp: &Experiment, series: &SampleSeries) -> Option<f64> {
+        peaks(exp, series)
+            .into_iter()
+            .find(|p| p.scope == self.scope && p.force == self.force)
+            .map(|p| p.value)
+    }
+}
+
+/// A parameter of a sensitivity table: its derivative direction and how to perturb it.
+pub struct Parameter<'a> {
+    /// Label (`lts[bifemsh_r]`, `F0`).
+    pub label: String,
+    /// What it is, for the table.
+    pub what: String,
+    /// Unit of the parameter (`1` for a factor, `mm`, `deg`, `kg`, `N`).
+    pub unit: String,
+    /// Nominal value (1 for a factor, 0 for an offset).
+    pub nominal: f64,
+    /// Whether it is a factor on positive quantities, so that the elasticity
+    /// `d ln peak / d ln p = (1 / peak) d peak / d v` at `v = 1` is defined.
+    pub factor: bool,
+    /// The derivative of the constants with respect to it.
+    pub direction: Direction,
+    /// Central-difference step `h` in the parameter's unit ([`FACTOR_STEP`], [`OFFSET_STEP`]).
+    pub step: f64,
+    /// The experiment at the value `nominal + delta`, for the finite-difference column.
+    pub perturbed: Box<dyn Fn(f64) -> Result<Experiment, String> + Sync + 'a>,
+}
+
+/// Central-difference step of a factor (`1 ± 1e-6`). The truncation error `h² f‴/6` relative
+/// to `f′` is about `(h/ε)² 120/6` for a tenth-power curve whose argument moves `1/ε` times
+/// faster than the factor (`L_ts` against the fibre stretch `L_mt - L_ts`, `ε ≈ 1/20`): 1e-8;
+/// the round-off `~1e-15 peak / h` stays near 1e-9 of a typical derivative.
+pub const FACTOR_STEP: f64 = 1e-6;
+
+/// Central-difference step of an offset, in its unit (`± 1e-4` mm, deg, N or kg): a step of
+/// 1e-4 mm against curvature lengths of tens of mm keeps the truncation near 1e-9; 1e-6 mm made
+/// the round-off 3e-6 of a 0.05 N/mm derivative (measured).
+pub const OFFSET_STEP: f64 = 1e-4;
+
+/// Relative difference above which the derivatives of two tied entries differ (the peak is
+/// then not differentiable along the direction). Tied entries at one pose have equal
+/// derivatives to round-off, about 1e-12 relative.
+pub const TIE_DERIVATIVE_TOLERANCE: f64 = 1e-6;
+
+/// One cell of a table: a peak's derivative with respect to one parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    /// The exact derivative (N per unit of the parameter); `None` for a tie.
+    pub derivative: Option<f64>,
+    /// Whether the peak ties with an entry of another derivative: not differentiable along this
+    /// parameter (its one-sided derivatives differ), so no derivative is given.
+    pub tie: bool,
+    /// The central difference `(peak(v + h) - peak(v - h)) / 2h`, `h` = [`Parameter::step`]; `None`
+    /// when a perturbed run failed.
+    pub central_difference: Option<f64>,
+}
+
+/// The derivatives of every peak of a run with respect to every parameter.
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// `peak rod force at stretch-20mm`, ...
+    pub peak_names: Vec<String>,
+    /// The peaks.
+    pub peaks: Vec<Peak>,
+    /// The carrier of each peak (`leg 5`, `bifemsh_r`) and the entries that tie with it
+    /// (`leg 5 at t = 4.5 s`, `;`-separated; empty when none).
+    pub carriers: Vec<(String, String)>,
+    /// Label, what, unit, factor, per parameter.
+    pub parameters: Vec<(String, String, String, bool)>,
+    /// `cells[peak][parameter]`.
+    pub cells: Vec<Vec<Cell>>,
+}
+
+/// Refuse anything but an inverse experiment: forward sensitivities (diffsol's forward
+/// sensitivity equations, or dual numbers through the solve) are not implemented.
+pub fn require_inverse(exp: &Experiment) -> Result<(), Error> {
+    if exp.analysis != Analysis::Inverse {
+        return Err(Error::Usage(format!(
+            "exact local sensitivities are computed for inverse runs only; '{}' is a forward \
+             experiment (forward sensitivities through the DAE solve are not implemented)",
+            exp.name
+        )));
+    }
+    Ok(())
+}
+
+/// The derivatives of every peak of the inverse run of `exp` (every checkpoint, and every
+/// action when `actions`) with respect to each parameter, with the central-difference column.
+///
+/// # Errors
+/// [`Error::Usage`] for a forward experiment or a refused parameter (see the module docs);
+/// [`Error::Numerical`] when the nominal run fails.
+pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Result<Table, Error> {
+    require_inverse(exp)?;
+    let series = if actions {
+        runner::run_inverse(exp, |_, _| {})?
+    } else {
+        runner::run_checkpoints(exp)?
+    };
+    let peaks: Vec<Peak> = peaks(exp, &series)
+        .into_iter()
+        .filter(|p| actions || matches!(p.scope, Scope::Checkpoint(_)))
+        .collect();
+    let mech = runner::mechanism(exp);
+    let sample_of = |i: usize| {
+        let r = &series.samples[i];
+        Sample {
+            time: r.time,
+            action: r.action,
+        }
+    };
+    use rayon::prelude::*;
+    let columns: Vec<Vec<Cell>> = parameters
+        .par_iter()
+        .map(|p| -> Result<Vec<Cell>, Error> {
+            let mut exact: Vec<(usize, SampleDerivative)> = Vec::new();
+            let fd_runs: Vec<Option<(Experiment, SampleSeries)>> = [p.step, -p.step]
+                .iter()
+                .map(|&h| {
+                    let e = (p.perturbed)(h).ok()?;
+                    let run = if actions {
+                        runner::run_inverse(&e, |_, _| {}).ok()?
+                    } else {
+                        runner::run_checkpoints(&e).ok()?
+                    };
+                    Some((e, run))
+                })
+                .collect();
+            let mut cells = Vec::with_capacity(peaks.len());
+            for peak in &peaks {
+                let mut entry = |(i, j): (usize, usize)| -> Result<f64, Error> {
+                    let at = match exact.iter().position(|(k, _)| *k == i) {
+                        Some(at) => at,
+                        None => {
+                            let d = sample_derivative(
+                                exp,
+                                &mech,
+                                &sample_of(i),
+                                &p.direction,
+                                &p.label,
+                            )?;
+                            exact.push((i, d));
+                            exact.len() - 1
+                        }
+                    };
+                    let d = &exact[at].1;
+                    Ok(match peak.force {
+                        Force::Rod => {
+                            let f = d.leg_forces[j];
+                            f.eps * f.re.signum()
+                        }
+                        Force::Muscle => d.muscle_forces[j].eps,
+                    })
+                };
+                let first = entry(peak.at)?;
+                let mut tie = false;
+                for &t in &peak.ties {
+                    let other = entry(t)?;
+                    let scale = first.abs().max(other.abs());
+                    if (first - other).abs() > TIE_DERIVATIVE_TOLERANCE * scale {
+                        tie = true;
+                    }
+                }
+                let derivative = (!tie).then_some(first);
+                let central_difference = match (&fd_runs[0], &fd_runs[1]) {
+                    (Some((ep, rp)), Some((em, rm))) => {
+                        match (peak.value_in(ep, rp), peak.value_in(em, rm)) {
+                            (Some(a), Some(b)) => Some((a - b) / (2.0 * p.step)),
+                            _ => None,
+                        }
+                    }
+                    _ => None,
+                };
+                cells.push(Cell {
+                    derivative,
+                    tie,
+                    central_difference,
+                });
+            }
+            Ok(cells)
+        })
+        .collect::<Result<_, _>>()?;
+    let cells = (0..peaks.len())
+        .map(|q| columns.iter().map(|c| c[q].clone()).collect())
+        .collect();
+    Ok(Table {
+        peak_names: peaks.iter().map(|p| p.name(exp)).collect(),
+        carriers: peaks
+            .iter()
+            .map(|p| {
+                let ties: Vec<String> = p
+                    .ties
+                    .iter()
+                    .map(|&(i, j)| {
+                        format!("{} at t = {} s", p.carrier(exp, j), series.samples[i].time)
+                    })
+                    .collect();
+                (p.carrier(exp, p.at.1), ties.join("; "))
+            })
+            .collect(),
+        parameters: parameters
+            .iter()
+            .map(|p| (p.label.clone(), p.what.clone(), p.unit.clone(), p.factor))
+            .collect(),
+        peaks,
+        cells,
+    })
+}
+
+/// Shortest round-trip text of an optional number (empty when absent).
+fn num(x: Option<f64>) -> String {
+    x.map_or(String::new(), |v| format!("{v}"))
+}
+
+impl Table {
+    /// The elasticity `d ln peak / d ln p` of a cell (factor parameters, non-zero peak).
+    pub fn elasticity(&self, peak: usize, parameter: usize, of: Option<f64>) -> Option<f64> {
+        let value = self.peaks[peak].value;
+        (self.parameters[parameter].3 && value != 0.0)
+            .then_some(of?)
+            .map(|d| d / value)
+    }
+
+    /// The table as CSV, one row per peak and parameter (numbers in shortest round-trip form):
+    /// `peak,carrier,tie,peak_n,parameter,unit,derivative_n_per_unit,elasticity,
+    /// central_difference_n_per_unit,central_difference_elasticity,relative_difference`.
+    pub fn csv(&self) -> String {
+        let mut out = String::from(
+            "peak,carrier,tie_with,peak_n,parameter,unit,status,derivative_n_per_unit,elasticity,\
+             central_difference_n_per_unit,central_difference_elasticity,relative_difference\n",
+        );
+        for (q, name) in self.peak_names.iter().enumerate() {
+            let (carrier, tie) = &self.carriers[q];
+            for (p, (label, _, unit, _)) in self.parameters.iter().enumerate() {
+                let c = &self.cells[q][p];
+                let _ = writeln!(
+                    out,
+                    "{name},{carrier},{tie},{},{label},{unit},{},{},{},{},{},{}",
+                    self.peaks[q].value,
+                    if c.tie { "tie" } else { "exact" },
+                    num(c.derivative),
+                    num(self.elasticity(q, p, c.derivative)),
+                    num(c.central_difference),
+                    num(self.elasticity(q, p, c.central_difference)),
+                    num(c.relative_difference()),
+                );
+            }
+        }
+        out
+    }
+}
+
+impl Cell {
+    /// `|exact - central| / max(|exact|, |central|)` (0 when both are 0).
+    pub fn relative_difference(&self) -> Option<f64> {
+        let (a, b) = (self.derivative?, self.central_difference?);
+        let scale = a.abs().max(b.abs());
+        Some(if scale == 0.0 {
+            0.0
+        } else {
+            (a - b).abs() / scale
+        })
+    }
+}
+
+/// The parameters of a study file, one per scalar draw (a shared parameter is one, a per-muscle
+/// parameter one per muscle), at their nominal values (factor 1, offset 0), in the unit the file
+/// writes them in (a factor: `1`; an offset: N, mm, deg or kg). The finite-difference column
+/// perturbs them through [`Study::patient`], as a Monte Carlo draw would, independently of the
+/// direction built here.
+pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
+    let exp = &study.experiment;
+    let nominal = study.nominal_values();
+    study
+        .scalars
+        .iter()
+        .enumerate()
+        .map(|(index, scalar)| {
+            let p = &study.parameters[scalar.parameter];
+            let factor = p.mode == Mode::Factor;
+            // d(constant)/d(value): the nominal constant for a factor, the unit for an offset.
+            let scale = p.target.offset_scale();
+            let slope = |x: f64| if factor { x } else { scale };
+            let mut dir = Direction::zero(exp);
+            match p.target {
+                Target::BodyMass => dir.body_mass = slope(exp.robot.body.mass),
+                Target::BodyCom(a) => dir.body_com[a] = slope(exp.robot.body.com[a]),
+                Target::Fixation(a) => {
+                    for (m, d) in exp.model.muscles.iter().zip(&mut dir.muscles) {
+                        d.distal[a] = slope(m.distal_in_a_m[a]);
+                    }
+                }
+                t => {
+                    for &k in &scalar.muscles {
+                        let m = &exp.model.muscles[k];
+                        let d = &mut dir.muscles[k];
+                        let c = &m.parameters;
+                        match t {
+                            Target::MaxIsometricForce => {
+                                d.constants[0] = slope(c.max_isometric_force_n)
+                            }
+                            Target::OptimalFibreLength => {
+                                d.constants[1] = slope(c.optimal_fibre_length_m)
+                            }
+                            Target::TendonSlackLength => {
+                                d.constants[2] = slope(c.tendon_slack_length_m)
+                            }
+                            Target::PennationAngle => d.constants[3] = slope(c.pennation_angle_rad),
+                            Target::FixedPathLength => {
+                                d.fixed_length = slope(m.fixed_path_length_m)
+                            }
+                            Target::Proximal(a) => d.proximal[a] = slope(m.proximal_in_b_m[a]),
+                            Target::Distal(a) => d.distal[a] = slope(m.distal_in_a_m[a]),
+                            Target::Fixation(_) | Target::BodyMass | Target::BodyCom(_) => {}
+                        }
+                    }
+                }
+            }
+            let unit = match (factor, p.target) {
+                (true, _) => "1",
+                (false, Target::MaxIsometricForce) => "N",
+                (false, Target::BodyMass) => "kg",
+                (false, Target::PennationAngle) => "deg",
+                (false, _) => "mm",
+            };
+            let nominal_values = nominal.clone();
+            Parameter {
+                label: scalar.label.clone(),
+                what: format!(
+                    "{} {}",
+                    if factor { "factor on" } else { "offset of" },
+                    p.target.catalogue_name()
+                ),
+                unit: unit.into(),
+                nominal: nominal[index],
+                factor,
+                step: if factor { FACTOR_STEP } else { OFFSET_STEP },
+                direction: dir,
+                perturbed: Box::new(move |h| {
+                    let mut values = nominal_values.clone();
+                    values[index] += h;
+                    let patient = study.patient(&values)?;
+                    let mut e = study.experiment.clone();
+                    e.model = patient.model;
+                    e.robot.body = patient.body;
+                    Ok(e)
+                }),
+            }
+        })
+        .collect()
+}
+
+impl Table {
+    /// The table as Markdown: per peak, its value and carrier (or the tie), then one row per
+    /// parameter with the exact derivative, the elasticity and the central difference.
+    pub fn markdown(&self, title: &str, command: &str) -> String {
+        let mut md = format!(
+            "# {title}\n\nGENERATED by `{command}`; do not edit by hand.\n\n\
+             Exact derivatives of the peak forces (forward-mode dual numbers through inverse \
+             dynamics, Eqs. 3-14, and the muscle laws; algebraic fibre states by the \
+             implicit-function theorem) at the nominal parameters, against central differences \
+             with a step of {FACTOR_STEP:e} (a factor) or {OFFSET_STEP:e} (an offset, in its unit). The elasticity is \
+             `d ln peak / d ln p` (factor parameters only; an offset of a coordinate has no \
+             scale). A peak with another entry within a relative {TIE_TOLERANCE:e} of it whose \
+             derivative differs is a TIE: not differentiable, no derivative given.\n"
+        );
+        for (q, name) in self.peak_names.iter().enumerate() {
+            let (carrier, tie) = &self.carriers[q];
+            let _ = writeln!(
+                md,
+                "\n## {name}: {:.3} N ({carrier})\n",
+                self.peaks[q].value
+            );
+            if !tie.is_empty() {
+                let _ = writeln!(
+                    md,
+                    "Entries within {TIE_TOLERANCE:e} of the peak: {tie}. Where their derivatives \
+                     differ the peak is not differentiable: TIE, no derivative (the central \
+                     difference is then between the one-sided ones).\n"
+                );
+            }
+            let _ = writeln!(
+                md,
+                "| parameter | unit | d peak / d p (N per unit) | elasticity | central difference | elasticity (central) | relative difference |\n|---|---|---|---|---|---|---|"
+            );
+            for (p, (label, _, unit, _)) in self.parameters.iter().enumerate() {
+                let c = &self.cells[q][p];
+                let g = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.6e}"));
+                let exact = if c.tie {
+                    "TIE".to_string()
+                } else {
+                    g(c.derivative)
+                };
+                let _ = writeln!(
+                    md,
+                    "| {label} | {unit} | {exact} | {} | {} | {} | {} |",
+                    g(self.elasticity(q, p, c.derivative)),
+                    g(c.central_difference),
+                    g(self.elasticity(q, p, c.central_difference)),
+                    c.relative_difference()
+                        .map_or("-".into(), |v| format!("{v:.1e}"))
+                );
+            }
+        }
+        md
+    }
+}
+
+/// What `reductio sensitivity` wrote.
+#[derive(Debug)]
+pub struct Written {
+    /// The files (`sensitivity.csv`, `sensitivity.md`).
+    pub files: Vec<std::path::PathBuf>,
+    /// The table.
+    pub table: Table,
+}
+
+/// `reductio sensitivity STUDY.yaml --out DIR`: the exact derivatives of every checkpoint and
+/// per-action peak of the study's nominal experiment with respect to every declared parameter
+/// (one per scalar draw), written as `DIR/sensitivity.csv` and `DIR/sensitivity.md`.
+///
+/// # Errors
+/// [`Error::Input`] for a bad study file or an output over an input; [`Error::Usage`] for a
+/// parameter without an exact derivative (named); [`Error::Numerical`] when the nominal run
+/// fails; [`Error::Output`] when a file cannot be written.
+pub fn run_study(
+    study_file: &std::path::Path,
+    out_dir: &std::path::Path,
+    command: &str,
+) -> Result<Written, Error> {
+    let study = crate::variability::study::load_study(study_file)?;
+    let outputs = vec![
+        out_dir.join("sensitivity.csv"),
+        out_dir.join("sensitivity.md"),
+    ];
+    let mut inputs = study.experiment.input_files();
+    inputs.push(&study.file);
+    crate::output::refuse_overwrite(&outputs, &inputs)?;
+    let parameters = study_parameters(&study);
+    let table = table(&study.experiment, &parameters, true)?;
+    crate::output::ensure_dir(out_dir)?;
+    crate::output::write_atomic(&outputs[0], table.csv().as_bytes())?;
+    let title = format!(
+        "Exact local sensitivities of `{}` (study `{}`)",
+        study.experiment.name, study.name
+    );
+    crate::output::write_atomic(&outputs[1], table.markdown(&title, command).as_bytes())?;
+    Ok(Written {
+        files: outputs,
+        table,
+    })
+}

@@ -1,0 +1,299 @@
+//! Exact local sensitivities (`src/sensitivity.rs`) against central differences, on the paper
+//! experiment (Zajac's law, rigid tendon) and with the algebraic fibre state of
+//! `elastic-tendon`; exact zeros; ties; refusals.
+//!
+//! Agreement: the central difference with step `h` has truncation `h² f‴/6` (below 1e-7 of the
+//! derivative for the steps chosen, see `FACTOR_STEP`) and round-off about `1e-15 · peak / h`
+//! (inverse dynamics carries ~1e-15 relative error per sample); the bound used is
+//! `1e-6 |D| + 1e-13 · peak / h`, a decade above both.
+
+use reductio::config::experiment::Experiment;
+use reductio::error::Error;
+use reductio::muscle::kelvin_voigt::{KelvinVoigtParameters, ZajacKelvinVoigt};
+use reductio::muscle::{MuscleInput, MuscleLaw, MuscleParameters};
+use reductio::sensitivity::{self, Direction, Force, Parameter, Scope, Table};
+use reductio::variability::study::load_study;
+use std::path::Path;
+
+fn paper() -> Experiment {
+    Experiment::load("experiments/paper-table1.yaml").expect("paper experiment loads")
+}
+
+fn assert_agrees(table: &Table, steps: &[f64]) {
+    let mut checked = 0;
+    for (q, row) in table.cells.iter().enumerate() {
+        let peak = table.peaks[q].value;
+        for (p, c) in row.iter().enumerate() {
+            let d = c.derivative.expect("no tie on these peaks");
+            let fd = c.central_difference.expect("perturbed runs succeed");
+            let bound = 1e-6 * d.abs() + 1e-13 * peak / steps[p];
+            assert!(
+                (d - fd).abs() <= bound,
+                "{} / {}: exact {d}, central {fd}, bound {bound}",
+                table.peak_names[q],
+                table.parameters[p].0
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 0);
+}
+
+/// Every study parameter of the population study (per-muscle L_ts, L0, F0; fixation offsets;
+/// body mass) at both checkpoints, then the per-action peaks for two of them.
+#[test]
+fn study_derivatives_match_central_differences_on_the_paper_experiment() {
+    let study = load_study(Path::new(
+        "experiments/studies/paper-table1-population.yaml",
+    ))
+    .expect("study loads");
+    let params = sensitivity::study_parameters(&study);
+    assert_eq!(params.len(), 27);
+    let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
+    let table = sensitivity::table(&study.experiment, &params, false).expect("table");
+    assert_eq!(table.peaks.len(), 4, "rod and muscle at two checkpoints");
+    assert_agrees(&table, &steps);
+    // The muscle peaks do not depend on the moving body: exactly zero, not round-off.
+    let mass = params.iter().position(|p| p.label == "mass").expect("mass");
+    for (q, peak) in table.peaks.iter().enumerate() {
+        if peak.force == Force::Muscle {
+            assert_eq!(table.cells[q][mass].derivative, Some(0.0));
+        } else {
+            assert_ne!(table.cells[q][mass].derivative, Some(0.0));
+        }
+    }
+    // The muscle peak is the short head's: another muscle's F0 leaves it exactly unchanged.
+    let f0_long = params
+        .iter()
+        .position(|p| p.label == "f0[bflh_r]")
+        .expect("f0[bflh_r]");
+    for (q, peak) in table.peaks.iter().enumerate() {
+        if peak.force == Force::Muscle {
+            assert_eq!(table.carriers[q].0, "bfsh_r");
+            assert_eq!(table.cells[q][f0_long].derivative, Some(0.0));
+        }
+    }
+    // Per-action peaks (a full run per perturbation): L_ts of the short head, fixation y.
+    let some: Vec<Parameter> = sensitivity::study_parameters(&study)
+        .into_iter()
+        .filter(|p| p.label == "lts[bfsh_r]" || p.label == "fixation-y")
+        .collect();
+    let steps: Vec<f64> = some.iter().map(|p| p.step).collect();
+    let table = sensitivity::table(&study.experiment, &some, true).expect("table");
+    assert_eq!(
+        table.peaks.len(),
+        4 + 2 * study.experiment.path.actions.len()
+    );
+    assert!(table
+        .peaks
+        .iter()
+        .any(|p| matches!(p.scope, Scope::Action(_)) && !p.ties.is_empty()));
+    assert_agrees(&table, &steps);
+}
+
+/// A direction scaling one constant of every muscle (index 0..4 of `[F0, L0, L_ts, α0]`).
+fn constant_group(exp: &Experiment, j: usize, label: &str) -> Parameter<'static> {
+    let mut dir = Direction::zero(exp);
+    let base = exp.clone();
+    for (m, d) in exp.model.muscles.iter().zip(&mut dir.muscles) {
+        let c = &m.parameters;
+        d.constants[j] = [
+            c.max_isometric_force_n,
+            c.optimal_fibre_length_m,
+            c.tendon_slack_length_m,
+            c.pennation_angle_rad,
+        ][j];
+    }
+    Parameter {
+        label: label.into(),
+        what: label.into(),
+        unit: "1".into(),
+        nominal: 1.0,
+        factor: true,
+        step: sensitivity::FACTOR_STEP,
+        direction: dir,
+        perturbed: Box::new(move |h| {
+            let mut e = base.clone();
+            for m in &mut e.model.muscles {
+                let c = &mut m.parameters;
+                let x = [
+                    &mut c.max_isometric_force_n,
+                    &mut c.optimal_fibre_length_m,
+                    &mut c.tendon_slack_length_m,
+                    &mut c.pennation_angle_rad,
+                ];
+                *x.into_iter().nth(j).expect("four constants") *= 1.0 + h;
+            }
+            Ok(e)
+        }),
+    }
+}
+
+/// The algebraic fibre state of `elastic-tendon`: the derivative goes through its equilibrium
+/// by the implicit-function theorem.
+#[test]
+fn elastic_tendon_derivatives_match_central_differences() {
+    let mut exp = paper();
+    let law = reductio::muscle::registry::find("elastic-tendon").expect("registered");
+    for m in &mut exp.model.muscles {
+        m.law = reductio::config::model::ResolvedLaw {
+            law,
+            values: vec![0.04],
+        };
+    }
+    let params: Vec<Parameter> = ["F0", "L0", "L_ts", "pennation"]
+        .iter()
+        .enumerate()
+        .map(|(j, l)| constant_group(&exp, j, l))
+        .collect();
+    let table = sensitivity::table(&exp, &params, false).expect("table");
+    // The tendon stretches: the peaks differ from the rigid tendon's.
+    let rigid = sensitivity::table(&paper(), &params[..1], false).expect("rigid");
+    assert_ne!(table.peaks[1].value, rigid.peaks[1].value);
+    assert_agrees(&table, &[sensitivity::FACTOR_STEP; 4]);
+}
+
+/// Two muscles with equal tensions: the muscle peak ties. Along a direction that moves only one
+/// of them the one-sided derivatives differ (flagged, no number); along one that moves both
+/// equally the peak is differentiable.
+#[test]
+fn a_tie_is_flagged() {
+    let mut exp = paper();
+    let k = exp.model.muscle_index("bfsh_r").expect("bfsh_r");
+    let mut twin = exp.model.muscles[k].clone();
+    twin.name = "bfsh_twin".into();
+    exp.model.muscles.push(twin);
+    let one = {
+        let mut dir = Direction::zero(&exp);
+        dir.muscles[k].constants[0] = 1.0;
+        dir
+    };
+    let both = {
+        let mut dir = one.clone();
+        let n = dir.muscles.len();
+        dir.muscles[n - 1].constants[0] = 1.0;
+        dir
+    };
+    let param = |label: &str, direction: Direction| Parameter {
+        label: label.into(),
+        what: label.into(),
+        unit: "N".into(),
+        nominal: 0.0,
+        factor: false,
+        step: sensitivity::OFFSET_STEP,
+        direction,
+        perturbed: Box::new(|_| Err("not needed".into())),
+    };
+    let table =
+        sensitivity::table(&exp, &[param("one", one), param("both", both)], false).expect("table");
+    for (q, peak) in table.peaks.iter().enumerate() {
+        if peak.force == Force::Muscle {
+            assert!(!peak.ties.is_empty());
+            assert!(table.cells[q][0].tie);
+            assert_eq!(table.cells[q][0].derivative, None);
+            assert!(!table.cells[q][1].tie);
+            let d = table.cells[q][1].derivative.expect("differentiable");
+            // f = F0 f̃(...) cos α: ∂f/∂F0 = f/F0.
+            let f0 = exp.model.muscles[k].parameters.max_isometric_force_n;
+            assert!((d - peak.value / f0).abs() <= 1e-12 * d.abs(), "{d}");
+            assert!(table.csv().contains(",tie,"));
+            assert!(table.markdown("t", "c").contains("| one | N | TIE |"));
+        } else {
+            assert!(table.cells[q][0].derivative.is_some());
+        }
+    }
+}
+
+#[test]
+fn forward_experiments_and_wrapped_load_points_are_refused() {
+    let fwd = Experiment::load("experiments/forward-prescribed.yaml").expect("loads");
+    let err = sensitivity::table(&fwd, &[], false).expect_err("refused");
+    assert!(
+        matches!(err, Error::Usage(_)) && err.exit_code() == 2,
+        "{err}"
+    );
+    assert!(err.to_string().contains("inverse runs only"), "{err}");
+
+    let wrapped = Experiment::load("experiments/paper-table1-wrapped.yaml").expect("loads");
+    let k = wrapped
+        .model
+        .muscles
+        .iter()
+        .position(|m| m.wrapped_path.is_some())
+        .expect("a wrapped muscle");
+    let mut dir = Direction::zero(&wrapped);
+    dir.muscles[k].distal[1] = 1e-3;
+    let p = Parameter {
+        label: "distal_y".into(),
+        what: String::new(),
+        unit: "mm".into(),
+        nominal: 0.0,
+        factor: false,
+        step: sensitivity::OFFSET_STEP,
+        direction: dir,
+        perturbed: Box::new(|_| Err("refused first".into())),
+    };
+    let err = sensitivity::table(&wrapped, &[p], false).expect_err("refused");
+    assert_eq!(err.exit_code(), 2);
+    assert!(err.to_string().contains("'distal_y'") && err.to_string().contains("wraps"));
+}
+
+/// The laws' own constant partials against central differences of their tensions, and their
+/// dual-number formulas against the `f64` ones.
+#[test]
+fn law_constant_partials_match_central_differences() {
+    let params = MuscleParameters {
+        max_isometric_force_n: 557.0,
+        optimal_fibre_length_m: 0.11,
+        tendon_slack_length_m: 0.1,
+        pennation_angle_rad: 0.2,
+    };
+    let build = |p: MuscleParameters| -> Vec<Box<dyn MuscleLaw>> {
+        vec![
+            Box::new(reductio::muscle::zajac::ZajacPassive { params: p }),
+            Box::new(ZajacKelvinVoigt::new(p, KelvinVoigtParameters::default())),
+        ]
+    };
+    let input = MuscleInput::passive(0.24, 0.03);
+    let nominal = build(params);
+    for (l, law) in nominal.iter().enumerate() {
+        let partials = law.constant_partials(&input, &[]).expect("exact partials");
+        let f = law.evaluate(&input, &[]).tension;
+        assert!(f > 10.0, "taut: {f}");
+        for j in 0..4 {
+            let at = |s: f64| {
+                let mut p = params;
+                let c = [
+                    &mut p.max_isometric_force_n,
+                    &mut p.optimal_fibre_length_m,
+                    &mut p.tendon_slack_length_m,
+                    &mut p.pennation_angle_rad,
+                ];
+                let c = c.into_iter().nth(j).expect("four");
+                let h = 1e-6 * *c;
+                *c += s * h;
+                (build(p)[l].evaluate(&input, &[]).tension, h)
+            };
+            let ((fp, h), (fm, _)) = (at(1.0), at(-1.0));
+            let fd = (fp - fm) / (2.0 * h);
+            let d = partials.tension[j];
+            assert!(
+                (d - fd).abs() <= 1e-6 * d.abs() + 1e-13 * f / h,
+                "{} constant {j}: {d} vs {fd}",
+                law.kind()
+            );
+        }
+    }
+    let (tension, _) = reductio::muscle::zajac::tension_in(
+        &[
+            params.max_isometric_force_n,
+            params.optimal_fibre_length_m,
+            params.tendon_slack_length_m,
+            params.pennation_angle_rad,
+        ],
+        input.length,
+    );
+    let zajac = reductio::muscle::zajac::ZajacPassive { params };
+    let f64_tension = zajac.tension_and_slope(input.length).0;
+    assert!((tension - f64_tension).abs() <= 1e-14 * f64_tension);
+}
