@@ -621,7 +621,7 @@ fn write_sensitivity(md: &mut String, exp: &Experiment) -> Result<(), Error> {
                     .map_or("-".into(), |v| format!("{v:.0e}"))
             );
             if let (Some(v), true) = (e, table.peaks[q].force == sensitivity::Force::Rod) {
-                if largest.as_ref().map_or(true, |l| v.abs() > l.2.abs()) {
+                if largest.as_ref().is_none_or(|l| v.abs() > l.2.abs()) {
                     largest = Some((name.to_string(), peak.clone(), v));
                 }
             }

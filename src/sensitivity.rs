@@ -404,7 +404,7 @@ fn peak_of(series: &SampleSeries, samples: &[usize], force: Force, scope: Scope)
         .collect();
     let mut best: Option<(usize, usize, f64)> = None;
     for &(i, j, v) in &entries {
-        if best.map_or(true, |b| v > b.2) {
+        if best.is_none_or(|b| v > b.2) {
             best = Some((i, j, v));
         }
     }
