@@ -154,8 +154,22 @@ pub struct ReductionLattice<'a> {
     lo: [i32; 3],
     hi: [i32; 3],
     goal: LatticeNode,
-    /// Node data: peak muscle and rod force, or `None` when the node breaks a constraint.
-    nodes: HashMap<LatticeNode, Option<(f64, f64)>>,
+    /// Node data, or `None` when the node breaks a constraint.
+    nodes: HashMap<LatticeNode, Option<NodeData>>,
+    /// Whether the edge between two nodes (the smaller node first) stays clear: an edge is
+    /// reached from both of its ends, and checked once.
+    edges: HashMap<(LatticeNode, LatticeNode), bool>,
+}
+
+/// What the search needs of a node that holds every constraint.
+#[derive(Debug, Clone, Copy)]
+struct NodeData {
+    /// Peak muscle force (N).
+    peak_muscle: f64,
+    /// Peak rod force (N).
+    peak_leg: f64,
+    /// Clearance of the fragment ends (m).
+    clearance: f64,
 }
 
 impl<'a> ReductionLattice<'a> {
@@ -201,6 +215,7 @@ impl<'a> ReductionLattice<'a> {
             hi,
             goal,
             nodes: HashMap::new(),
+            edges: HashMap::new(),
         }
     }
 
@@ -225,14 +240,56 @@ impl<'a> ReductionLattice<'a> {
         }
     }
 
-    fn node_data(&mut self, n: LatticeNode) -> Option<(f64, f64)> {
+    fn node_data(&mut self, n: LatticeNode) -> Option<NodeData> {
         if let Some(d) = self.nodes.get(&n) {
             return *d;
         }
         let e = self.eval.evaluate(&self.pose(n));
-        let d = (e.excess(&self.case.constraints) == 0.0).then(|| (e.peak_muscle(), e.peak_leg()));
+        let d = (e.excess(&self.case.constraints) == 0.0).then(|| NodeData {
+            peak_muscle: e.peak_muscle(),
+            peak_leg: e.peak_leg(),
+            clearance: e.clearance,
+        });
         self.nodes.insert(n, d);
         d
+    }
+
+    /// Whether the clearance stays above the case's limit all along the edge between nodes `a`
+    /// and `b` (both holding every constraint): samples no more than the case's sample step
+    /// apart, and the Lipschitz bound between them, refined by bisection near the limit
+    /// ([`crate::planning::geometry::FractureGeometry::segment_clearance`]). The samples run
+    /// from the smaller node to the larger, ending on the nodes' own poses, so the answer is
+    /// the same from either end and is computed once.
+    fn edge_clear(&mut self, a: (LatticeNode, NodeData), b: (LatticeNode, NodeData)) -> bool {
+        let (lo, hi) = if a.0 <= b.0 { (a, b) } else { (b, a) };
+        if let Some(&clear) = self.edges.get(&(lo.0, hi.0)) {
+            return clear;
+        }
+        let (pa, pb) = (self.pose(lo.0), self.pose(hi.0));
+        let len = self.length_mm(&pa, &pb);
+        let samples = ((len * 1e-3 / self.case.planner.sample_step_m).ceil() as usize).max(1);
+        let g = &self.case.geometry;
+        let required = self.case.constraints.clearance_m;
+        let mut prev = (pa, lo.1.clearance);
+        let mut clear = true;
+        let mut hint = Vector3::zeros();
+        for i in 1..=samples {
+            let next = if i == samples {
+                (pb, hi.1.clearance)
+            } else {
+                let p = interpolate(&pa, &pb, i as f64 / samples as f64);
+                (p, g.clearance_near(&p, &mut hint))
+            };
+            let bound =
+                g.segment_clearance((&prev.0, prev.1), (&next.0, next.1), required, &mut hint);
+            if bound < required {
+                clear = false;
+                break;
+            }
+            prev = next;
+        }
+        self.edges.insert((lo.0, hi.0), clear);
+        clear
     }
 
     fn length_mm(&self, a: &Pose, b: &Pose) -> f64 {
@@ -288,7 +345,7 @@ impl Graph for ReductionLattice<'_> {
     type Node = LatticeNode;
 
     fn neighbours(&mut self, n: LatticeNode, out: &mut Vec<(LatticeNode, f64)>) {
-        let Some((fm_a, fr_a)) = self.node_data(n) else {
+        let Some(da) = self.node_data(n) else {
             return;
         };
         let w = self.case.objectives;
@@ -305,36 +362,17 @@ impl Graph for ReductionLattice<'_> {
                 if !inside {
                     continue;
                 }
-                let Some((fm_b, fr_b)) = self.node_data(m) else {
+                let Some(db) = self.node_data(m) else {
                     continue;
                 };
-                let pb = self.pose(m);
-                let len = self.length_mm(&pa, &pb);
-                // Clearance inside the edge: samples, and the Lipschitz bound between them.
-                let samples =
-                    ((len * 1e-3 / self.case.planner.sample_step_m).ceil() as usize).max(1);
-                let g = &self.case.geometry;
-                let poses: Vec<Pose> = (0..=samples)
-                    .map(|i| interpolate(&pa, &pb, i as f64 / samples as f64))
-                    .collect();
-                let d: Vec<f64> = poses.iter().map(|p| g.clearance(p)).collect();
-                let clear = (1..poses.len()).all(|i| {
-                    g.segment_clearance(
-                        &poses[i - 1],
-                        &poses[i],
-                        d[i - 1],
-                        d[i],
-                        self.case.constraints.clearance_m,
-                        10,
-                    ) >= self.case.constraints.clearance_m
-                });
-                if !clear {
+                if !self.edge_clear((n, da), (m, db)) {
                     continue;
                 }
+                let len = self.length_mm(&pa, &self.pose(m));
                 let cost = len
                     * (w.path_length_per_mm
-                        + w.peak_muscle_force_per_n * 0.5 * (fm_a + fm_b)
-                        + w.peak_rod_force_per_n * 0.5 * (fr_a + fr_b));
+                        + w.peak_muscle_force_per_n * 0.5 * (da.peak_muscle + db.peak_muscle)
+                        + w.peak_rod_force_per_n * 0.5 * (da.peak_leg + db.peak_leg));
                 out.push((m, cost));
             }
         }

@@ -59,12 +59,15 @@ pub fn baseline_path(case: &FractureCase, d: f64) -> Plan {
 fn clears(case: &FractureCase, plan: &Plan) -> bool {
     let s = &case.planner;
     let poses = plan.sample_poses(s.sample_step_m, s.rotation_length_m_per_rad);
-    let d: Vec<f64> = poses.iter().map(|p| case.geometry.clearance(p)).collect();
+    let g = &case.geometry;
+    let mut hint = nalgebra::Vector3::zeros();
+    let d: Vec<f64> = poses
+        .iter()
+        .map(|p| g.clearance_near(p, &mut hint))
+        .collect();
     (1..poses.len()).all(|i| {
         let c = case.constraints.clearance_m;
-        case.geometry
-            .segment_clearance(&poses[i - 1], &poses[i], d[i - 1], d[i], c, 10)
-            >= c
+        g.segment_clearance((&poses[i - 1], d[i - 1]), (&poses[i], d[i]), c, &mut hint) >= c
     })
 }
 

@@ -158,7 +158,13 @@ impl<'a> PoseEvaluator<'a> {
 
     /// Clearance, quasi-static forces and robot state at `pose`.
     pub fn evaluate(&self, pose: &Pose) -> PoseEval {
-        let clearance = self.case.geometry.clearance(pose);
+        self.evaluate_near(pose, &mut Vector3::zeros())
+    }
+
+    /// [`Self::evaluate`], with the clearance query started from the separating direction
+    /// `hint` of a nearby pose ([`crate::planning::geometry::FractureGeometry::clearance_near`]).
+    pub fn evaluate_near(&self, pose: &Pose, hint: &mut Vector3<f64>) -> PoseEval {
+        let clearance = self.case.geometry.clearance_near(pose, hint);
         let legs = self.case.robot.geometry.kinematics(pose);
         let condition = condition_number(&legs.jacobian);
         let rest = Twist::zero();
@@ -200,16 +206,19 @@ impl<'a> PoseEvaluator<'a> {
         };
         let c = &self.case.constraints;
         let mut prev: Option<(Pose, f64)> = None;
+        let mut hint = Vector3::zeros();
         for pose in plan.sample_poses(settings.sample_step_m, settings.rotation_length_m_per_rad) {
-            let mut e = self.evaluate(&pose);
+            let mut e = self.evaluate_near(&pose, &mut hint);
             let sampled = e.clearance;
             if let Some((p, d)) = prev {
                 // The clearance between the samples, bounded below (Lipschitz, refined by
                 // bisection near the limit).
-                e.clearance =
-                    self.case
-                        .geometry
-                        .segment_clearance(&p, &pose, d, sampled, c.clearance_m, 10);
+                e.clearance = self.case.geometry.segment_clearance(
+                    (&p, d),
+                    (&pose, sampled),
+                    c.clearance_m,
+                    &mut hint,
+                );
             }
             prev = Some((pose, sampled));
             out.peak_muscle = out.peak_muscle.max(e.peak_muscle());

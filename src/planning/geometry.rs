@@ -28,6 +28,10 @@
 use crate::mechanics::pose::Pose;
 use nalgebra::{Matrix3, Vector3};
 
+/// Bisection levels of [`FractureGeometry::segment_clearance`]: a segment one sample step
+/// (1 mm) long is refined down to about 1 um.
+pub const BISECTION_DEPTH: u32 = 10;
+
 /// A convex fragment end: the hull of two regular `sides`-gons, one on the fracture plane and
 /// one on the far cut, in its own frame (m).
 #[derive(Debug, Clone, PartialEq)]
@@ -148,18 +152,31 @@ impl FractureGeometry {
         (0.5 * (da + db - delta)).min(da).min(db)
     }
 
-    /// A lower bound (m) of the clearance along the geodesic from `a` to `b`, refined by
-    /// bisection (at most `depth` levels) wherever [`Self::segment_clearance_bound`] falls
-    /// below `required` while the sampled clearances do not: conservative advancement, so a
-    /// segment that starts close to the limit can still be shown clear.
+    /// A lower bound (m) of the clearance along the geodesic between the poses of `a` and `b`
+    /// (each a pose and its clearance), refined by bisection (at most [`BISECTION_DEPTH`]
+    /// levels) wherever [`Self::segment_clearance_bound`] falls below `required` while the
+    /// sampled clearances do not: conservative advancement, so a segment that starts close to
+    /// the limit can still be shown clear.
+    ///
+    /// `hint` is a separating direction near the segment's, for the clearances of the
+    /// bisection points ([`Self::clearance_near`]); it is updated.
     pub fn segment_clearance(
         &self,
-        a: &Pose,
-        b: &Pose,
-        da: f64,
-        db: f64,
+        a: (&Pose, f64),
+        b: (&Pose, f64),
+        required: f64,
+        hint: &mut Vector3<f64>,
+    ) -> f64 {
+        self.bisect(a, b, required, BISECTION_DEPTH, hint)
+    }
+
+    fn bisect(
+        &self,
+        (a, da): (&Pose, f64),
+        (b, db): (&Pose, f64),
         required: f64,
         depth: u32,
+        hint: &mut Vector3<f64>,
     ) -> f64 {
         let bound = self.segment_clearance_bound(a, b, da, db);
         if bound >= required || depth == 0 || da.min(db) < required {
@@ -170,23 +187,35 @@ impl FractureGeometry {
             position: (a.position + b.position) * 0.5,
             rotation: nalgebra::UnitQuaternion::from_scaled_axis(theta * 0.5) * a.rotation,
         };
-        let dm = self.clearance(&mid);
-        self.segment_clearance(a, &mid, da, dm, required, depth - 1)
-            .min(self.segment_clearance(&mid, b, dm, db, required, depth - 1))
+        let dm = self.clearance_near(&mid, hint);
+        self.bisect((a, da), (&mid, dm), required, depth - 1, hint)
+            .min(self.bisect((&mid, dm), (b, db), required, depth - 1, hint))
     }
 
     /// Distance (m) between the proximal end (fixed in B) and the distal end at `pose` (A in B);
     /// 0 when they touch or overlap.
     pub fn clearance(&self, pose: &Pose) -> f64 {
+        self.clearance_near(pose, &mut Vector3::zeros())
+    }
+
+    /// [`Self::clearance`], with the GJK search started from `hint`, the separating direction
+    /// of a nearby pose (zero: none), which it then replaces with this pose's. Along a path, the
+    /// closest features change little from one sample to the next, so the search starts next
+    /// to its answer and takes fewer iterations; the distance is the same to the stopping
+    /// tolerance of [`convex_distance`] (1e-12 relative), not to the last bit.
+    pub fn clearance_near(&self, pose: &Pose, hint: &mut Vector3<f64>) -> f64 {
         let rot = pose.rotation.to_rotation_matrix().into_inner();
-        convex_distance(
+        let (distance, separation) = convex_distance(
             &self.proximal,
             &Matrix3::identity(),
             &Vector3::zeros(),
             &self.distal,
             &rot,
             &pose.position,
-        )
+            hint,
+        );
+        *hint = separation;
+        distance
     }
 }
 
@@ -301,7 +330,12 @@ fn affine_closest(face: &Simplex) -> Option<(Vector3<f64>, bool)> {
 }
 
 /// Distance (m) between two convex bodies (vertex sets placed at `rot_a`, `pos_a` and `rot_b`,
-/// `pos_b`), by GJK on the Minkowski difference `A - B`; 0 when they intersect.
+/// `pos_b`), by GJK on the Minkowski difference `A - B`; 0 when they intersect. Also returns
+/// the point `v` of `A - B` closest to the origin (zero when they intersect): `-v` points from
+/// A towards B.
+///
+/// The search starts from the support point along `-hint` (a previous `v`, near this one), or,
+/// when `hint` is zero, along `pos_a - pos_b`.
 pub fn convex_distance(
     a: &FragmentEnd,
     rot_a: &Matrix3<f64>,
@@ -309,33 +343,40 @@ pub fn convex_distance(
     b: &FragmentEnd,
     rot_b: &Matrix3<f64>,
     pos_b: &Vector3<f64>,
-) -> f64 {
+    hint: &Vector3<f64>,
+) -> (f64, Vector3<f64>) {
     let minkowski = |d: &Vector3<f64>| support(a, rot_a, pos_a, d) - support(b, rot_b, pos_b, &-d);
-    let mut simplex = Simplex::point(minkowski(&(pos_b - pos_a + Vector3::new(1e-9, 0.0, 0.0))));
+    let start = if hint.norm_squared() > 0.0 {
+        -hint
+    } else {
+        pos_b - pos_a + Vector3::new(1e-9, 0.0, 0.0)
+    };
+    let mut simplex = Simplex::point(minkowski(&start));
     let mut v = simplex.points[0];
+    let touching = (0.0, Vector3::zeros());
     for _ in 0..100 {
         let v2 = v.norm_squared();
         if v2 < 1e-24 {
-            return 0.0;
+            return touching;
         }
         let w = minkowski(&-v);
         // Progress test: the support point along -v gets no closer than |v| (to 1e-12 relative).
         if v2 - v.dot(&w) <= 1e-12 * v2 || simplex.contains(&w) {
-            return v2.sqrt();
+            return (v2.sqrt(), v);
         }
         simplex.push(w);
         let (closest, kept) = closest_on_simplex(&simplex);
         if kept.len == 4 {
-            return 0.0;
+            return touching;
         }
         simplex = kept;
         if closest.norm_squared() >= v2 {
             // No progress (numerical limit): v is the answer.
-            return v2.sqrt();
+            return (v2.sqrt(), v);
         }
         v = closest;
     }
-    v.norm()
+    (v.norm(), v)
 }
 
 #[cfg(test)]
@@ -435,5 +476,33 @@ mod tests {
         let g = transverse();
         let d = g.clearance(&pose(-0.1, 0.0, 0.0, UnitQuaternion::identity()));
         assert!((d - 0.1).abs() < 1e-10);
+    }
+
+    #[test]
+    fn a_search_started_from_the_previous_pose_finds_the_same_distance() {
+        // Along a path that slides an oblique fragment past the other, rotating, from 5 mm
+        // apart into contact: the hinted query (hint carried from sample to sample) agrees with
+        // the cold one to the stopping tolerance, and a contact returns a zero hint.
+        let g = FractureGeometry::new(R, L, 50f64.to_radians(), 0.7, 64);
+        let mut hint = Vector3::zeros();
+        let mut touched = false;
+        for k in 0..=400 {
+            let s = k as f64 / 400.0;
+            let rot = UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.3) * s);
+            let p = pose(-0.005 + 0.006 * s, 0.012 * s - 0.004, 0.003 * s, rot);
+            let cold = g.clearance(&p);
+            let warm = g.clearance_near(&p, &mut hint);
+            assert!(
+                (warm - cold).abs() <= 1e-11 * cold.max(1e-3),
+                "{k}: {warm} vs {cold}"
+            );
+            if cold == 0.0 {
+                touched = true;
+                assert_eq!(hint, Vector3::zeros());
+            } else {
+                assert!((hint.norm() - cold).abs() <= 1e-11 * cold.max(1e-3));
+            }
+        }
+        assert!(touched, "the path must reach contact");
     }
 }
