@@ -374,3 +374,47 @@ fn correlated_draws_follow_the_declared_matrix() {
         "{spearman} vs {expected}"
     );
 }
+
+#[test]
+fn load_point_parameters_on_a_wrapped_muscle_are_refused() {
+    // On a wrapped model the load points only report the path's spanning segment: moving them
+    // would change nothing, so a study that varies them must not run as if it did.
+    let dir = tempfile::tempdir().unwrap();
+    let wrapped = root().join("experiments/paper-table1-wrapped.yaml");
+    for (i, (body, message)) in [
+        (
+            "  - {name: d, parameter: distal_y, offset: {uniform: {min: -1, max: 1}}}\n",
+            "list only straight muscles under `muscles`",
+        ),
+        (
+            "  - {name: f, parameter: fixation_z, offset: {uniform: {min: -1, max: 1}}}\n",
+            "fixation offsets apply to straight-line models only",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let file = dir.path().join(format!("wrapped{i}.yaml"));
+        let text = format!(
+            "experiment: {}\nseed: 7\nparameters:\n{body}",
+            wrapped.display()
+        );
+        std::fs::write(&file, text).unwrap();
+        let out = reductio()
+            .args([
+                "montecarlo",
+                file.to_str().unwrap(),
+                "--samples",
+                "3",
+                "--out",
+            ])
+            .arg(dir.path().join(format!("out{i}")))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains("wraps") && err.contains(message), "{err}");
+        assert!(err.contains(&format!("wrapped{i}.yaml:4:")), "{err}");
+        assert!(!dir.path().join(format!("out{i}")).exists());
+    }
+}

@@ -36,6 +36,9 @@
 //! | `body_mass` | moving-body mass | kg | yes |
 //! | `body_com_x`, `_y`, `_z` | moving-body centre of mass, in A | mm | no |
 //!
+//! The load-point and fixation parameters apply to straight-line muscles only: on a wrapped
+//! muscle they are refused at load, since its path is its whole point list and surface.
+//!
 //! Several parameters on the same quantity apply in declaration order. Robot joint positions
 //! are not in the catalogue (the leg kinematics are precomputed once per study).
 
@@ -513,6 +516,37 @@ pub fn load_study(path: &Path) -> Result<Study, InputError> {
                 }
             },
         };
+        // A wrapped muscle's path is its whole point list and surface; its load points only
+        // report that path's spanning segment, so moving them would change nothing.
+        let moves_points = matches!(
+            target,
+            Target::Proximal(_) | Target::Distal(_) | Target::Fixation(_)
+        );
+        let touched: Vec<usize> = match target {
+            Target::Fixation(_) => (0..model.muscles.len()).collect(),
+            _ => muscles.clone(),
+        };
+        if let Some(m) = touched
+            .iter()
+            .map(|&k| &model.muscles[k])
+            .find(|m| moves_points && m.wrapped_path.is_some())
+        {
+            return Err(c.error_at(
+                &f("parameter"),
+                &p.parameter,
+                format!(
+                    "'{}' moves load points, but muscle '{}' wraps: its path is the whole point \
+                     list and its surface, which this parameter does not move{}",
+                    p.parameter.value,
+                    m.name,
+                    if matches!(target, Target::Fixation(_)) {
+                        " (fixation offsets apply to straight-line models only)"
+                    } else {
+                        "; list only straight muscles under `muscles`"
+                    }
+                ),
+            ));
+        }
         let draw = match &p.draw {
             None => DrawMode::Shared,
             Some(d) if d.value == DrawMode::PerMuscle && !target.is_muscle() => {
