@@ -83,7 +83,7 @@ enum Command {
     /// Export a model (and a run) for playback in OpenSim: DIR/fractured.osim, the source
     /// model with the femur split at the model's fracture plane and a 6-DOF fracture joint;
     /// with --run, DIR/motion.mot (the six fracture coordinates over time) and DIR/forces.sto
-    /// (leg and muscle forces), read from RUN_DIR/timeseries.csv.
+    /// (leg forces or joint torques, and muscle forces), read from RUN_DIR/timeseries.csv.
     ///
     /// Exit code 0: written; 2: invalid input (nothing written); 4: a file cannot be written.
     ExportOsim {

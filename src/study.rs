@@ -298,14 +298,16 @@ impl RunResults {
                         let [lo, hi] = j.joint_angle_range_deg[i];
                         let [min, max] = j.joint_limits_deg[i];
                         let limit = j.joint_torque_limits_n_m[i].map_or_else(
-                            || "no limit declared".to_string(),
+                            || "(no limit declared)".to_string(),
                             |t| format!("of {t:.0} N m"),
                         );
+                        // Rounded first, so that -0.04 prints as 0.0, not -0.0.
+                        let tenth = |x: f64| (x * 10.0).round() / 10.0 + 0.0;
                         format!(
-                            "joint {} {:.1}-{:.1} deg in [{:.0}, {:.0}] deg, {:.1} N m {limit}",
+                            "joint {} from {:.1} to {:.1} deg in [{:.0}, {:.0}] deg, peak {:.1} N m {limit}",
                             i + 1,
-                            lo,
-                            hi,
+                            tenth(lo),
+                            tenth(hi),
                             min,
                             max,
                             j.peak_joint_torques_n_m[i]
@@ -336,10 +338,28 @@ impl RunResults {
             .map(|rec| rec.residuals.iter().map(|r| r.check.as_str()).collect())
             .unwrap_or_default();
         if let Some(record) = &exp.model.calibration {
+            // A robot parameter was written into the robot file of that calibration; it is in
+            // effect only if this experiment runs that robot (the one carrying the same record).
+            let robot_fitted_here = exp.robot.calibration.as_ref() == Some(record);
             let params = record
                 .parameters
                 .iter()
-                .map(|p| format!("{} ({}, {}) = {:.5}", p.name, p.kind, p.muscles, p.value))
+                .map(|p| {
+                    let robot_kind = crate::config::calibration::ParameterKind::SupportOffsetFactor;
+                    let note = if p.kind == robot_kind.name() && !robot_fitted_here {
+                        format!(
+                            " (not in effect: fitted into the robot of that calibration; this \
+                             experiment's robot '{}' is another)",
+                            exp.robot.name
+                        )
+                    } else {
+                        String::new()
+                    };
+                    format!(
+                        "{} ({}, {}) = {:.5}{note}",
+                        p.name, p.kind, p.muscles, p.value
+                    )
+                })
                 .collect::<Vec<_>>()
                 .join(", ");
             let _ = writeln!(

@@ -398,6 +398,62 @@ fn gait2392_export_reimports_and_plays_the_run() {
 }
 
 #[test]
+fn a_serial_arm_run_exports_its_joint_torques() {
+    // The arm experiment on the gait2392 model: forces.sto carries joint1..joint6 (N m), the
+    // CSV's joint torques, where a Stewart run has leg1..leg6.
+    let dir = temp_dir("arm");
+    let run = dir.join("run");
+    std::fs::create_dir_all(&run).unwrap();
+    let text = std::fs::read_to_string(root().join("experiments/serial-arm-table1.yaml")).unwrap();
+    let text = text
+        .replace("../models/", &format!("{}/models/", s(root())))
+        .replace(
+            "femur-lower-middle-rajagopal-identified.yaml",
+            "femur-lower-middle-8b-calibrated.yaml",
+        );
+    // The check names bfsh_r, a Rajagopal muscle: drop the checks section.
+    let text = &text[..text.find("checks:").unwrap()];
+    let file = dir.join("arm.yaml");
+    std::fs::write(&file, text).unwrap();
+    let exp = Experiment::load(&file).unwrap();
+    let results = exp.run().unwrap();
+    let csv = reductio::output::timeseries::render(&exp, &results.series).unwrap();
+    std::fs::write(run.join("timeseries.csv"), csv).unwrap();
+    let out = dir.join("osim");
+    let model = root().join("models/femur-lower-middle-8b-calibrated.yaml");
+    let (code, stdout, stderr) = reductio(&[
+        "export-osim",
+        s(&model),
+        "--osim",
+        s(&gait2392()),
+        "--run",
+        s(&run),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let sto = read_storage(&out.join("forces.sto"));
+    let muscles: Vec<String> = exp.model.muscles.iter().map(|m| m.name.clone()).collect();
+    let mut expected_labels = vec!["time".to_string()];
+    expected_labels.extend((1..=6).map(|i| format!("joint{i}")));
+    expected_labels.extend(muscles.iter().cloned());
+    assert_eq!(sto.labels, expected_labels);
+    let (header, rows) = read_timeseries(&run.join("timeseries.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let last = rows.last().unwrap();
+    let row = sto.rows.last().unwrap();
+    for i in 1..=6 {
+        let expected: f64 = last[col(&format!("joint{i}_torque_n_m"))].parse().unwrap();
+        assert_eq!(row[i], expected, "joint {i}");
+    }
+    assert!(
+        row[1..7].iter().any(|t| t.abs() > 1.0),
+        "the arm carries load"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn bad_input_is_refused_with_nothing_written() {
     let dir = temp_dir("bad");
     let osim = gait2392();

@@ -376,3 +376,34 @@ fn an_unreachable_pose_and_a_joint_out_of_range_end_the_run_with_time_and_joint(
         run.stop.message
     );
 }
+
+#[test]
+fn the_run_text_says_the_models_fitted_support_is_not_the_arms() {
+    // The arm runs the model fitted with paper-table1.yaml's hexapod: its support offset was
+    // written into the hexapod's file, so the text must not present it as part of this run.
+    let arm = experiment().run().unwrap_or_else(|e| panic!("{e}"));
+    let text = arm.text();
+    let fitted = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("fitted ("))
+        .expect("a fitted line");
+    assert!(
+        fitted.contains("= 1.82865 (not in effect: fitted into the robot of that calibration; this experiment's robot 'kuka-kr16-2' is another)"),
+        "{fitted}"
+    );
+    // Joint ranges print as "from a to b", with no negative zero.
+    let limits = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("limits:"))
+        .expect("a limits line");
+    assert!(limits.contains("joint 1 from -11.2 to 0.0 deg"), "{limits}");
+    assert!(!limits.contains("-0.0 deg"), "{limits}");
+
+    let hexapod = load_experiment(&root("experiments/paper-table1.yaml"))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .run()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let text = hexapod.text();
+    assert!(text.contains("= 1.82865, contracture"), "{text}");
+    assert!(!text.contains("not in effect"), "{text}");
+}

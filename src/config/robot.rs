@@ -198,6 +198,10 @@ pub struct Robot {
     pub body_parts: String,
     /// Largest acceptable Jacobian condition number.
     pub max_jacobian_condition: f64,
+    /// Provenance of a calibrated robot (the record `reductio calibrate` wrote into the file):
+    /// a model's fitted robot parameter is in effect only with the robot that carries the same
+    /// record.
+    pub calibration: Option<super::model::CalibrationRecord>,
 }
 
 impl Serialize for Robot {
@@ -517,6 +521,7 @@ pub fn resolve_robot(path: &Path, file: RobotFile) -> Result<Robot, crate::error
         },
         body_parts: b.parts.clone(),
         max_jacobian_condition,
+        calibration: file.calibration,
     })
 }
 

@@ -14,9 +14,10 @@
 //!   is every coordinate 0, which is the default of every joint coordinate in gait2392 and
 //!   Rajagopal 2016 (only `pelvis_ty`, the pelvis height above the ground, is not 0, and it moves
 //!   the whole model).
-//! * `DIR/forces.sto` (with `--run`): time, the leg (actuator) forces `leg1 .. legN` (N, positive
-//!   pushing the platform away from the base) and each muscle's tension under its OpenSim name (N),
-//!   the columns OpenSim's force reporter uses for a force.
+//! * `DIR/forces.sto` (with `--run`): time, the actuator efforts (a Stewart run's leg forces
+//!   `leg1 .. legN`, N, positive pushing the platform away from the base; a serial-arm run's joint
+//!   torques `joint1 .. joint6`, N m) and each muscle's tension under its OpenSim name (N), the
+//!   columns OpenSim's force reporter uses for a force.
 //!
 //! Rows: `timeseries.csv` repeats an action boundary (the end of action k and the start of k+1
 //! at one time); OpenSim's tables need strictly increasing times, so only the first row of each
@@ -32,6 +33,7 @@
 //! * the run's muscles are the model's.
 
 use std::collections::HashMap;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
@@ -270,15 +272,23 @@ fn num(v: f64) -> String {
 }
 
 /// OpenSim's storage header: name, version, row and column counts, `inDegrees`, `endheader`.
-fn storage(name: &str, in_degrees: bool, labels: &[String], rows: &[Vec<f64>]) -> String {
+/// An OpenSim storage text; `units` completes the header's "Units:" line.
+fn storage(
+    name: &str,
+    in_degrees: bool,
+    units: &str,
+    labels: &[String],
+    rows: &[Vec<f64>],
+) -> String {
     let mut s = format!(
         "{name}\nversion=1\nnRows={}\nnColumns={}\ninDegrees={}\n",
         rows.len(),
         labels.len(),
         if in_degrees { "yes" } else { "no" }
     );
-    s.push_str(
-        "Written by reductio export-osim from a run's timeseries.csv. Units: s, m, deg (rotations), N.\n",
+    let _ = writeln!(
+        s,
+        "Written by reductio export-osim from a run's timeseries.csv. Units: {units}."
     );
     s.push_str("endheader\n");
     s.push_str(&labels.join("\t"));
@@ -334,8 +344,17 @@ fn tables(csv_path: &Path, model: &Model, fractured: &FracturedModel) -> Result<
     // The layout from the header (crate::schema): legs leg1, leg2, ... and the muscles with all
     // three muscle columns.
     let layout = schema::Schema::from_header(&header);
+    // The actuator efforts: leg forces of a Stewart run, joint torques of a serial-arm run.
+    let (effort, label, units): (fn(usize) -> String, &str, &str) = match layout.kind {
+        schema::ActuatorColumns::Legs => (schema::leg_force, "leg", "s, m, deg (rotations), N"),
+        schema::ActuatorColumns::Joints => (
+            schema::joint_torque,
+            "joint",
+            "s, m, deg (rotations), N m (joint torques), N (muscles)",
+        ),
+    };
     let legs: Vec<usize> = (0..layout.actuators.max(1))
-        .map(|i| column(&schema::leg_force(i)))
+        .map(|i| column(&effort(i)))
         .collect::<Result<_, _>>()?;
     let muscles: Vec<(String, usize)> = layout
         .muscles
@@ -413,13 +432,19 @@ fn tables(csv_path: &Path, model: &Model, fractured: &FracturedModel) -> Result<
         .chain(std::iter::once(fractured.knee_coordinate.clone()))
         .collect();
     let sto_labels: Vec<String> = std::iter::once("time".to_string())
-        .chain((1..=legs.len()).map(|i| format!("leg{i}")))
+        .chain((1..=legs.len()).map(|i| format!("{label}{i}")))
         .chain(muscles.iter().map(|(m, _)| m.clone()))
         .collect();
     Ok(Tables {
         rows: mot_rows.len(),
-        mot: storage("fracture_motion", true, &mot_labels, &mot_rows),
-        sto: storage("fracture_forces", false, &sto_labels, &sto_rows),
+        mot: storage(
+            "fracture_motion",
+            true,
+            "s, m, deg (rotations), N",
+            &mot_labels,
+            &mot_rows,
+        ),
+        sto: storage("fracture_forces", false, units, &sto_labels, &sto_rows),
     })
 }
 
