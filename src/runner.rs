@@ -1051,7 +1051,6 @@ pub fn evaluate_checks(
     results: &SampleSeries,
     actions: &[ActionSummary],
 ) -> Vec<CheckOutcome> {
-    let muscle_name = |k: usize| exp.model.muscles[k].name.clone();
     exp.checks
         .iter()
         .map(|check| match check {
@@ -1060,154 +1059,213 @@ pub fn evaluate_checks(
                 checkpoint,
                 target_n,
                 rel_tol,
-            } => {
-                let s = &results.samples[results.checkpoint_samples[*checkpoint]];
-                let (f, leg) = s.peak_leg();
-                let mut o = value_outcome(
-                    name,
-                    "peak-leg-force",
-                    &format!("peak leg force at '{}':", exp.checkpoints[*checkpoint].name),
-                    *target_n,
-                    *rel_tol,
-                    f,
-                    None,
-                );
-                o.measured = format!("{} on leg {}", o.measured, leg + 1);
-                o
-            }
+            } => peak_leg_force_outcome(exp, results, name, *checkpoint, *target_n, *rel_tol),
             Check::PeakMuscleForce {
                 name,
                 checkpoint,
                 target_n,
                 rel_tol,
                 muscle,
-            } => {
-                let s = &results.samples[results.checkpoint_samples[*checkpoint]];
-                let (f, k) = s.peak_muscle();
-                let carrier = muscle_name(k);
-                let extra = muscle
-                    .as_ref()
-                    .map(|m| (carrier == *m, format!(", carried by {m}")));
-                let mut o = value_outcome(
-                    name,
-                    "peak-muscle-force",
-                    &format!(
-                        "peak muscle force at '{}':",
-                        exp.checkpoints[*checkpoint].name
-                    ),
-                    *target_n,
-                    *rel_tol,
-                    f,
-                    extra,
-                );
-                o.measured = format!("{}, carried by {carrier}", o.measured);
-                o
-            }
+            } => peak_muscle_force_outcome(
+                exp,
+                results,
+                name,
+                *checkpoint,
+                *target_n,
+                *rel_tol,
+                muscle.as_deref(),
+            ),
             Check::DominantMuscle {
                 name,
                 actions: which,
                 muscle,
-            } => {
-                let mut best = (f64::NEG_INFINITY, 0);
-                for s in results.samples.iter().filter(|s| which.contains(&s.action)) {
-                    let m = s.peak_muscle();
-                    if m.0 > best.0 {
-                        best = m;
-                    }
-                }
-                let got = muscle_name(best.1);
-                let list = which
-                    .iter()
-                    .map(|a| (a + 1).to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                CheckOutcome {
-                    name: name.clone(),
-                    kind: "dominant-muscle",
-                    expected: format!("{muscle} carries the largest force during actions {list}"),
-                    measured: format!("{got} ({:.1} N)", best.0),
-                    target: None,
-                    tolerance: None,
-                    value: Some(best.0),
-                    relative_error: None,
-                    passed: got == *muscle,
-                }
-            }
+            } => dominant_muscle_outcome(exp, results, name, which, muscle),
             Check::InverseConsistency { name, rel_tol } => {
-                let value = results
-                    .forward
-                    .as_ref()
-                    .map_or(f64::INFINITY, |f| f.inverse_consistency_rel);
-                CheckOutcome {
-                    name: name.clone(),
-                    kind: "inverse-consistency",
-                    expected: format!("max|F_forward - F_inverse| / max|F_inverse| <= {rel_tol:e}"),
-                    measured: format!("{value:.3e}"),
-                    target: Some(0.0),
-                    tolerance: Some(*rel_tol),
-                    value: Some(value),
-                    relative_error: None,
-                    passed: value <= *rel_tol,
-                }
+                inverse_consistency_outcome(results, name, *rel_tol)
             }
             Check::MaxTrackingError { name, max_m } => {
-                let value = results
-                    .forward
-                    .as_ref()
-                    .map_or(f64::INFINITY, |f| f.max_position_error_mm);
-                CheckOutcome {
-                    name: name.clone(),
-                    kind: "max-tracking-error",
-                    expected: format!("position error <= {:.3} mm", max_m * 1e3),
-                    measured: format!("{value:.4} mm"),
-                    target: Some(0.0),
-                    tolerance: Some(max_m * 1e3),
-                    value: Some(value),
-                    relative_error: None,
-                    passed: value <= max_m * 1e3,
-                }
+                max_tracking_error_outcome(results, name, *max_m)
             }
-            Check::GrowthOrder { name, order } => {
-                let rate = |a: usize| actions[a].leg_force_change_n_per_s;
-                let passed = order.windows(2).all(|w| {
-                    w[0].iter()
-                        .all(|&fast| w[1].iter().all(|&slow| rate(fast) > rate(slow)))
-                });
-                let describe = |groups: &Vec<Vec<usize>>| {
-                    groups
-                        .iter()
-                        .map(|g| {
-                            g.iter()
-                                .map(|a| (a + 1).to_string())
-                                .collect::<Vec<_>>()
-                                .join(" ~ ")
-                        })
-                        .collect::<Vec<_>>()
-                        .join(" > ")
-                };
-                let measured = actions
-                    .iter()
-                    .map(|a| format!("action {}: {:.1} N/s", a.action, a.leg_force_change_n_per_s))
-                    .collect::<Vec<_>>()
-                    .join("; ");
-                CheckOutcome {
-                    name: name.clone(),
-                    kind: "growth-order",
-                    expected: format!(
-                        "rate of change of the peak leg force (max - min over the action, per second) ordered {}",
-                        describe(order)
-                    ),
-                    measured,
-                    target: None,
-                    tolerance: None,
-                    value: None,
-                    relative_error: None,
-                    passed,
-                }
-            }
+            Check::GrowthOrder { name, order } => growth_order_outcome(actions, name, order),
         })
         .chain(max_error_check(exp, results))
         .collect()
+}
+
+/// `peak-leg-force`: the largest |leg force| at the checkpoint's sample against its target, and
+/// the leg that carries it.
+fn peak_leg_force_outcome(
+    exp: &Experiment,
+    results: &SampleSeries,
+    name: &str,
+    checkpoint: usize,
+    target_n: f64,
+    rel_tol: f64,
+) -> CheckOutcome {
+    let s = &results.samples[results.checkpoint_samples[checkpoint]];
+    let (f, leg) = s.peak_leg();
+    let mut o = value_outcome(
+        name,
+        "peak-leg-force",
+        &format!("peak leg force at '{}':", exp.checkpoints[checkpoint].name),
+        target_n,
+        rel_tol,
+        f,
+        None,
+    );
+    o.measured = format!("{} on leg {}", o.measured, leg + 1);
+    o
+}
+
+/// `peak-muscle-force`: the largest muscle tension at the checkpoint's sample against its
+/// target, and, when the check names a muscle, whether that muscle carries it.
+fn peak_muscle_force_outcome(
+    exp: &Experiment,
+    results: &SampleSeries,
+    name: &str,
+    checkpoint: usize,
+    target_n: f64,
+    rel_tol: f64,
+    muscle: Option<&str>,
+) -> CheckOutcome {
+    let s = &results.samples[results.checkpoint_samples[checkpoint]];
+    let (f, k) = s.peak_muscle();
+    let carrier = exp.model.muscles[k].name.clone();
+    let extra = muscle.map(|m| (carrier == m, format!(", carried by {m}")));
+    let mut o = value_outcome(
+        name,
+        "peak-muscle-force",
+        &format!(
+            "peak muscle force at '{}':",
+            exp.checkpoints[checkpoint].name
+        ),
+        target_n,
+        rel_tol,
+        f,
+        extra,
+    );
+    o.measured = format!("{}, carried by {carrier}", o.measured);
+    o
+}
+
+/// `dominant-muscle`: whether `muscle` carries the largest tension over the samples of the
+/// actions `which` (0-based).
+fn dominant_muscle_outcome(
+    exp: &Experiment,
+    results: &SampleSeries,
+    name: &str,
+    which: &[usize],
+    muscle: &str,
+) -> CheckOutcome {
+    let mut best = (f64::NEG_INFINITY, 0);
+    for s in results.samples.iter().filter(|s| which.contains(&s.action)) {
+        let m = s.peak_muscle();
+        if m.0 > best.0 {
+            best = m;
+        }
+    }
+    let got = exp.model.muscles[best.1].name.clone();
+    let list = which
+        .iter()
+        .map(|a| (a + 1).to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    CheckOutcome {
+        name: name.to_string(),
+        kind: "dominant-muscle",
+        expected: format!("{muscle} carries the largest force during actions {list}"),
+        measured: format!("{got} ({:.1} N)", best.0),
+        target: None,
+        tolerance: None,
+        value: Some(best.0),
+        relative_error: None,
+        passed: got == muscle,
+    }
+}
+
+/// `inverse-consistency`: the forward run's leg forces against inverse dynamics on its poses,
+/// `max|F_forward - F_inverse| / max|F_inverse| <= rel_tol` (infinite without a forward run).
+fn inverse_consistency_outcome(results: &SampleSeries, name: &str, rel_tol: f64) -> CheckOutcome {
+    let value = results
+        .forward
+        .as_ref()
+        .map_or(f64::INFINITY, |f| f.inverse_consistency_rel);
+    CheckOutcome {
+        name: name.to_string(),
+        kind: "inverse-consistency",
+        expected: format!("max|F_forward - F_inverse| / max|F_inverse| <= {rel_tol:e}"),
+        measured: format!("{value:.3e}"),
+        target: Some(0.0),
+        tolerance: Some(rel_tol),
+        value: Some(value),
+        relative_error: None,
+        passed: value <= rel_tol,
+    }
+}
+
+/// `max-tracking-error`: the forward run's largest distance from the planned path (mm) against
+/// `max_m` (m; infinite without a forward run).
+fn max_tracking_error_outcome(results: &SampleSeries, name: &str, max_m: f64) -> CheckOutcome {
+    let value = results
+        .forward
+        .as_ref()
+        .map_or(f64::INFINITY, |f| f.max_position_error_mm);
+    CheckOutcome {
+        name: name.to_string(),
+        kind: "max-tracking-error",
+        expected: format!("position error <= {:.3} mm", max_m * 1e3),
+        measured: format!("{value:.4} mm"),
+        target: Some(0.0),
+        tolerance: Some(max_m * 1e3),
+        value: Some(value),
+        relative_error: None,
+        passed: value <= max_m * 1e3,
+    }
+}
+
+/// `growth-order`: whether the actions' rates of change of the peak leg force are ordered as
+/// declared (every action of a group faster than every action of the next group).
+fn growth_order_outcome(
+    actions: &[ActionSummary],
+    name: &str,
+    order: &[Vec<usize>],
+) -> CheckOutcome {
+    let rate = |a: usize| actions[a].leg_force_change_n_per_s;
+    let passed = order.windows(2).all(|w| {
+        w[0].iter()
+            .all(|&fast| w[1].iter().all(|&slow| rate(fast) > rate(slow)))
+    });
+    let describe = |groups: &[Vec<usize>]| {
+        groups
+            .iter()
+            .map(|g| {
+                g.iter()
+                    .map(|a| (a + 1).to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ~ ")
+            })
+            .collect::<Vec<_>>()
+            .join(" > ")
+    };
+    let measured = actions
+        .iter()
+        .map(|a| format!("action {}: {:.1} N/s", a.action, a.leg_force_change_n_per_s))
+        .collect::<Vec<_>>()
+        .join("; ");
+    CheckOutcome {
+        name: name.to_string(),
+        kind: "growth-order",
+        expected: format!(
+            "rate of change of the peak leg force (max - min over the action, per second) ordered {}",
+            describe(order)
+        ),
+        measured,
+        target: None,
+        tolerance: None,
+        value: None,
+        relative_error: None,
+        passed,
+    }
 }
 
 /// The declared `forward.max_error` as a check on the automatic error estimate: fails when the

@@ -162,6 +162,68 @@ fn forward_jacobian_is_exact_with_muscle_states() {
     assert!(err < 1e-5, "Jacobian FD error {err} (elastic-tendon)");
 }
 
+/// Every registered law (its defaults; an excitation of 0.2 where it takes one) as the model's
+/// `default_law`: the forward Jacobian, assembled from the law's partials (hand-written or by
+/// dual numbers), against finite differences, mid-stretch, the law states off equilibrium.
+#[test]
+fn forward_jacobian_is_exact_with_every_registered_law() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for entry in reductio::muscle::registry::LAWS {
+        let law = if entry.takes_excitation {
+            format!("{{{}: {{excitation: 0.2}}}}", entry.name)
+        } else {
+            entry.name.to_string()
+        };
+        let exp = experiment(dir.path(), &model_text(&law, None), BDF);
+        let mech = runner::mechanism(&exp);
+        let t = 0.15;
+        let s = exp.path.state_at(t);
+        let x: Vec<f64> = mech
+            .initial_muscle_states(t, &s.pose, &s.twist)
+            .expect("equilibrium")
+            .iter()
+            .map(|v| v * 1.001)
+            .collect();
+        let system = ForwardSystem {
+            mechanism: &mech,
+            legs: &mech
+                .actuation
+                .stewart()
+                .expect("a Stewart platform")
+                .geometry,
+            path: &exp.path,
+            drive: Drive::PrescribedLegs {
+                baumgarte_rate: 50.0,
+            },
+            initial_leg_forces: nalgebra::Vector6::zeros(),
+        };
+        let y = encode_with_states(
+            &s.pose,
+            &s.twist,
+            &s.accel,
+            &nalgebra::Vector6::from_element(50.0),
+            &x,
+        );
+        let err = jacobian_fd_error(&system, t, &y);
+        assert!(err < 1e-5, "Jacobian FD error {err} ({})", entry.name);
+    }
+}
+
+/// `thelen2003-passive` (partials by dual numbers only) in a forward run: the muscles are
+/// loaded, and forward dynamics reproduces inverse dynamics as with Zajac's law.
+#[test]
+fn thelen2003_passive_runs_forward_consistently_with_inverse_dynamics() {
+    let run = run(&model_text("thelen2003-passive", None), BDF);
+    let peak = run
+        .samples
+        .iter()
+        .flat_map(|s| s.muscle_forces.iter().copied())
+        .fold(0.0f64, f64::max);
+    assert!(peak > 10.0, "the muscles must carry load: {peak} N");
+    let f = run.forward.as_ref().expect("forward report");
+    assert!(f.inverse_consistency_rel < 1e-5, "{f:?}");
+}
+
 #[test]
 fn stiff_elastic_tendon_reproduces_the_rigid_tendon_law() {
     let rigid = run(&model_text("zajac-passive", None), BDF);

@@ -15,7 +15,9 @@ use reductio::muscle::elastic_tendon::{ElasticTendon, ElasticTendonParameters};
 use reductio::muscle::elastic_tendon_damped::{ElasticTendonDamped, ElasticTendonDampedParameters};
 use reductio::muscle::excitation::Excitation;
 use reductio::muscle::kelvin_voigt::{KelvinVoigtParameters, ZajacKelvinVoigt};
+use reductio::muscle::registry::LAWS;
 use reductio::muscle::thelen2003::{Thelen2003Active, Thelen2003Parameters};
+use reductio::muscle::thelen2003_passive::Thelen2003PassiveParameters;
 use reductio::muscle::zajac::ZajacPassive;
 use reductio::muscle::{LawError, MuscleInput, MuscleLaw, MuscleParameters, StateKind};
 use std::path::Path;
@@ -48,8 +50,22 @@ fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
 // ---------------------------------------------------------------------------------------------
 // Curves
 
-fn check_curve(name: &str, c: &dyn Curve, xs: &[f64], h: f64) {
+fn check_curve<C: Curve>(name: &str, c: &C, xs: &[f64], h: f64) {
     for &x in xs {
+        // The generic formula: the same value, its dual part the hand-written derivative.
+        let v = c.value(x);
+        assert!(
+            close(c.value_in(x), v, 1e-15, 1e-300),
+            "{name}: value_in at {x}: {} vs {v}",
+            c.value_in(x)
+        );
+        let dual = c.value_in(num_dual::Dual64::new(x, 1.0));
+        assert!(
+            close(dual.eps, c.derivative(x), 1e-13, 1e-300),
+            "{name}: dual derivative at {x}: {} vs {}",
+            dual.eps,
+            c.derivative(x)
+        );
         let fd = (c.value(x + h) - c.value(x - h)) / (2.0 * h);
         let d = c.derivative(x);
         assert!(
@@ -231,7 +247,204 @@ fn law_partials_match_finite_differences() {
             }
         }
     }
-    assert_eq!(checked, 3 * 5 * 25);
+    assert_eq!(checked, 3 * LAWS.len() * 25);
+}
+
+/// Every law that hand-writes its partials against its own formulas differentiated by dual
+/// numbers (the registry's `by_duals` form): the same values and partials to round-off, the
+/// constant partials too where the hand-written law gives them.
+#[test]
+fn hand_written_partials_agree_with_dual_numbers() {
+    // Round-off: the two evaluate the same formulas in a different order of operations.
+    let agree = |a: f64, b: f64, scale: f64| close(a, b, 1e-11, 1e-13 * scale);
+    let mut checked = 0;
+    for entry in LAWS {
+        let Some(by_duals) = entry.by_duals else {
+            continue;
+        };
+        let defaults: Vec<f64> = entry.parameters.iter().map(|q| q.default).collect();
+        for p in muscles() {
+            let (law, dual) = ((entry.build)(&defaults, p), by_duals(&defaults, p));
+            assert_eq!(dual.kind(), law.kind());
+            let n = law.states().len();
+            for (input, x) in sample_points(law.as_ref(), &p) {
+                let what = format!("{} at {input:?} x {x:?}", law.kind());
+                let (a, b) = (law.evaluate(&input, &x), dual.evaluate(&input, &x));
+                let f0 = p.max_isometric_force_n;
+                let l0 = p.optimal_fibre_length_m;
+                assert!(agree(a.tension, b.tension, f0), "f {what}");
+                assert!(agree(a.fibre_length, b.fibre_length, l0), "L_m {what}");
+                let scale = a.d_tension_d_length.abs() + f0 / l0;
+                assert!(
+                    agree(a.d_tension_d_length, b.d_tension_d_length, scale),
+                    "df/dL {what}: {} vs {}",
+                    a.d_tension_d_length,
+                    b.d_tension_d_length
+                );
+                assert!(
+                    agree(a.d_tension_d_speed, b.d_tension_d_speed, scale),
+                    "df/dv {what}: {} vs {}",
+                    a.d_tension_d_speed,
+                    b.d_tension_d_speed
+                );
+                assert_eq!(a.d_tension_d_states.len(), n);
+                for (da, db) in a.d_tension_d_states.iter().zip(&b.d_tension_d_states) {
+                    assert!(agree(*da, *db, scale), "df/dx {what}: {da} vs {db}");
+                }
+                let (ja, jb) = (law.state_jacobian(&input, &x), dual.state_jacobian(&input, &x));
+                for i in 0..n {
+                    let row = ja.d_length[i].abs()
+                        + ja.d_speed[i].abs()
+                        + ja.d_states[i].iter().map(|v| v.abs()).sum::<f64>();
+                    assert!(agree(ja.d_length[i], jb.d_length[i], row), "dg/dL {what}");
+                    assert!(agree(ja.d_speed[i], jb.d_speed[i], row), "dg/dv {what}");
+                    for j in 0..n {
+                        assert!(
+                            agree(ja.d_states[i][j], jb.d_states[i][j], row),
+                            "dg{i}/dx{j} {what}: {} vs {}",
+                            ja.d_states[i][j],
+                            jb.d_states[i][j]
+                        );
+                    }
+                    let (mut ga, mut gb) = (vec![0.0; n], vec![0.0; n]);
+                    law.state_residuals(&input, &x, &mut ga);
+                    dual.state_residuals(&input, &x, &mut gb);
+                    assert!(agree(ga[i], gb[i], row * 1e-3), "g {what}");
+                }
+                let exact = dual.constant_partials(&input, &x).expect("dual numbers give them");
+                if let Some(hand) = law.constant_partials(&input, &x) {
+                    for j in 0..4 {
+                        let scale = exact.tension.iter().map(|v| v.abs()).sum::<f64>();
+                        assert!(
+                            agree(hand.tension[j], exact.tension[j], scale),
+                            "df/dc{j} {what}: {} vs {}",
+                            hand.tension[j],
+                            exact.tension[j]
+                        );
+                        for i in 0..n {
+                            let scale = exact.residuals[i].iter().map(|v| v.abs()).sum::<f64>();
+                            assert!(
+                                agree(hand.residuals[i][j], exact.residuals[i][j], scale),
+                                "dg{i}/dc{j} {what}"
+                            );
+                        }
+                    }
+                }
+                checked += 1;
+            }
+        }
+    }
+    // Every law shipped before thelen2003-passive hand-writes its partials.
+    assert_eq!(checked, 5 * 3 * 25);
+}
+
+/// Every law's constant partials (`[F0, L0, L_ts, α0]`, by dual numbers or hand-written)
+/// against central differences of its tension and residuals, the law rebuilt with each
+/// constant moved.
+#[test]
+fn constant_partials_match_central_differences() {
+    let mut checked = 0;
+    for entry in LAWS {
+        let defaults: Vec<f64> = entry.parameters.iter().map(|q| q.default).collect();
+        for p in muscles() {
+            let law = (entry.build)(&defaults, p);
+            let n = law.states().len();
+            for (input, x) in sample_points(law.as_ref(), &p) {
+                let Some(partials) = law.constant_partials(&input, &x) else {
+                    continue;
+                };
+                let what = format!("{} at {input:?} x {x:?}", law.kind());
+                for j in 0..4 {
+                    let at = |s: f64| {
+                        let mut q = p;
+                        let c = [
+                            &mut q.max_isometric_force_n,
+                            &mut q.optimal_fibre_length_m,
+                            &mut q.tendon_slack_length_m,
+                            &mut q.pennation_angle_rad,
+                        ]
+                        .into_iter()
+                        .nth(j)
+                        .expect("four constants");
+                        // α0 may be 0: an absolute step there.
+                        let h = 1e-7 * c.abs().max(1e-1);
+                        *c += s * h;
+                        let moved = (entry.build)(&defaults, q);
+                        let mut g = vec![0.0; n];
+                        moved.state_residuals(&input, &x, &mut g);
+                        (moved.evaluate(&input, &x).tension, g, h)
+                    };
+                    let ((fp, gp, h), (fm, gm, _)) = (at(1.0), at(-1.0));
+                    let fd = (fp - fm) / (2.0 * h);
+                    let d = partials.tension[j];
+                    assert!(
+                        close(fd, d, 1e-5, 1e-7 * p.max_isometric_force_n),
+                        "df/dc{j} {what}: {d} vs {fd}"
+                    );
+                    for i in 0..n {
+                        let fd = (gp[i] - gm[i]) / (2.0 * h);
+                        let d = partials.residuals[i][j];
+                        assert!(
+                            close(fd, d, 1e-5, 1e-7 * p.max_isometric_force_n),
+                            "dg{i}/dc{j} {what}: {d} vs {fd}"
+                        );
+                    }
+                }
+                checked += 1;
+            }
+        }
+    }
+    // zajac-passive, kelvin-voigt, elastic-tendon (hand-written) and thelen2003-passive (duals).
+    assert!(checked >= 4 * 3 * 25, "{checked}");
+}
+
+/// `thelen2003-passive`'s curve: Thelen 2003's published shape (zero at `l̃ = 1`, `F0` at
+/// `l̃ = 1 + ε0`, slope `k_PE/(ε0 (exp(k_PE) - 1))` just above 1), its integral against
+/// quadrature, and its partials (all by dual numbers) against central differences.
+#[test]
+fn thelen2003_passive_reproduces_the_published_curve() {
+    let c = Thelen2003PassiveParameters::default();
+    assert_eq!((c.passive_shape_factor, c.fibre_strain_at_f0), (4.0, 0.6));
+    assert_eq!(c.force(1.0), 0.0);
+    assert_eq!(c.force(0.5), 0.0, "a passive fibre does not push");
+    assert!((c.force(1.6f64) - 1.0).abs() < 1e-15, "{}", c.force(1.6f64));
+    let slope = c.force(num_dual::Dual64::new(1.0 + 1e-12, 1.0)).eps;
+    let expected = 4.0 / (0.6 * 4f64.exp_m1());
+    assert!((slope - expected).abs() < 1e-10, "{slope} vs {expected}");
+    assert!((expected - 0.1244).abs() < 1e-4);
+    for x in [1.05, 1.3, 1.6, 1.9] {
+        let q = reductio::quadrature::integrate(|s| c.force(s), 1.0, x, 16);
+        assert!(close(c.integral(x), q, 1e-12, 0.0), "{x}: {} vs {q}", c.integral(x));
+        let h = 1e-6;
+        let fd = (c.force(x + h) - c.force(x - h)) / (2.0 * h);
+        let dual = c.force(num_dual::Dual64::new(x, 1.0)).eps;
+        assert!(close(fd, dual, 1e-8, 0.0), "{x}: {dual} vs {fd}");
+    }
+    // The law: F0 f̃_PE(L_m/L0) cos α, its length and speed partials by dual numbers.
+    let entry = reductio::muscle::registry::find("thelen2003-passive").expect("registered");
+    assert!(entry.by_duals.is_none(), "written once, partials by dual numbers");
+    let p = muscles()[0];
+    let law = (entry.build)(&[4.0, 0.6], p);
+    let h0 = p.optimal_fibre_length_m * p.pennation_angle_rad.sin();
+    for r in [1.05, 1.2, 1.45] {
+        let w = ((r * p.optimal_fibre_length_m).powi(2) - h0 * h0).sqrt();
+        let input = MuscleInput::passive(p.tendon_slack_length_m + w, 0.02);
+        let out = law.evaluate(&input, &[]);
+        let cos_a = w / (r * p.optimal_fibre_length_m);
+        let f = p.max_isometric_force_n * c.force(r) * cos_a;
+        assert!(close(out.tension, f, 1e-13, 0.0), "{} vs {f}", out.tension);
+        assert!(close(out.fibre_length, r * p.optimal_fibre_length_m, 1e-14, 0.0));
+        let hl = 1e-7;
+        let t = |l: f64| law.tension(&MuscleInput::passive(l, 0.02), &[]);
+        let fd = (t(input.length + hl) - t(input.length - hl)) / (2.0 * hl);
+        assert!(close(out.d_tension_d_length, fd, 1e-6, 0.0), "{fd}");
+        assert_eq!(out.d_tension_d_speed, 0.0);
+        assert_eq!(law.tension(&input, &[]), out.tension);
+    }
+    // Slack: no tension, no energy.
+    let slack = MuscleInput::passive(0.9 * p.tendon_slack_length_m, 0.0);
+    assert_eq!(law.evaluate(&slack, &[]).tension, 0.0);
+    assert_eq!(law.elastic_energy(&slack, &[]), 0.0);
 }
 
 #[test]

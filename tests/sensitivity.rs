@@ -153,6 +153,43 @@ fn elastic_tendon_derivatives_match_central_differences() {
     assert_agrees(&table, &[sensitivity::FACTOR_STEP; 4]);
 }
 
+/// Every registered law without differential states (their constant partials hand-written or
+/// by dual numbers) on every muscle of the paper experiment: exact sensitivities against
+/// central differences.
+#[test]
+fn every_inverse_law_gives_exact_sensitivities() {
+    let mut tested = Vec::new();
+    for law in reductio::muscle::registry::LAWS {
+        let defaults: Vec<f64> = law.parameters.iter().map(|p| p.default).collect();
+        let probe = (law.build)(&defaults, paper().model.muscles[0].parameters);
+        if probe
+            .states()
+            .iter()
+            .any(|s| s.kind == reductio::muscle::StateKind::Differential)
+        {
+            continue;
+        }
+        let mut exp = paper();
+        for m in &mut exp.model.muscles {
+            m.law = reductio::config::model::ResolvedLaw {
+                law,
+                values: defaults.clone(),
+            };
+        }
+        let params: Vec<Parameter> = ["F0", "L0", "L_ts", "pennation"]
+            .iter()
+            .enumerate()
+            .map(|(j, l)| constant_group(&exp, j, l))
+            .collect();
+        let table = sensitivity::table(&exp, &params, false)
+            .unwrap_or_else(|e| panic!("{}: {e}", law.name));
+        assert!(table.peaks[1].value > 10.0, "{}: loaded", law.name);
+        assert_agrees(&table, &[sensitivity::FACTOR_STEP; 4]);
+        tested.push(law.name);
+    }
+    assert!(tested.contains(&"thelen2003-passive"), "{tested:?}");
+}
+
 /// Two muscles with equal tensions: the muscle peak ties. Along a direction that moves only one
 /// of them the one-sided derivatives differ (flagged, no number); along one that moves both
 /// equally the peak is differentiable.

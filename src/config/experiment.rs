@@ -747,25 +747,87 @@ pub fn load_experiment_for_calibration(path: &Path) -> Result<Experiment, InputE
     load_experiment_as(path, true)
 }
 
+/// The steps of [`load_experiment`] in order: read the file, the robot and the model, then
+/// resolve the path, the sampling, the checkpoints, the checks, the analysis and the
+/// calibration (the first error found is the one reported).
 fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, InputError> {
     let mut file: ExperimentFile = super::read_yaml(path)?;
     let c = Checker { file: path };
     if for_calibration {
-        if let Some(cal) = &file.calibration {
-            file.model = cal.base_model.clone();
-            if let Some(robot) = &cal.base_robot {
-                file.robot = robot.clone();
-            }
-        }
+        use_calibration_bases(&mut file);
     }
     check_name(&c, &file.name)?;
-    let robot_file = relative_to(path, &file.robot.value);
-    check_named_file(&c, "robot", &file.robot, "robot", &robot_file)?;
-    let model_file = relative_to(path, &file.model.value);
-    check_named_file(&c, "model", &file.model, "model", &model_file)?;
+    let (robot_file, model_file) = input_files(&c, path, &file)?;
     let robot = load_robot(&robot_file)?;
     let model = load_model(&model_file)?;
+    let path_plan = resolve_path(&c, &file)?;
+    let sample_rate_hz = resolve_sample_rate(&c, &file, &path_plan)?;
+    let checkpoints = resolve_checkpoints(&c, &file, &path_plan)?;
+    let checks = resolve_checks(&c, &file, &path_plan, &model, &checkpoints)?;
+    check_robot_kind(&c, &file, &robot)?;
+    let duration = path_plan.duration();
+    let forward = resolve_analysis(&c, path, &file, duration, &robot)?;
+    refuse_velocity_steps_with_prescribed_legs(&c, &file, &path_plan, forward.as_ref())?;
+    let calibration = match &file.calibration {
+        None => None,
+        Some(spec) => Some(resolve_calibration_section(
+            &c,
+            spec,
+            &checks,
+            forward.as_ref(),
+            [&robot_file, &model_file],
+        )?),
+    };
 
+    Ok(Experiment {
+        forward,
+        name: file.name.value,
+        description: file.description,
+        file: path.to_path_buf(),
+        robot_file,
+        model_file,
+        analysis: file.analysis,
+        gravity_m_s2: file.gravity_m_s2.value,
+        robot,
+        model,
+        path: path_plan,
+        sample_rate_hz,
+        checkpoints,
+        checks,
+        figures: file.outputs.figures,
+        stop_on: file.stop_on.map(|s| s.value).unwrap_or_default(),
+        calibration,
+    })
+}
+
+
+/// For `reductio calibrate`: the calibration's `base_model` (and `base_robot`, if given) take
+/// the place of the experiment's `model:` (and `robot:`) file.
+fn use_calibration_bases(file: &mut ExperimentFile) {
+    if let Some(cal) = &file.calibration {
+        file.model = cal.base_model.clone();
+        if let Some(robot) = &cal.base_robot {
+            file.robot = robot.clone();
+        }
+    }
+}
+
+/// The robot and model files, relative to the experiment file, checked to exist.
+fn input_files(
+    c: &Checker,
+    path: &Path,
+    file: &ExperimentFile,
+) -> Result<(PathBuf, PathBuf), InputError> {
+    let robot_file = relative_to(path, &file.robot.value);
+    check_named_file(c, "robot", &file.robot, "robot", &robot_file)?;
+    let model_file = relative_to(path, &file.model.value);
+    check_named_file(c, "model", &file.model, "model", &model_file)?;
+    Ok((robot_file, model_file))
+}
+
+/// The planned path: the start pose and pivot (mm, deg to SI), the gravity bounds, every action
+/// with its profile, the sequence, and the one-hour limit on its duration ([`MAX_DURATION_S`]).
+fn resolve_path(c: &Checker, file: &ExperimentFile) -> Result<PlannedPath, InputError> {
     let start = match &file.start_pose {
         Some(p) => Pose::from_fixed_xyz(
             c.bounded_vector(
@@ -797,8 +859,40 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         "m/s^2",
         1.0,
     )?;
+    let actions = resolve_actions(c, file)?;
+    let sequence = match &file.sequence {
+        None => Sequence::Cumulative,
+        Some(v) if v.value == Sequence::Independent && file.analysis == Analysis::Forward => {
+            return Err(c.error_at(
+                "sequence",
+                v,
+                "`independent` jumps back to the start pose at every action: inverse analysis only",
+            ))
+        }
+        Some(v) => v.value,
+    };
+    let path_plan = PlannedPath::with_sequence(start, pivot, actions, sequence);
+    let duration = path_plan.duration();
+    if !super::at_most(duration, MAX_DURATION_S) {
+        return Err(c.error_at(
+            "actions",
+            &file.actions,
+            format!(
+                "the path lasts {} s, more than the limit of {} s (raise the speeds or shorten \
+                 the actions)",
+                super::num(duration),
+                MAX_DURATION_S
+            ),
+        ));
+    }
+    Ok(path_plan)
+}
+
+/// Every action (translate, rotate, move) in SI units, each with its own profile or the
+/// file's default (trapezoidal, 0.5 s ramps).
+fn resolve_actions(c: &Checker, file: &ExperimentFile) -> Result<Vec<Action>, InputError> {
     let default_profile = match &file.profile {
-        Some(p) => resolve_profile(&c, "profile", p)?,
+        Some(p) => resolve_profile(c, "profile", p)?,
         None => Profile::Trapezoidal { accel_time_s: 0.5 },
     };
     if file.actions.value.is_empty() {
@@ -829,7 +923,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     MM,
                 )?,
                 profile: match &t.profile {
-                    Some(p) => resolve_profile(&c, &f("translate.profile"), p)?,
+                    Some(p) => resolve_profile(c, &f("translate.profile"), p)?,
                     None => default_profile,
                 },
             },
@@ -854,7 +948,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     1f64.to_radians(),
                 )?,
                 profile: match &r.profile {
-                    Some(p) => resolve_profile(&c, &f("rotate.profile"), p)?,
+                    Some(p) => resolve_profile(c, &f("rotate.profile"), p)?,
                     None => default_profile,
                 },
             },
@@ -885,7 +979,7 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
                     amount: 1.0,
                     speed: rate,
                     profile: match &m.profile {
-                        Some(p) => resolve_profile(&c, &f("move.profile"), p)?,
+                        Some(p) => resolve_profile(c, &f("move.profile"), p)?,
                         None => default_profile,
                     },
                 }
@@ -893,31 +987,16 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         };
         actions.push(action);
     }
-    let sequence = match &file.sequence {
-        None => Sequence::Cumulative,
-        Some(v) if v.value == Sequence::Independent && file.analysis == Analysis::Forward => {
-            return Err(c.error_at(
-                "sequence",
-                v,
-                "`independent` jumps back to the start pose at every action: inverse analysis only",
-            ))
-        }
-        Some(v) => v.value,
-    };
-    let path_plan = PlannedPath::with_sequence(start, pivot, actions, sequence);
+    Ok(actions)
+}
+
+/// The output sampling rate (Hz), bounded, and the [`MAX_SAMPLES`] limit it gives on the path.
+fn resolve_sample_rate(
+    c: &Checker,
+    file: &ExperimentFile,
+    path_plan: &PlannedPath,
+) -> Result<f64, InputError> {
     let duration = path_plan.duration();
-    if !super::at_most(duration, MAX_DURATION_S) {
-        return Err(c.error_at(
-            "actions",
-            &file.actions,
-            format!(
-                "the path lasts {} s, more than the limit of {} s (raise the speeds or shorten \
-                 the actions)",
-                super::num(duration),
-                MAX_DURATION_S
-            ),
-        ));
-    }
     let sample_rate_hz = c.bounded(
         "sample_rate_hz",
         &file.sample_rate_hz,
@@ -941,7 +1020,16 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             ),
         ));
     }
+    Ok(sample_rate_hz)
+}
 
+/// The checkpoints: an action (1-based in the file) and a progress into it (mm, deg or percent
+/// of a move), with the time it is reached; names unique.
+fn resolve_checkpoints(
+    c: &Checker,
+    file: &ExperimentFile,
+    path_plan: &PlannedPath,
+) -> Result<Vec<Checkpoint>, InputError> {
     let mut checkpoints: Vec<Checkpoint> = Vec::new();
     for (i, cp) in file.checkpoints.iter().enumerate() {
         let f = |key: &str| format!("checkpoints[{i}].{key}");
@@ -983,7 +1071,18 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             time_s,
         });
     }
+    Ok(checkpoints)
+}
 
+/// The checks, their checkpoints, muscles and actions resolved by name or number; check names
+/// unique (calibration targets and `summary.json` refer to them).
+fn resolve_checks(
+    c: &Checker,
+    file: &ExperimentFile,
+    path_plan: &PlannedPath,
+    model: &Model,
+    checkpoints: &[Checkpoint],
+) -> Result<Vec<Check>, InputError> {
     let find_checkpoint = |field: &str, name: &Spanned<String>| {
         checkpoints
             .iter()
@@ -1133,11 +1232,21 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
             }
         });
     }
+    Ok(checks)
+}
 
-    check_robot_kind(&c, &file, &robot)?;
+/// The analysis: `forward` needs a `forward:` section (resolved by [`resolve_forward`]),
+/// `inverse` refuses one.
+fn resolve_analysis(
+    c: &Checker,
+    path: &Path,
+    file: &ExperimentFile,
+    duration: f64,
+    robot: &Robot,
+) -> Result<Option<ForwardSettings>, InputError> {
     let forward = match (&file.analysis, &file.forward) {
         (Analysis::Forward, Some(spec)) => Some(resolve_forward(
-            &c,
+            c,
             path,
             spec,
             duration,
@@ -1154,98 +1263,86 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
         }
         (Analysis::Inverse, None) => None,
     };
-    refuse_velocity_steps_with_prescribed_legs(&c, &file, &path_plan, forward.as_ref())?;
-    let calibration = match &file.calibration {
-        None => None,
-        Some(spec) => {
-            let catalogue = CheckCatalogue {
-                checks: checks
-                    .iter()
-                    .map(|ch| match ch {
-                        Check::PeakLegForce { name, .. } | Check::PeakMuscleForce { name, .. } => {
-                            (name.as_str(), true)
-                        }
-                        Check::DominantMuscle { name, .. }
-                        | Check::GrowthOrder { name, .. }
-                        | Check::InverseConsistency { name, .. }
-                        | Check::MaxTrackingError { name, .. } => (name.as_str(), false),
-                    })
-                    .collect(),
-            };
-            let cal = resolve_calibration(&c, path, spec, &catalogue, load_model)?;
-            // The fitted model may replace the experiment's `model:` file (that is its purpose),
-            // never another input.
-            // Likewise the fitted robot may replace the experiment's `robot:` file only.
-            let mut inputs: Vec<&Path> = vec![path, &cal.base_model_file];
-            if let Some(ForwardSettings {
-                drive: ResolvedDrive::LegForces { csv, .. },
-                ..
-            }) = &forward
-            {
-                inputs.push(csv);
-            }
-            let mut model_inputs = inputs.clone();
-            model_inputs.push(&robot_file);
-            if let Some(rc) = &cal.robot {
-                model_inputs.push(&rc.base_robot_file);
-            }
-            if let Some(input) = model_inputs
-                .iter()
-                .find(|i| crate::files::same_file(&cal.writes, i))
-            {
-                return Err(c.error_at(
-                    "calibration.writes",
-                    &spec.writes,
-                    format!(
-                        "{} is an input of this experiment ({}); the fitted model must go to \
-                         another file",
-                        cal.writes.display(),
-                        input.display()
-                    ),
-                ));
-            }
-            if let (Some(rc), Some(writes)) = (&cal.robot, &spec.writes_robot) {
-                let mut robot_inputs = inputs;
-                robot_inputs.push(&model_file);
-                if let Some(input) = robot_inputs
-                    .iter()
-                    .find(|i| crate::files::same_file(&rc.writes, i))
-                {
-                    return Err(c.error_at(
-                        "calibration.writes_robot",
-                        writes,
-                        format!(
-                            "{} is an input of this experiment ({}); the fitted robot must go to \
-                             another file",
-                            rc.writes.display(),
-                            input.display()
-                        ),
-                    ));
-                }
-            }
-            Some(cal)
-        }
-    };
+    Ok(forward)
+}
 
-    Ok(Experiment {
-        forward,
-        name: file.name.value,
-        description: file.description,
-        file: path.to_path_buf(),
-        robot_file,
-        model_file,
-        analysis: file.analysis,
-        gravity_m_s2: file.gravity_m_s2.value,
-        robot,
-        model,
-        path: path_plan,
-        sample_rate_hz,
-        checkpoints,
-        checks,
-        figures: file.outputs.figures,
-        stop_on: file.stop_on.map(|s| s.value).unwrap_or_default(),
-        calibration,
-    })
+/// The calibration section, its targets among the value checks; the fitted model (robot) may
+/// replace the experiment's model (robot) file only, never another input (`inputs`: the robot
+/// and model files).
+fn resolve_calibration_section(
+    c: &Checker,
+    spec: &CalibrationSpec,
+    checks: &[Check],
+    forward: Option<&ForwardSettings>,
+    [robot_file, model_file]: [&Path; 2],
+) -> Result<Calibration, InputError> {
+    let path = c.file;
+    let catalogue = CheckCatalogue {
+        checks: checks
+            .iter()
+            .map(|ch| match ch {
+                Check::PeakLegForce { name, .. } | Check::PeakMuscleForce { name, .. } => {
+                    (name.as_str(), true)
+                }
+                Check::DominantMuscle { name, .. }
+                | Check::GrowthOrder { name, .. }
+                | Check::InverseConsistency { name, .. }
+                | Check::MaxTrackingError { name, .. } => (name.as_str(), false),
+            })
+            .collect(),
+    };
+    let cal = resolve_calibration(c, path, spec, &catalogue, load_model)?;
+    // The fitted model may replace the experiment's `model:` file (that is its purpose),
+    // never another input.
+    // Likewise the fitted robot may replace the experiment's `robot:` file only.
+    let mut inputs: Vec<&Path> = vec![path, &cal.base_model_file];
+    if let Some(ForwardSettings {
+        drive: ResolvedDrive::LegForces { csv, .. },
+        ..
+    }) = &forward
+    {
+        inputs.push(csv);
+    }
+    let mut model_inputs = inputs.clone();
+    model_inputs.push(&robot_file);
+    if let Some(rc) = &cal.robot {
+        model_inputs.push(&rc.base_robot_file);
+    }
+    if let Some(input) = model_inputs
+        .iter()
+        .find(|i| crate::files::same_file(&cal.writes, i))
+    {
+        return Err(c.error_at(
+            "calibration.writes",
+            &spec.writes,
+            format!(
+                "{} is an input of this experiment ({}); the fitted model must go to \
+                 another file",
+                cal.writes.display(),
+                input.display()
+            ),
+        ));
+    }
+    if let (Some(rc), Some(writes)) = (&cal.robot, &spec.writes_robot) {
+        let mut robot_inputs = inputs;
+        robot_inputs.push(&model_file);
+        if let Some(input) = robot_inputs
+            .iter()
+            .find(|i| crate::files::same_file(&rc.writes, i))
+        {
+            return Err(c.error_at(
+                "calibration.writes_robot",
+                writes,
+                format!(
+                    "{} is an input of this experiment ({}); the fitted robot must go to \
+                     another file",
+                    rc.writes.display(),
+                    input.display()
+                ),
+            ));
+        }
+    }
+    Ok(cal)
 }
 
 /// Refuses prescribed legs on a path with a velocity step (an action with the constant

@@ -4,6 +4,7 @@
 //! domain each curve says how it is extended. [`Curve::integral`] is `∫ value` from the curve's
 //! reference point [`Curve::integral_origin`] (where its energy is zero) to the argument.
 
+use super::generic::LawScalar;
 use crate::quadrature::integrate;
 
 /// A normalised curve with its derivative and integral.
@@ -18,6 +19,12 @@ pub trait Curve {
     fn integral_origin(&self) -> f64;
     /// `∫_{origin}^{x} value(s) ds`.
     fn integral(&self, x: f64) -> f64;
+    /// [`value`](Self::value)'s formula in any [`LawScalar`]: with a dual number its `ε` part is
+    /// the derivative by automatic differentiation, independent of the hand-written
+    /// [`derivative`](Self::derivative) (branches taken on the real part; tested equal).
+    fn value_in<D: LawScalar>(&self, x: D) -> D
+    where
+        Self: Sized;
 }
 
 /// Zajac's passive fibre force (Li et al. 2015, Eq. 2, after Zajac 1989), normalised:
@@ -55,6 +62,13 @@ impl Curve for ZajacPassiveCurve {
         let d9 = d.powi(9);
         let d10 = d9 * d;
         1.3 * d9 / (1.0 + 0.01 * d10 * d10)
+    }
+    fn value_in<D: LawScalar>(&self, x: D) -> D {
+        let d = x - ZAJAC_CLAMP;
+        if d.re() <= 0.0 {
+            return D::zero();
+        }
+        (d.powi(10) * 0.1).atan() * 1.3
     }
     fn integral_origin(&self) -> f64 {
         ZAJAC_CLAMP
@@ -127,6 +141,16 @@ impl Curve for Thelen2003TendonCurve {
             self.linear_slope()
         }
     }
+    fn value_in<D: LawScalar>(&self, x: D) -> D {
+        let et = self.toe_strain();
+        if x.re() <= 0.0 {
+            D::zero()
+        } else if x.re() <= et {
+            (x * Self::K_TOE / et).exp_m1() * Self::F_TOE / Self::K_TOE.exp_m1()
+        } else {
+            (x - et) * self.linear_slope() + Self::F_TOE
+        }
+    }
     fn integral_origin(&self) -> f64 {
         0.0
     }
@@ -190,6 +214,14 @@ impl Curve for Thelen2003ActiveForceLength {
         let d = x - 1.0;
         -2.0 * d / self.width * (-d * d / self.width).exp() / (1.0 - floor)
     }
+    fn value_in<D: LawScalar>(&self, x: D) -> D {
+        if x.re() <= 0.0 || x.re() >= 2.0 {
+            return D::zero();
+        }
+        let floor = (-1.0 / self.width).exp();
+        let d = x - 1.0;
+        ((-d * d / self.width).exp() - floor) / (1.0 - floor)
+    }
     fn integral_origin(&self) -> f64 {
         0.0
     }
@@ -238,6 +270,9 @@ impl Curve for DeGroote2016ForceVelocity {
     fn derivative(&self, x: f64) -> f64 {
         let u = Self::D2 * x + Self::D3;
         Self::D1 * Self::D2 / (u * u + 1.0).sqrt()
+    }
+    fn value_in<D: LawScalar>(&self, x: D) -> D {
+        (x * Self::D2 + Self::D3).asinh() * Self::D1 + Self::D4
     }
     fn integral_origin(&self) -> f64 {
         0.0

@@ -34,6 +34,7 @@
 
 use super::curves::{Curve, Thelen2003TendonCurve, ZajacPassiveCurve, ZAJAC_CLAMP};
 use super::equilibrium::find_root;
+use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::zajac::passive_energy;
 use super::{
@@ -64,14 +65,8 @@ pub const LAW: LawEntry = LawEntry {
     parameters: &[TENDON_STRAIN],
     takes_excitation: false,
     elastic_tendon: true,
-    build: |v, params| {
-        Box::new(ElasticTendon::new(
-            params,
-            ElasticTendonParameters {
-                tendon_strain_at_f0: v[0],
-            },
-        ))
-    },
+    build: |v, params| Box::new(ElasticTendon::from_values(v, params)),
+    by_duals: Some(|v, params| Box::new(ByDuals(ElasticTendon::from_values(v, params)))),
 };
 
 /// The fibre state of both elastic-tendon laws.
@@ -211,6 +206,36 @@ impl SeriesFibre {
         (f0 * tendon, f0 * (shape * cos_a + reg))
     }
 
+    /// Tendon force `f_t`, fibre force `F_f` (N) and fibre length `L_m` (m) at `(L_mt, w)` in any
+    /// [`LawScalar`], the constants too: the formulas of [`at`](Self::at) with the curves'
+    /// [`Curve::value_in`] (no hand-written derivative), for [`ByDuals`].
+    pub fn forces_generic<D: LawScalar>(&self, c: &Constants<D>, length: D, w: D) -> (D, D, D) {
+        let (f0, l0, lts) = (
+            c.max_isometric_force_n,
+            c.optimal_fibre_length_m,
+            c.tendon_slack_length_m,
+        );
+        let tendon = self.tendon.value_in((length - w - lts) / lts);
+        let h = c.thickness();
+        let lm = (w * w + h * h).sqrt();
+        let cos_a = if lm.re() > 0.0 { w / lm } else { D::zero() };
+        let lc = l0 * ZAJAC_CLAMP;
+        let wc2 = lc * lc - h * h;
+        let wc = if wc2.re() > 0.0 {
+            wc2.sqrt()
+        } else {
+            D::zero()
+        };
+        let below = w - wc;
+        let reg = if below.re() < 0.0 {
+            below * SLACK_STIFFNESS / l0
+        } else {
+            D::zero()
+        };
+        let fibre = f0 * (ZajacPassiveCurve.value_in(lm / l0) * cos_a + reg);
+        (f0 * tendon, fibre, lm)
+    }
+
     /// `∂f_t/∂c` and `∂g/∂c` (`g = f_t - F_f`) at `(length, w)`, by one dual evaluation per
     /// constant.
     pub fn constant_partials(&self, length: f64, w: f64) -> ConstantPartials {
@@ -282,6 +307,16 @@ impl ElasticTendon {
             },
         }
     }
+
+    /// The law for the registry's checked values (`[ε0]`).
+    fn from_values(v: &[f64], params: MuscleParameters) -> Self {
+        Self::new(
+            params,
+            ElasticTendonParameters {
+                tendon_strain_at_f0: v[0],
+            },
+        )
+    }
 }
 
 impl MuscleLaw for ElasticTendon {
@@ -323,5 +358,55 @@ impl MuscleLaw for ElasticTendon {
 
     fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
         self.series.energy(input.length, states[0])
+    }
+}
+
+/// The formulas of [`ElasticTendon`] once, for [`ByDuals`] (the reference of its hand-written
+/// partials).
+impl super::generic::GenericLaw for ElasticTendon {
+    fn kind(&self) -> &'static str {
+        LAW.name
+    }
+
+    fn parameters(&self) -> &MuscleParameters {
+        &self.series.params
+    }
+
+    fn states(&self) -> &[StateInfo] {
+        &[FIBRE_STATE]
+    }
+
+    /// `f_mt = f_t(L_mt - w)`.
+    fn tension<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        input: &Input<D>,
+        states: &[D],
+    ) -> Tension<D> {
+        let (tendon, _, lm) = self.series.forces_generic(c, input.length, states[0]);
+        Tension {
+            tension: tendon,
+            fibre_length: lm,
+        }
+    }
+
+    /// `g = f_t(L_mt - w) - F_f(w)` (N).
+    fn state_residuals<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        input: &Input<D>,
+        states: &[D],
+        out: &mut [D],
+    ) {
+        let (tendon, fibre, _) = self.series.forces_generic(c, input.length, states[0]);
+        out[0] = tendon - fibre;
+    }
+
+    fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
+        MuscleLaw::initial_states(self, input)
+    }
+
+    fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::elastic_energy(self, input, states)
     }
 }

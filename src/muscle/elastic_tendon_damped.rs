@@ -25,6 +25,7 @@
 
 use super::curves::Thelen2003TendonCurve;
 use super::elastic_tendon::{SeriesFibre, FIBRE_STATE, TENDON_STRAIN};
+use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::{
     LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo, StateInfo,
@@ -60,16 +61,8 @@ pub const LAW: LawEntry = LawEntry {
     parameters: &[TENDON_STRAIN, DAMPING, MAX_VELOCITY],
     takes_excitation: false,
     elastic_tendon: true,
-    build: |v, params| {
-        Box::new(ElasticTendonDamped::new(
-            params,
-            ElasticTendonDampedParameters {
-                tendon_strain_at_f0: v[0],
-                fibre_damping: v[1],
-                max_contraction_velocity_l0_per_s: v[2],
-            },
-        ))
-    },
+    build: |v, params| Box::new(ElasticTendonDamped::from_values(v, params)),
+    by_duals: Some(|v, params| Box::new(ByDuals(ElasticTendonDamped::from_values(v, params)))),
 };
 
 const DIFFERENTIAL_FIBRE: StateInfo = StateInfo {
@@ -107,6 +100,8 @@ pub struct ElasticTendonDamped {
     pub series: SeriesFibre,
     /// Damping coefficient `c = β F0 / (v_max L0)` (N s/m).
     pub damping_n_s_per_m: f64,
+    /// The law parameters `c` is made of.
+    pub law: ElasticTendonDampedParameters,
 }
 
 impl ElasticTendonDamped {
@@ -122,7 +117,20 @@ impl ElasticTendonDamped {
                 },
             },
             damping_n_s_per_m,
+            law,
         }
+    }
+
+    /// The law for the registry's checked values (`[ε0, β, v_max]`).
+    fn from_values(v: &[f64], params: MuscleParameters) -> Self {
+        Self::new(
+            params,
+            ElasticTendonDampedParameters {
+                tendon_strain_at_f0: v[0],
+                fibre_damping: v[1],
+                max_contraction_velocity_l0_per_s: v[2],
+            },
+        )
     }
 
     /// `dw/dt` (m/s) at `(L_mt, w)`.
@@ -171,5 +179,62 @@ impl MuscleLaw for ElasticTendonDamped {
     fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {
         let v = self.fibre_speed(input.length, states[0]);
         self.damping_n_s_per_m * v * v
+    }
+}
+
+/// The formulas of [`ElasticTendonDamped`] once, for [`ByDuals`] (the reference of its
+/// hand-written partials; its constant partials too, which the hand-written law does not give:
+/// `c` depends on `F0` and `L0`).
+impl super::generic::GenericLaw for ElasticTendonDamped {
+    fn kind(&self) -> &'static str {
+        LAW.name
+    }
+
+    fn parameters(&self) -> &MuscleParameters {
+        &self.series.params
+    }
+
+    fn states(&self) -> &[StateInfo] {
+        &[DIFFERENTIAL_FIBRE]
+    }
+
+    /// `f_mt = f_t(L_mt - w)`.
+    fn tension<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        input: &Input<D>,
+        states: &[D],
+    ) -> Tension<D> {
+        let (tendon, _, lm) = self.series.forces_generic(c, input.length, states[0]);
+        Tension {
+            tension: tendon,
+            fibre_length: lm,
+        }
+    }
+
+    /// `g = (f_t(L_mt - w) - F_f(w)) / c`, `c = β F0 / (v_max L0)` (m/s).
+    fn state_residuals<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        input: &Input<D>,
+        states: &[D],
+        out: &mut [D],
+    ) {
+        let (tendon, fibre, _) = self.series.forces_generic(c, input.length, states[0]);
+        let damping = c.max_isometric_force_n * self.law.fibre_damping
+            / (c.optimal_fibre_length_m * self.law.max_contraction_velocity_l0_per_s);
+        out[0] = (tendon - fibre) / damping;
+    }
+
+    fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
+        MuscleLaw::initial_states(self, input)
+    }
+
+    fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::elastic_energy(self, input, states)
+    }
+
+    fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::dissipated_power(self, input, states)
     }
 }

@@ -18,8 +18,9 @@
 //! still >= 0). The Kelvin-Voigt element is the classic viscoelastic solid (Fung 1993,
 //! *Biomechanics*, ch. 7); the passive spring is Zajac's (Zajac 1989). No states.
 
+use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
-use super::zajac::{tension_in, ZajacPassive};
+use super::zajac::{tension_in, zajac_tension_in, ZajacPassive};
 use super::{
     seeded_constants, ConstantPartials, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
     ParameterInfo, PerState,
@@ -43,14 +44,8 @@ pub const LAW: LawEntry = LawEntry {
     parameters: &[DAMPING],
     takes_excitation: false,
     elastic_tendon: false,
-    build: |v, params| {
-        Box::new(ZajacKelvinVoigt::new(
-            params,
-            KelvinVoigtParameters {
-                damping_n_s_per_m: v[0],
-            },
-        ))
-    },
+    build: |v, params| Box::new(ZajacKelvinVoigt::from_values(v, params)),
+    by_duals: Some(|v, params| Box::new(ByDuals(ZajacKelvinVoigt::from_values(v, params)))),
 };
 
 /// Parameters of [`ZajacKelvinVoigt`].
@@ -84,6 +79,16 @@ impl ZajacKelvinVoigt {
             spring: ZajacPassive { params },
             law,
         }
+    }
+
+    /// The law for the registry's checked values (`[c]`).
+    fn from_values(v: &[f64], params: MuscleParameters) -> Self {
+        Self::new(
+            params,
+            KelvinVoigtParameters {
+                damping_n_s_per_m: v[0],
+            },
+        )
     }
 }
 
@@ -142,5 +147,40 @@ impl MuscleLaw for ZajacKelvinVoigt {
     fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {
         let spring = self.spring.tension_and_slope(input.length).0;
         (self.evaluate(input, states).tension - spring) * input.speed
+    }
+}
+
+/// The formulas of [`ZajacKelvinVoigt`] once, for [`ByDuals`] (the reference of its
+/// hand-written partials).
+impl super::generic::GenericLaw for ZajacKelvinVoigt {
+    fn kind(&self) -> &'static str {
+        LAW.name
+    }
+
+    fn parameters(&self) -> &MuscleParameters {
+        &self.spring.params
+    }
+
+    /// `max(0, f_zajac + c cos²α dL_mt/dt)` while taut, else 0.
+    fn tension<D: LawScalar>(&self, c: &Constants<D>, input: &Input<D>, _: &[D]) -> Tension<D> {
+        let spring = zajac_tension_in(c, input.length);
+        let w = input.length - c.tendon_slack_length_m;
+        if w.re() <= 0.0 {
+            return spring;
+        }
+        let cos_a = w / spring.fibre_length;
+        let raw = spring.tension + cos_a * cos_a * input.speed * self.law.damping_n_s_per_m;
+        Tension {
+            tension: if raw.re() > 0.0 { raw } else { D::zero() },
+            fibre_length: spring.fibre_length,
+        }
+    }
+
+    fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::elastic_energy(self, input, states)
+    }
+
+    fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::dissipated_power(self, input, states)
     }
 }

@@ -1,5 +1,6 @@
 //! Muscle laws: musculotendon length, speed, the law's own states and an excitation in; tension,
-//! state residuals, energies and exact partial derivatives out. No geometry here.
+//! state residuals, energies and exact partial derivatives out (from dual numbers unless the law
+//! writes them by hand, see [`generic`]). No geometry here.
 //!
 //! A law sees only the musculotendon length `L_mt` (m), its lengthening speed `dL_mt/dt` (m/s),
 //! an excitation `e` in [0, 1] (dimensionless; the model code evaluates excitation time series,
@@ -27,6 +28,9 @@
 //! - [`elastic_tendon`]: `elastic-tendon`, Thelen 2003 tendon in series, algebraic fibre state.
 //! - [`elastic_tendon_damped`]: `elastic-tendon-damped`, Millard 2012 damped equilibrium style.
 //! - [`thelen2003`]: `thelen2003-active`, active Hill law with activation dynamics.
+//! - [`thelen2003_passive`]: `thelen2003-passive`, Thelen 2003's passive fibre, rigid tendon,
+//!   written once generic over the scalar.
+//! - [`generic`]: laws written once over any scalar, their partials by dual numbers.
 //! - [`excitation`]: constant or piecewise-linear excitation.
 //! - [`equilibrium`]: the bracketing root finder behind [`MuscleLaw::initial_states`].
 
@@ -35,9 +39,11 @@ pub mod elastic_tendon;
 pub mod elastic_tendon_damped;
 pub mod equilibrium;
 pub mod excitation;
+pub mod generic;
 pub mod kelvin_voigt;
 pub mod registry;
 pub mod thelen2003;
+pub mod thelen2003_passive;
 pub mod zajac;
 
 use std::fmt::Debug;

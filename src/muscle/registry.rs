@@ -4,17 +4,21 @@
 //! [`LawEntry`]: its YAML name, a one-line description, its parameters (each a
 //! [`ParameterInfo`] with key, unit, default and bounds), whether it needs an elastic tendon
 //! (`tendon_slack_length_mm > 0`) or takes an excitation, and a constructor from the checked
-//! parameter values. The model loader ([`crate::config::model`]) reads, checks, writes back and
-//! builds every law through its entry alone, so adding a law is its file plus one line in
-//! [`LAWS`] (and `pub mod` in [`crate::muscle`]).
+//! parameter values. A law written once as a [`super::generic::GenericLaw`] gets every partial
+//! derivative from dual numbers ([`super::generic::ByDuals`]); a law that hand-writes them also
+//! names its dual-number form ([`LawEntry::by_duals`]), and a test holds the two to round-off.
+//! The model loader ([`crate::config::model`]) reads, checks, writes back and builds every law
+//! through its entry alone, so adding a law is its file plus one line in [`LAWS`] (and `pub mod`
+//! in [`crate::muscle`]).
 //!
-//! | YAML | law | parameters (unit, default, bounds) |
-//! |---|---|---|
-//! | `zajac-passive` | [`super::zajac::ZajacPassive`] | none |
-//! | `kelvin-voigt` | [`super::kelvin_voigt::ZajacKelvinVoigt`] | `damping_n_s_per_m` (N s/m, 100, [0, 1e5]) |
-//! | `elastic-tendon` | [`super::elastic_tendon::ElasticTendon`] | `tendon_strain_at_f0` (1, 0.04, (0, 0.2]) |
-//! | `elastic-tendon-damped` | [`super::elastic_tendon_damped::ElasticTendonDamped`] | `tendon_strain_at_f0`; `fibre_damping` (1, 0.1, (0, 10]); `max_contraction_velocity_l0_per_s` (L0/s, 10, (0, 100]) |
-//! | `thelen2003-active` | [`super::thelen2003::Thelen2003Active`] | `excitation` (1, 0, [0, 1]: a number or a list of `[t_s, e]` points, piecewise linear); `activation_time_constant_s` (s, 0.010, (0, 1]); `deactivation_time_constant_s` (s, 0.040, (0, 1]); `max_contraction_velocity_l0_per_s` (L0/s, 10, (0, 100]) |
+//! | YAML | law | parameters (unit, default, bounds) | partials |
+//! |---|---|---|---|
+//! | `zajac-passive` | [`super::zajac::ZajacPassive`] | none | hand-written, checked against dual numbers |
+//! | `kelvin-voigt` | [`super::kelvin_voigt::ZajacKelvinVoigt`] | `damping_n_s_per_m` (N s/m, 100, [0, 1e5]) | hand-written, checked against dual numbers |
+//! | `elastic-tendon` | [`super::elastic_tendon::ElasticTendon`] | `tendon_strain_at_f0` (1, 0.04, (0, 0.2]) | hand-written, checked against dual numbers |
+//! | `elastic-tendon-damped` | [`super::elastic_tendon_damped::ElasticTendonDamped`] | `tendon_strain_at_f0`; `fibre_damping` (1, 0.1, (0, 10]); `max_contraction_velocity_l0_per_s` (L0/s, 10, (0, 100]) | hand-written, checked against dual numbers |
+//! | `thelen2003-active` | [`super::thelen2003::Thelen2003Active`] | `excitation` (1, 0, [0, 1]: a number or a list of `[t_s, e]` points, piecewise linear); `activation_time_constant_s` (s, 0.010, (0, 1]); `deactivation_time_constant_s` (s, 0.040, (0, 1]); `max_contraction_velocity_l0_per_s` (L0/s, 10, (0, 100]) | hand-written, checked against dual numbers |
+//! | `thelen2003-passive` | [`super::thelen2003_passive::Thelen2003Passive`] | `passive_shape_factor` (1, 4, [1, 10]); `fibre_strain_at_f0` (1, 0.6, [0.1, 1]) | dual numbers |
 //!
 //! The table is documentation; [`LAWS`] is the truth (a test checks that the two agree).
 
@@ -38,6 +42,11 @@ pub struct LawEntry {
     /// The law for a muscle's constants and checked parameter values (one per
     /// [`parameters`](Self::parameters) entry, in their unit).
     pub build: fn(&[f64], MuscleParameters) -> Box<dyn MuscleLaw>,
+    /// When [`build`](Self::build)'s law hand-writes its partial derivatives: the same law with
+    /// every partial by dual numbers ([`super::generic::ByDuals`] of its
+    /// [`super::generic::GenericLaw`] form), the reference a test holds the hand-written ones to.
+    /// `None` when `build` already gives the [`super::generic::ByDuals`] form.
+    pub by_duals: Option<fn(&[f64], MuscleParameters) -> Box<dyn MuscleLaw>>,
 }
 
 /// Every law, one line each.
@@ -47,6 +56,7 @@ pub const LAWS: &[&LawEntry] = &[
     &super::elastic_tendon::LAW,
     &super::elastic_tendon_damped::LAW,
     &super::thelen2003::LAW,
+    &super::thelen2003_passive::LAW,
 ];
 
 /// The law named `name`, if registered.
@@ -98,6 +108,12 @@ mod tests {
                     p.key
                 );
             }
+            let partials = if entry.by_duals.is_some() {
+                "| hand-written, checked against dual numbers |"
+            } else {
+                "| dual numbers |"
+            };
+            assert!(row.ends_with(partials), "{}: partials column", entry.name);
         }
     }
 }

@@ -33,8 +33,9 @@
 use super::curves::{
     Curve, DeGroote2016ForceVelocity, Thelen2003ActiveForceLength, ZajacPassiveCurve,
 };
+use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
-use super::zajac::ZajacPassive;
+use super::zajac::{rigid_tendon_fibre_in, ZajacPassive};
 use super::{
     check_input, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo,
     StateInfo, StateJacobian, StateKind,
@@ -80,16 +81,8 @@ pub const LAW: LawEntry = LawEntry {
     parameters: &[ACTIVATION_TIME, DEACTIVATION_TIME, MAX_VELOCITY],
     takes_excitation: true,
     elastic_tendon: false,
-    build: |v, params| {
-        Box::new(Thelen2003Active::new(
-            params,
-            Thelen2003Parameters {
-                activation_time_constant_s: v[0],
-                deactivation_time_constant_s: v[1],
-                max_contraction_velocity_l0_per_s: v[2],
-            },
-        ))
-    },
+    build: |v, params| Box::new(Thelen2003Active::from_values(v, params)),
+    by_duals: Some(|v, params| Box::new(ByDuals(Thelen2003Active::from_values(v, params)))),
 };
 
 const ACTIVATION: StateInfo = StateInfo {
@@ -135,6 +128,18 @@ impl Thelen2003Active {
             passive: ZajacPassive { params },
             law,
         }
+    }
+
+    /// The law for the registry's checked values (`[τ_act, τ_deact, v_max]`).
+    fn from_values(v: &[f64], params: MuscleParameters) -> Self {
+        Self::new(
+            params,
+            Thelen2003Parameters {
+                activation_time_constant_s: v[0],
+                deactivation_time_constant_s: v[1],
+                max_contraction_velocity_l0_per_s: v[2],
+            },
+        )
     }
 }
 
@@ -228,5 +233,79 @@ impl MuscleLaw for Thelen2003Active {
     fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {
         let passive = self.passive.tension_and_slope(input.length).0;
         (self.evaluate(input, states).tension - passive) * input.speed
+    }
+}
+
+/// The formulas of [`Thelen2003Active`] once, for [`ByDuals`] (the reference of its
+/// hand-written partials; its constant partials too, which the hand-written law does not give).
+impl super::generic::GenericLaw for Thelen2003Active {
+    fn kind(&self) -> &'static str {
+        LAW.name
+    }
+
+    fn parameters(&self) -> &MuscleParameters {
+        &self.passive.params
+    }
+
+    fn states(&self) -> &[StateInfo] {
+        &[ACTIVATION]
+    }
+
+    /// `max(0, F0 (a f̃_L(l̃) f̃_V(ṽ) + f̃_pe(l̃)) cos α)` while taut, else 0.
+    fn tension<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        input: &Input<D>,
+        states: &[D],
+    ) -> Tension<D> {
+        let Some((lm, cos_a)) = rigid_tendon_fibre_in(c, input.length) else {
+            return Tension {
+                tension: D::zero(),
+                fibre_length: c.thickness(),
+            };
+        };
+        let l0 = c.optimal_fibre_length_m;
+        let vscale = l0 * self.law.max_contraction_velocity_l0_per_s;
+        let x = lm / l0;
+        let v = cos_a * input.speed / vscale;
+        let shape = states[0]
+            * Thelen2003ActiveForceLength::default().value_in(x)
+            * DeGroote2016ForceVelocity.value_in(v)
+            + ZajacPassiveCurve.value_in(x);
+        let raw = c.max_isometric_force_n * shape * cos_a;
+        Tension {
+            tension: if raw.re() > 0.0 { raw } else { D::zero() },
+            fibre_length: lm,
+        }
+    }
+
+    /// `g = (e - a)/τ(a, e)` (1/s).
+    fn state_residuals<D: LawScalar>(
+        &self,
+        _: &Constants<D>,
+        input: &Input<D>,
+        states: &[D],
+        out: &mut [D],
+    ) {
+        let a = states[0];
+        let k = a * 1.5 + 0.5;
+        let e_minus_a = -(a - input.excitation);
+        out[0] = if input.excitation > a.re() {
+            e_minus_a / (k * self.law.activation_time_constant_s)
+        } else {
+            e_minus_a * k / self.law.deactivation_time_constant_s
+        };
+    }
+
+    fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
+        MuscleLaw::initial_states(self, input)
+    }
+
+    fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::elastic_energy(self, input, states)
+    }
+
+    fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::dissipated_power(self, input, states)
     }
 }

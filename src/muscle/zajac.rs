@@ -20,6 +20,7 @@
 //! states. Parameters: none beyond [`MuscleParameters`].
 
 use super::curves::{Curve, ZajacPassiveCurve, ZAJAC_CLAMP};
+use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::{
     seeded_constants, ConstantPartials, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
@@ -39,6 +40,7 @@ pub const LAW: LawEntry = LawEntry {
     takes_excitation: false,
     elastic_tendon: false,
     build: |_, params| Box::new(ZajacPassive { params }),
+    by_duals: Some(|_, params| Box::new(ByDuals(ZajacPassive { params }))),
 };
 
 /// Fibre kinematics of a rigid tendon with constant-thickness pennation at one `L_mt`.
@@ -79,6 +81,39 @@ impl RigidTendonFibre {
             d_cos_pennation: h * h / (lm * lm * lm),
             taut: true,
         }
+    }
+}
+
+/// [`RigidTendonFibre`]'s length and `cos α` in any [`LawScalar`] (the constants too), for the
+/// generic laws: `Some((L_m, cos α))` while taut (`L_mt > L_ts`, decided on the real part),
+/// `None` when slack (then `L_m = h`).
+///
+/// ```text
+///   w = L_mt - L_ts,  h = L0 sin α0,  L_m = sqrt(w² + h²),  cos α = w / L_m     (Eq. 1)
+/// ```
+pub fn rigid_tendon_fibre_in<D: LawScalar>(c: &Constants<D>, length: D) -> Option<(D, D)> {
+    let w = length - c.tendon_slack_length_m;
+    if w.re() <= 0.0 {
+        return None;
+    }
+    let h = c.thickness();
+    let lm = (w * w + h * h).sqrt();
+    Some((lm, w / lm))
+}
+
+/// Eq. 2 in any [`LawScalar`]: `F0 f̃_pe(L_m/L0) cos α` while taut, else 0, with the fibre.
+pub fn zajac_tension_in<D: LawScalar>(c: &Constants<D>, length: D) -> Tension<D> {
+    match rigid_tendon_fibre_in(c, length) {
+        Some((lm, cos_a)) => Tension {
+            tension: c.max_isometric_force_n
+                * ZajacPassiveCurve.value_in(lm / c.optimal_fibre_length_m)
+                * cos_a,
+            fibre_length: lm,
+        },
+        None => Tension {
+            tension: D::zero(),
+            fibre_length: c.thickness(),
+        },
     }
 }
 
@@ -203,5 +238,25 @@ impl MuscleLaw for ZajacPassive {
             return 0.0;
         }
         passive_energy(&self.params, fibre.length)
+    }
+}
+
+/// The formulas of [`ZajacPassive`] once, for [`ByDuals`] (the reference of its hand-written
+/// partials).
+impl super::generic::GenericLaw for ZajacPassive {
+    fn kind(&self) -> &'static str {
+        LAW.name
+    }
+
+    fn parameters(&self) -> &MuscleParameters {
+        &self.params
+    }
+
+    fn tension<D: LawScalar>(&self, c: &Constants<D>, input: &Input<D>, _: &[D]) -> Tension<D> {
+        zajac_tension_in(c, input.length)
+    }
+
+    fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
+        MuscleLaw::elastic_energy(self, input, states)
     }
 }
