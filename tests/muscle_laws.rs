@@ -291,7 +291,10 @@ fn hand_written_partials_agree_with_dual_numbers() {
                 for (da, db) in a.d_tension_d_states.iter().zip(&b.d_tension_d_states) {
                     assert!(agree(*da, *db, scale), "df/dx {what}: {da} vs {db}");
                 }
-                let (ja, jb) = (law.state_jacobian(&input, &x), dual.state_jacobian(&input, &x));
+                let (ja, jb) = (
+                    law.state_jacobian(&input, &x),
+                    dual.state_jacobian(&input, &x),
+                );
                 for i in 0..n {
                     let row = ja.d_length[i].abs()
                         + ja.d_speed[i].abs()
@@ -311,7 +314,9 @@ fn hand_written_partials_agree_with_dual_numbers() {
                     dual.state_residuals(&input, &x, &mut gb);
                     assert!(agree(ga[i], gb[i], row * 1e-3), "g {what}");
                 }
-                let exact = dual.constant_partials(&input, &x).expect("dual numbers give them");
+                let exact = dual
+                    .constant_partials(&input, &x)
+                    .expect("dual numbers give them");
                 if let Some(hand) = law.constant_partials(&input, &x) {
                     for j in 0..4 {
                         let scale = exact.tension.iter().map(|v| v.abs()).sum::<f64>();
@@ -414,7 +419,11 @@ fn thelen2003_passive_reproduces_the_published_curve() {
     assert!((expected - 0.1244).abs() < 1e-4);
     for x in [1.05, 1.3, 1.6, 1.9] {
         let q = reductio::quadrature::integrate(|s| c.force(s), 1.0, x, 16);
-        assert!(close(c.integral(x), q, 1e-12, 0.0), "{x}: {} vs {q}", c.integral(x));
+        assert!(
+            close(c.integral(x), q, 1e-12, 0.0),
+            "{x}: {} vs {q}",
+            c.integral(x)
+        );
         let h = 1e-6;
         let fd = (c.force(x + h) - c.force(x - h)) / (2.0 * h);
         let dual = c.force(num_dual::Dual64::new(x, 1.0)).eps;
@@ -422,7 +431,10 @@ fn thelen2003_passive_reproduces_the_published_curve() {
     }
     // The law: F0 f̃_PE(L_m/L0) cos α, its length and speed partials by dual numbers.
     let entry = reductio::muscle::registry::find("thelen2003-passive").expect("registered");
-    assert!(entry.by_duals.is_none(), "written once, partials by dual numbers");
+    assert!(
+        entry.by_duals.is_none(),
+        "written once, partials by dual numbers"
+    );
     let p = muscles()[0];
     let law = (entry.build)(&[4.0, 0.6], p);
     let h0 = p.optimal_fibre_length_m * p.pennation_angle_rad.sin();
@@ -433,7 +445,12 @@ fn thelen2003_passive_reproduces_the_published_curve() {
         let cos_a = w / (r * p.optimal_fibre_length_m);
         let f = p.max_isometric_force_n * c.force(r) * cos_a;
         assert!(close(out.tension, f, 1e-13, 0.0), "{} vs {f}", out.tension);
-        assert!(close(out.fibre_length, r * p.optimal_fibre_length_m, 1e-14, 0.0));
+        assert!(close(
+            out.fibre_length,
+            r * p.optimal_fibre_length_m,
+            1e-14,
+            0.0
+        ));
         let hl = 1e-7;
         let t = |l: f64| law.tension(&MuscleInput::passive(l, 0.02), &[]);
         let fd = (t(input.length + hl) - t(input.length - hl)) / (2.0 * hl);

@@ -800,7 +800,6 @@ fn load_experiment_as(path: &Path, for_calibration: bool) -> Result<Experiment, 
     })
 }
 
-
 /// For `reductio calibrate`: the calibration's `base_model` (and `base_robot`, if given) take
 /// the place of the experiment's `model:` (and `robot:`) file.
 fn use_calibration_bases(file: &mut ExperimentFile) {
@@ -1083,44 +1082,14 @@ fn resolve_checks(
     model: &Model,
     checkpoints: &[Checkpoint],
 ) -> Result<Vec<Check>, InputError> {
-    let find_checkpoint = |field: &str, name: &Spanned<String>| {
-        checkpoints
-            .iter()
-            .position(|cp| cp.name == name.value)
-            .ok_or_else(|| c.error_at(field, name, format!("no checkpoint named '{}'", name.value)))
-    };
-    let find_muscle = |field: &str, name: &Spanned<String>| {
-        model
-            .muscle_index(&name.value)
-            .map(|_| name.value.clone())
-            .ok_or_else(|| {
-                c.error_at(
-                    field,
-                    name,
-                    format!("no muscle named '{}' in the model", name.value),
-                )
-            })
-    };
-    let action_list = |field: &str, list: &Spanned<Vec<usize>>| -> Result<Vec<usize>, InputError> {
-        let n = path_plan.actions.len();
-        list.value
-            .iter()
-            .map(|&a| {
-                if a >= 1 && a <= n {
-                    Ok(a - 1)
-                } else {
-                    Err(c.error_at(
-                        field,
-                        list,
-                        format!("expected action numbers from 1 to {n}, got {a}"),
-                    ))
-                }
-            })
-            .collect()
+    let refs = CheckReferences {
+        c,
+        checkpoints,
+        model,
+        actions: path_plan.actions.len(),
     };
     let mut checks = Vec::new();
     for (i, check) in file.checks.iter().enumerate() {
-        let f = |kind: &str, key: &str| format!("checks[{i}].{kind}.{key}");
         // Calibration targets and the outputs name checks: a name may be used once.
         let (kind, name) = check.kind_and_name();
         if let Some(j) = file.checks[..i]
@@ -1128,7 +1097,7 @@ fn resolve_checks(
             .position(|o| o.kind_and_name().1.value == name.value)
         {
             return Err(c.error_at(
-                &f(kind, "name"),
+                &format!("checks[{i}].{kind}.name"),
                 name,
                 format!(
                     "duplicate check name {:?} (also checks[{j}]): calibration targets and \
@@ -1137,102 +1106,168 @@ fn resolve_checks(
                 ),
             ));
         }
-        checks.push(match check {
-            CheckSpec::PeakLegForce(v) | CheckSpec::PeakMuscleForce(v) => {
-                let kind = if matches!(check, CheckSpec::PeakLegForce(_)) {
-                    "peak-leg-force"
+        checks.push(resolve_check(c, file, i, check, &refs)?);
+    }
+    Ok(checks)
+}
+
+/// What a check may name: a checkpoint, a muscle of the model, actions (1-based in the file).
+struct CheckReferences<'a> {
+    c: &'a Checker<'a>,
+    checkpoints: &'a [Checkpoint],
+    model: &'a Model,
+    actions: usize,
+}
+
+impl CheckReferences<'_> {
+    /// The index of the checkpoint `name`.
+    fn checkpoint(&self, field: &str, name: &Spanned<String>) -> Result<usize, InputError> {
+        self.checkpoints
+            .iter()
+            .position(|cp| cp.name == name.value)
+            .ok_or_else(|| {
+                self.c
+                    .error_at(field, name, format!("no checkpoint named '{}'", name.value))
+            })
+    }
+
+    /// The muscle `name`, which the model must have.
+    fn muscle(&self, field: &str, name: &Spanned<String>) -> Result<String, InputError> {
+        self.model
+            .muscle_index(&name.value)
+            .map(|_| name.value.clone())
+            .ok_or_else(|| {
+                self.c.error_at(
+                    field,
+                    name,
+                    format!("no muscle named '{}' in the model", name.value),
+                )
+            })
+    }
+
+    /// 1-based action numbers as 0-based indices.
+    fn actions(&self, field: &str, list: &Spanned<Vec<usize>>) -> Result<Vec<usize>, InputError> {
+        let n = self.actions;
+        list.value
+            .iter()
+            .map(|&a| {
+                if a >= 1 && a <= n {
+                    Ok(a - 1)
                 } else {
-                    "peak-muscle-force"
-                };
-                let checkpoint = find_checkpoint(&f(kind, "at"), &v.at)?;
-                let target_n =
-                    c.bounded(&f(kind, "target_n"), &v.target_n, BOUNDS.target_n, "N", 1.0)?;
-                let rel_tol =
-                    c.bounded(&f(kind, "rel_tol"), &v.rel_tol, BOUNDS.rel_tol, "", 1.0)?;
-                match check {
-                    CheckSpec::PeakLegForce(_) => {
-                        if let Some(m) = &v.muscle {
-                            return Err(c.error_at(
-                                &f(kind, "muscle"),
-                                m,
-                                "a leg-force check takes no muscle",
-                            ));
-                        }
-                        Check::PeakLegForce {
-                            name: v.name.value.clone(),
-                            checkpoint,
-                            target_n,
-                            rel_tol,
-                        }
+                    Err(self.c.error_at(
+                        field,
+                        list,
+                        format!("expected action numbers from 1 to {n}, got {a}"),
+                    ))
+                }
+            })
+            .collect()
+    }
+}
+
+/// Check `i` of the file, its fields bounded and its references resolved; the forward-only
+/// checks refused on an inverse analysis.
+fn resolve_check(
+    c: &Checker,
+    file: &ExperimentFile,
+    i: usize,
+    check: &CheckSpec,
+    refs: &CheckReferences,
+) -> Result<Check, InputError> {
+    let f = |kind: &str, key: &str| format!("checks[{i}].{kind}.{key}");
+    Ok(match check {
+        CheckSpec::PeakLegForce(v) | CheckSpec::PeakMuscleForce(v) => {
+            let kind = if matches!(check, CheckSpec::PeakLegForce(_)) {
+                "peak-leg-force"
+            } else {
+                "peak-muscle-force"
+            };
+            let checkpoint = refs.checkpoint(&f(kind, "at"), &v.at)?;
+            let target_n =
+                c.bounded(&f(kind, "target_n"), &v.target_n, BOUNDS.target_n, "N", 1.0)?;
+            let rel_tol = c.bounded(&f(kind, "rel_tol"), &v.rel_tol, BOUNDS.rel_tol, "", 1.0)?;
+            match check {
+                CheckSpec::PeakLegForce(_) => {
+                    if let Some(m) = &v.muscle {
+                        return Err(c.error_at(
+                            &f(kind, "muscle"),
+                            m,
+                            "a leg-force check takes no muscle",
+                        ));
                     }
-                    _ => Check::PeakMuscleForce {
+                    Check::PeakLegForce {
                         name: v.name.value.clone(),
                         checkpoint,
                         target_n,
                         rel_tol,
-                        muscle: v
-                            .muscle
-                            .as_ref()
-                            .map(|m| find_muscle(&f(kind, "muscle"), m))
-                            .transpose()?,
-                    },
+                    }
                 }
-            }
-            CheckSpec::DominantMuscle(d) => Check::DominantMuscle {
-                name: d.name.value.clone(),
-                actions: action_list(&f("dominant-muscle", "actions"), &d.actions)?,
-                muscle: find_muscle(&f("dominant-muscle", "muscle"), &d.muscle)?,
-            },
-            CheckSpec::InverseConsistency(v) => {
-                if file.analysis != Analysis::Forward {
-                    return Err(c.error(
-                        &format!("checks[{i}]"),
-                        "inverse-consistency needs `analysis: forward`",
-                    ));
-                }
-                Check::InverseConsistency {
+                _ => Check::PeakMuscleForce {
                     name: v.name.value.clone(),
-                    rel_tol: c.bounded(
-                        &f("inverse-consistency", "rel_tol"),
-                        &v.rel_tol,
-                        BOUNDS.rel_tol,
-                        "",
-                        1.0,
-                    )?,
-                }
+                    checkpoint,
+                    target_n,
+                    rel_tol,
+                    muscle: v
+                        .muscle
+                        .as_ref()
+                        .map(|m| refs.muscle(&f(kind, "muscle"), m))
+                        .transpose()?,
+                },
             }
-            CheckSpec::MaxTrackingError(v) => {
-                if file.analysis != Analysis::Forward {
-                    return Err(c.error(
-                        &format!("checks[{i}]"),
-                        "max-tracking-error needs `analysis: forward`",
-                    ));
-                }
-                Check::MaxTrackingError {
-                    name: v.name.value.clone(),
-                    max_m: c.bounded(
-                        &f("max-tracking-error", "max_mm"),
-                        &v.max_mm,
-                        BOUNDS.max_mm,
-                        "mm",
-                        MM,
-                    )?,
-                }
+        }
+        CheckSpec::DominantMuscle(d) => Check::DominantMuscle {
+            name: d.name.value.clone(),
+            actions: refs.actions(&f("dominant-muscle", "actions"), &d.actions)?,
+            muscle: refs.muscle(&f("dominant-muscle", "muscle"), &d.muscle)?,
+        },
+        CheckSpec::InverseConsistency(v) => {
+            if file.analysis != Analysis::Forward {
+                return Err(c.error(
+                    &format!("checks[{i}]"),
+                    "inverse-consistency needs `analysis: forward`",
+                ));
             }
-            CheckSpec::GrowthOrder(g) => {
-                let mut order = Vec::new();
-                for group in &g.order.value {
-                    let spanned = Spanned::new(group.clone(), g.order.referenced, g.order.defined);
-                    order.push(action_list(&f("growth-order", "order"), &spanned)?);
-                }
-                Check::GrowthOrder {
-                    name: g.name.value.clone(),
-                    order,
-                }
+            Check::InverseConsistency {
+                name: v.name.value.clone(),
+                rel_tol: c.bounded(
+                    &f("inverse-consistency", "rel_tol"),
+                    &v.rel_tol,
+                    BOUNDS.rel_tol,
+                    "",
+                    1.0,
+                )?,
             }
-        });
-    }
-    Ok(checks)
+        }
+        CheckSpec::MaxTrackingError(v) => {
+            if file.analysis != Analysis::Forward {
+                return Err(c.error(
+                    &format!("checks[{i}]"),
+                    "max-tracking-error needs `analysis: forward`",
+                ));
+            }
+            Check::MaxTrackingError {
+                name: v.name.value.clone(),
+                max_m: c.bounded(
+                    &f("max-tracking-error", "max_mm"),
+                    &v.max_mm,
+                    BOUNDS.max_mm,
+                    "mm",
+                    MM,
+                )?,
+            }
+        }
+        CheckSpec::GrowthOrder(g) => {
+            let mut order = Vec::new();
+            for group in &g.order.value {
+                let spanned = Spanned::new(group.clone(), g.order.referenced, g.order.defined);
+                order.push(refs.actions(&f("growth-order", "order"), &spanned)?);
+            }
+            Check::GrowthOrder {
+                name: g.name.value.clone(),
+                order,
+            }
+        }
+    })
 }
 
 /// The analysis: `forward` needs a `forward:` section (resolved by [`resolve_forward`]),
@@ -1244,31 +1279,28 @@ fn resolve_analysis(
     duration: f64,
     robot: &Robot,
 ) -> Result<Option<ForwardSettings>, InputError> {
-    let forward = match (&file.analysis, &file.forward) {
-        (Analysis::Forward, Some(spec)) => Some(resolve_forward(
+    match (&file.analysis, &file.forward) {
+        (Analysis::Forward, Some(spec)) => Ok(Some(resolve_forward(
             c,
             path,
             spec,
             duration,
             robot.actuator_count(),
-        )?),
-        (Analysis::Forward, None) => {
-            return Err(c.error(
-                "forward",
-                "`analysis: forward` needs a `forward:` section with a `drive`",
-            ));
-        }
+        )?)),
+        (Analysis::Forward, None) => Err(c.error(
+            "forward",
+            "`analysis: forward` needs a `forward:` section with a `drive`",
+        )),
         (Analysis::Inverse, Some(_)) => {
-            return Err(c.error("forward", "a `forward:` section needs `analysis: forward`"));
+            Err(c.error("forward", "a `forward:` section needs `analysis: forward`"))
         }
-        (Analysis::Inverse, None) => None,
-    };
-    Ok(forward)
+        (Analysis::Inverse, None) => Ok(None),
+    }
 }
 
 /// The calibration section, its targets among the value checks; the fitted model (robot) may
-/// replace the experiment's model (robot) file only, never another input (`inputs`: the robot
-/// and model files).
+/// replace the experiment's model (robot) file only, never another input (the experiment, the
+/// robot and model files, the base files, a leg-force table).
 fn resolve_calibration_section(
     c: &Checker,
     spec: &CalibrationSpec,
@@ -1299,12 +1331,12 @@ fn resolve_calibration_section(
     if let Some(ForwardSettings {
         drive: ResolvedDrive::LegForces { csv, .. },
         ..
-    }) = &forward
+    }) = forward
     {
         inputs.push(csv);
     }
     let mut model_inputs = inputs.clone();
-    model_inputs.push(&robot_file);
+    model_inputs.push(robot_file);
     if let Some(rc) = &cal.robot {
         model_inputs.push(&rc.base_robot_file);
     }
@@ -1325,7 +1357,7 @@ fn resolve_calibration_section(
     }
     if let (Some(rc), Some(writes)) = (&cal.robot, &spec.writes_robot) {
         let mut robot_inputs = inputs;
-        robot_inputs.push(&model_file);
+        robot_inputs.push(model_file);
         if let Some(input) = robot_inputs
             .iter()
             .find(|i| crate::files::same_file(&rc.writes, i))

@@ -304,7 +304,11 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
         for j in 0..4 {
             let c = Constants::seeded(self.0.parameters(), j);
             partials.tension[j] = self.0.tension(&c, &i, &x).tension.eps;
-            for (row, d) in self.residual_derivatives(&c, &i, &x).into_iter().enumerate() {
+            for (row, d) in self
+                .residual_derivatives(&c, &i, &x)
+                .into_iter()
+                .enumerate()
+            {
                 partials.residuals[row][j] = d;
             }
         }
