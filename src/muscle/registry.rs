@@ -24,6 +24,10 @@
 
 use super::{MuscleLaw, MuscleParameters, ParameterInfo};
 
+/// A law's constructor: the muscle's constants and the checked parameter values (one per
+/// [`LawEntry::parameters`] entry, in their unit) to the law.
+pub type LawConstructor = fn(&[f64], MuscleParameters) -> Box<dyn MuscleLaw>;
+
 /// One registered law.
 #[derive(Debug)]
 pub struct LawEntry {
@@ -41,12 +45,12 @@ pub struct LawEntry {
     pub elastic_tendon: bool,
     /// The law for a muscle's constants and checked parameter values (one per
     /// [`parameters`](Self::parameters) entry, in their unit).
-    pub build: fn(&[f64], MuscleParameters) -> Box<dyn MuscleLaw>,
+    pub build: LawConstructor,
     /// When [`build`](Self::build)'s law hand-writes its partial derivatives: the same law with
     /// every partial by dual numbers ([`super::generic::ByDuals`] of its
     /// [`super::generic::GenericLaw`] form), the reference a test holds the hand-written ones to.
     /// `None` when `build` already gives the [`super::generic::ByDuals`] form.
-    pub by_duals: Option<fn(&[f64], MuscleParameters) -> Box<dyn MuscleLaw>>,
+    pub by_duals: Option<LawConstructor>,
 }
 
 /// Every law, one line each.
