@@ -18,7 +18,7 @@ use super::serial::ReachFault;
 use crate::muscle::excitation::Excitation;
 use crate::muscle::{LawError, MuscleInput, MuscleLaw, MuscleOutput, PerState, INLINE_STATES};
 use crate::scalar::Scalar;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector6};
 
 /// Everything needed to compute actuator efforts from a motion: robot, body, muscles, gravity.
 #[derive(Debug)]
@@ -104,23 +104,26 @@ impl Mechanism {
         pose: &Pose<T>,
         twist: &Twist<T>,
     ) -> Result<Vec<(MusclePathState<T>, MuscleInput)>, PoseFault> {
+        let rotation = pose.rotation.to_rotation_matrix().into_inner();
         (0..self.muscles.len())
-            .map(|k| self.muscle_input(k, time, pose, twist))
+            .map(|k| self.muscle_input(k, time, pose, &rotation, twist))
             .collect()
     }
 
-    /// Path state and law input (real parts) of muscle `k`.
+    /// Path state and law input (real parts) of muscle `k`; `rotation` is `pose`'s `R`,
+    /// computed once for all muscles.
     fn muscle_input<T: Scalar>(
         &self,
         k: usize,
         time: f64,
         pose: &Pose<T>,
+        rotation: &Matrix3<T>,
         twist: &Twist<T>,
     ) -> Result<(MusclePathState<T>, MuscleInput), PoseFault> {
         let muscle = &self.muscles[k];
         let state = muscle
             .path
-            .evaluate(pose, twist)
+            .evaluate_rotated(pose, rotation, twist)
             .ok_or(PoseFault::DegenerateMuscle(k))?;
         let input = MuscleInput {
             length: state.length.re(),
@@ -172,8 +175,9 @@ impl Mechanism {
         let mut outputs = Vec::with_capacity(self.muscles.len());
         let mut wrench = Vector6::zeros();
         let mut offset = 0;
+        let rotation = pose.rotation.to_rotation_matrix().into_inner();
         for (k, muscle) in self.muscles.iter().enumerate() {
-            let (state, input) = self.muscle_input(k, time, pose, twist)?;
+            let (state, input) = self.muscle_input(k, time, pose, &rotation, twist)?;
             let n = muscle.law.states().len();
             let x = &states[offset..offset + n];
             offset += n;

@@ -251,9 +251,9 @@ impl MusclePath {
                 fragment: p.fragment,
             }
         };
-        // Which segment the cylinder takes, and how.
-        let mut chosen: Option<(usize, SegmentWrap<T>)> = None;
-        let mut cylinder_pose = None;
+        // Which segment the cylinder takes, how, and its rates ∂ℓ/∂u.
+        let mut chosen: Option<(usize, SegmentWrap<T>, Vector6<T>)> = None;
+        let mut cylinder = None;
         if let Some(w) = &self.wrap {
             let centre = place(w.fragment, &w.centre);
             let axes: Matrix3<T> = match w.fragment {
@@ -264,31 +264,34 @@ impl MusclePath {
             for j in w.range.0..w.range.1 {
                 let (a, b) = (&placed(j), &placed(j + 1));
                 let result = if a.fragment == b.fragment && a.fragment == w.fragment {
-                    self.static_wrap[j].map(|s| SegmentWrap {
-                        kind: s.kind,
-                        first: place(w.fragment, &s.first),
-                        second: place(w.fragment, &s.second),
-                        length: T::cst(s.length),
+                    self.static_wrap[j].map(|s| {
+                        let s = SegmentWrap {
+                            kind: s.kind,
+                            first: place(w.fragment, &s.first),
+                            second: place(w.fragment, &s.second),
+                            length: T::cst(s.length),
+                        };
+                        (s, Vector6::zeros())
                     })
                 } else {
-                    w.wrap_segment(&centre, &axes, &a.at, &b.at)
+                    Self::wrap_with_rates(w, pose, &centre, &axes, a, b)
                 };
-                let Some(s) = result else { continue };
+                let Some((s, rates)) = result else { continue };
                 match s.kind {
                     WrapKind::Mandatory => {
-                        chosen = Some((j, s));
+                        chosen = Some((j, s, rates));
                         break;
                     }
                     WrapKind::Potential => {
                         let change = s.length.re() - (b.at - a.at).norm().re();
                         if change < best {
                             best = change;
-                            chosen = Some((j, s));
+                            chosen = Some((j, s, rates));
                         }
                     }
                 }
             }
-            cylinder_pose = Some((w, centre, axes));
+            cylinder = Some(w);
         }
         let mut length = T::cst(self.constant_length);
         let mut jacobian = Vector6::zeros();
@@ -315,16 +318,14 @@ impl MusclePath {
         };
         for j in 0..self.points.len() - 1 {
             let (a, b) = (&placed(j), &placed(j + 1));
-            match (&chosen, &cylinder_pose) {
-                (Some((k, s)), Some((w, centre, axes))) if *k == j => {
+            match (&chosen, cylinder) {
+                (Some((k, s, rates)), Some(w)) if *k == j => {
                     // The straight parts locate the load point; the rates come from the whole
                     // wrapped segment.
                     straight(&a.at, a.fragment, &s.first, w.fragment)?;
                     straight(&s.second, w.fragment, &b.at, b.fragment)?;
                     length += s.length;
-                    if !(a.fragment == w.fragment && b.fragment == w.fragment) {
-                        jacobian += self.wrapped_rates(w, pose, centre, axes, a, b)?;
-                    }
+                    jacobian += rates;
                 }
                 _ => {
                     jacobian += straight(&a.at, a.fragment, &b.at, b.fragment)?;
@@ -346,7 +347,8 @@ impl MusclePath {
         })
     }
 
-    /// `∂ℓ/∂u_k` of the wrapped segment `a → b` over `w` (at `centre`, `axes` in B), k = 0..5.
+    /// The wrap of segment `a → b` over `w` (at `centre`, `axes` in B), one end at least not on
+    /// the cylinder's fragment, with its rates `∂ℓ/∂u_k`, k = 0..5; `None` if it stays straight.
     ///
     /// The length depends on the pose only through the segment's ends in the cylinder's frame,
     /// `p = Wᵀ(P - o)` and `q = Wᵀ(Q - o)`. An end on the cylinder's fragment is fixed in that
@@ -359,20 +361,93 @@ impl MusclePath {
     ///
     /// (for a cylinder on A, `δW = [δω]× W` and `δo = δv + δω × (o - c)` give
     /// `δp = -Wᵀ(δv + δω × (P - c))`). `∇ₓℓ` is taken by forward-mode AD along the three axes of
-    /// `x`, one lifted evaluation of the cylinder-frame construction each: three for the usual
-    /// segment with one end on each fragment, instead of one per twist direction, and the frame
-    /// change stays outside the lifted arithmetic. Exact: the same decisions (real parts) and the
-    /// chain rule in `T`.
-    fn wrapped_rates<T: Scalar>(
-        &self,
+    /// `x`, all three in one lifted evaluation of the cylinder-frame construction
+    /// ([`Scalar::Lift`]), and that same evaluation gives the wrap itself (its value is the
+    /// unlifted construction's, bit for bit for `f64`): one pass for the usual segment with one
+    /// end on each fragment, a second only for a segment with both ends off the cylinder's
+    /// fragment. The frame change stays outside the lifted arithmetic. Exact: the same decisions
+    /// (real parts) and the chain rule in `T`.
+    fn wrap_with_rates<T: Scalar>(
         w: &WrapCylinder,
         pose: &Pose<T>,
         centre: &Vector3<T>,
         axes: &Matrix3<T>,
         a: &Placed<T>,
         b: &Placed<T>,
-    ) -> Option<Vector6<T>> {
+    ) -> Option<(SegmentWrap<T>, Vector6<T>)> {
         let local = |x: &Vector3<T>| axes.tr_mul(&(x - centre));
+        let ends = [(a, local(&a.at)), (b, local(&b.at))];
+        let mut rates = Vector6::zeros();
+        let mut wrap = None;
+        for moving in 0..2 {
+            let (end, _) = &ends[moving];
+            let s = match (end.fragment, w.fragment) {
+                (Fragment::Distal, Fragment::Proximal) => 1.0,
+                (Fragment::Proximal, Fragment::Distal) => -1.0,
+                _ => continue,
+            };
+            let lift = |e: usize| {
+                let x = &ends[e].1;
+                if e == moving {
+                    T::lift(x)
+                } else {
+                    x.map(T::lift_cst)
+                }
+            };
+            let (first, second, length, kind) = w.wrap_local(&lift(0), &lift(1))?;
+            let g = axes * T::gradient(&length) * T::cst(s);
+            let m = (end.at - pose.position).cross(&g);
+            rates += Vector6::new(g.x, g.y, g.z, m.x, m.y, m.z);
+            wrap.get_or_insert_with(|| SegmentWrap {
+                kind,
+                first: centre + axes * first.map(|y| T::unlift(&y)),
+                second: centre + axes * second.map(|y| T::unlift(&y)),
+                length: T::unlift(&length),
+            });
+        }
+        Some((wrap?, rates))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Quaternion, UnitQuaternion};
+    use num_dual::Dual64;
+
+    /// xorshift64*: reproducible draws.
+    struct Rng(u64);
+
+    impl Rng {
+        fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn vector(&mut self, half: f64) -> Vector3<f64> {
+            Vector3::from_fn(|_, _| half * (2.0 * self.uniform() - 1.0))
+        }
+    }
+
+    fn rajagopal() -> Vec<MusclePath> {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("models/femur-lower-middle-rajagopal.yaml");
+        let model = crate::config::model::load_model(&file).unwrap_or_else(|e| panic!("{e}"));
+        model.muscles.iter().map(|m| m.path()).collect()
+    }
+
+    /// The previous rates of a wrapped segment: one scalar dual pass of the cylinder-frame
+    /// construction per coordinate of each moving end (three for the usual segment).
+    fn rates_by_scalar_passes(
+        w: &WrapCylinder,
+        pose: &Pose,
+        centre: &Vector3<f64>,
+        axes: &Matrix3<f64>,
+        a: &Placed<f64>,
+        b: &Placed<f64>,
+    ) -> Option<Vector6<f64>> {
+        let local = |x: &Vector3<f64>| axes.tr_mul(&(x - centre));
         let ends = [(a, local(&a.at)), (b, local(&b.at))];
         let mut rates = Vector6::zeros();
         for moving in 0..2 {
@@ -382,21 +457,127 @@ impl MusclePath {
                 (Fragment::Proximal, Fragment::Distal) => -1.0,
                 _ => continue,
             };
-            let mut gradient = Vector3::<T>::zeros();
+            let mut gradient = Vector3::zeros();
             for k in 0..3 {
                 let lift = |e: usize| {
                     let x = &ends[e].1;
                     Vector3::from_fn(|i, _| {
-                        T::lift(x[i], T::cst(if e == moving && i == k { 1.0 } else { 0.0 }))
+                        Dual64::new(x[i], if e == moving && i == k { 1.0 } else { 0.0 })
                     })
                 };
                 let (_, _, length, _) = w.wrap_local(&lift(0), &lift(1))?;
-                gradient[k] = T::unlift(length).1;
+                gradient[k] = length.eps;
             }
-            let g = axes * gradient * T::cst(s);
+            let g = axes * gradient * s;
             let m = (end.at - pose.position).cross(&g);
             rates += Vector6::new(g.x, g.y, g.z, m.x, m.y, m.z);
         }
         Some(rates)
+    }
+
+    /// `dL/dε` of the whole path at the pose moved along `u` (`c + ε v`, `q + ε ½ ω q`, exact to
+    /// first order since `ε² = 0`), and `L` in the same dual evaluation.
+    fn length_along(path: &MusclePath, pose: &Pose, u: &Twist) -> (f64, f64) {
+        let d = |x: f64, dx: f64| Dual64::new(x, dx);
+        let q = pose.rotation.into_inner();
+        let dq = Quaternion::from_imag(u.angular * 0.5) * q;
+        let moved = Pose {
+            position: Vector3::from_fn(|i, _| d(pose.position[i], u.linear[i])),
+            rotation: UnitQuaternion::new_unchecked(Quaternion::new(
+                d(q.w, dq.w),
+                d(q.i, dq.i),
+                d(q.j, dq.j),
+                d(q.k, dq.k),
+            )),
+        };
+        let s = path.evaluate(&moved, &Twist::zero()).expect("regular pose");
+        (s.length.re, s.length.eps)
+    }
+
+    /// The one-pass rates give the previous scalar-dual passes' numbers, the wrap is the f64
+    /// construction's bit for bit, and the speed and wrench are the exact derivatives of the wrapped length along the twist, at
+    /// random poses of the 13 Rajagopal muscles (10 over cylinders).
+    #[test]
+    fn fast_rates_match_the_scalar_dual_passes_and_the_length_derivative() {
+        let paths = rajagopal();
+        let mut rng = Rng(2026);
+        let (mut segments, mut wrapped) = (0, 0);
+        let (mut worst_rates, mut worst_speed, mut worst_wrench) = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..300 {
+            let pose = Pose {
+                position: rng.vector(0.03),
+                rotation: UnitQuaternion::from_scaled_axis(rng.vector(0.3)),
+            };
+            let twist = Twist {
+                linear: rng.vector(0.05),
+                angular: rng.vector(0.5),
+            };
+            let rotation = pose.rotation.to_rotation_matrix().into_inner();
+            for path in &paths {
+                let s = path.evaluate(&pose, &twist).expect("regular pose");
+                wrapped += usize::from(s.wrapped);
+                // Every segment the cylinder may take, wrapped or not at this pose.
+                if let Some(w) = &path.wrap {
+                    let (centre, axes) = match w.fragment {
+                        Fragment::Proximal => (w.centre, w.axes),
+                        Fragment::Distal => {
+                            (pose.position + rotation * w.centre, rotation * w.axes)
+                        }
+                    };
+                    let place = |j: usize| {
+                        let p = &path.points[j];
+                        Placed {
+                            at: match p.fragment {
+                                Fragment::Proximal => p.location,
+                                Fragment::Distal => pose.position + rotation * p.location,
+                            },
+                            fragment: p.fragment,
+                        }
+                    };
+                    for j in w.range.0..w.range.1 {
+                        let (a, b) = (place(j), place(j + 1));
+                        if a.fragment == w.fragment && b.fragment == w.fragment {
+                            continue;
+                        }
+                        let old = rates_by_scalar_passes(w, &pose, &centre, &axes, &a, &b);
+                        let value = w.wrap_segment(&centre, &axes, &a.at, &b.at);
+                        let new = MusclePath::wrap_with_rates(w, &pose, &centre, &axes, &a, &b);
+                        assert_eq!(old.is_some(), new.is_some());
+                        assert_eq!(value.is_some(), new.is_some());
+                        if let (Some(old), Some(value), Some((wrap, new))) = (old, value, new) {
+                            segments += 1;
+                            // The wrap itself: the f64 construction's, bit for bit.
+                            assert_eq!(wrap, value);
+                            // The rates: the scalar passes' to round-off (their real parts
+                            // divide as a * (1/b), the f64 construction's as a / b).
+                            worst_rates = worst_rates.max((old - new).norm() / old.norm());
+                        }
+                    }
+                }
+                // Speed: the derivative of the length along the twist.
+                let (length, rate) = length_along(path, &pose, &twist);
+                let scale = s.length_jacobian.norm() * twist.as_vector().norm();
+                assert!((length - s.length).abs() <= 1e-13 * s.length);
+                worst_speed = worst_speed.max((rate - s.speed).abs() / scale);
+                // Wrench: -∂L/∂u_k along each twist direction.
+                for k in 0..6 {
+                    let mut e = Vector6::zeros();
+                    e[k] = 1.0;
+                    let u = Twist {
+                        linear: e.fixed_rows::<3>(0).into(),
+                        angular: e.fixed_rows::<3>(3).into(),
+                    };
+                    let (_, jk) = length_along(path, &pose, &u);
+                    let wk = s.unit_wrench()[k];
+                    worst_wrench = worst_wrench.max((jk + wk).abs() / s.length_jacobian.norm());
+                }
+            }
+        }
+        println!(
+            "{segments} segments, {wrapped} wrapped; largest relative differences: rates \
+             {worst_rates:e}, speed {worst_speed:e}, wrench {worst_wrench:e}"
+        );
+        assert!(segments > 1000 && wrapped > 1000);
+        assert!(worst_rates <= 5e-11 && worst_speed <= 5e-11 && worst_wrench <= 5e-11);
     }
 }

@@ -59,17 +59,23 @@
 //! ([`Number`]): its lengthening speed is `dℓ/dt = j · u`, `j_k = ∂ℓ/∂u_k`. `ℓ` depends on the
 //! pose only through the segment's ends in the cylinder's frame, so `j` is the gradient of the
 //! cylinder-frame construction with respect to the end(s) on the other fragment (forward-mode
-//! automatic differentiation along the three axes of each), carried to the twist by the
-//! relative velocity field (`δx = ±Wᵀ(δv + δω × (X - c))`; see
-//! `MusclePath`'s `wrapped_rates`), and the
+//! automatic differentiation along the three axes of each, all three in one pass of a vector
+//! dual number), carried to the twist by the relative velocity field
+//! (`δx = ±Wᵀ(δv + δω × (X - c))`; see `MusclePath`'s `wrapped_rates`), and the
 //! wrench on A is `-f j` (virtual work: its power on `u` is `-f dℓ/dt`). In the DAE the scalar is
-//! itself a dual number, so that derivative is taken in hyper-dual numbers
-//! ([`crate::scalar::Scalar::Lift`]): the Jacobian stays exact. The tension acts on A through the
+//! itself a dual number, so that gradient is taken in vector hyper-dual numbers
+//! ([`crate::scalar::Scalar::Lift`]): the Jacobian stays exact.
+//!
+//! The gradient is not replaced by the tangent-point formula `∂ℓ/∂p = (p - T₁)/|p - T₁|`: that
+//! formula is the envelope theorem for a length that is stationary in the tangent points (the
+//! geodesic), and OpenSim's construction is not (the tangent points are slid along the axis onto
+//! a plane, not chosen to minimise the length), so it would miss the terms through `∂T₁/∂p`. The tension acts on A through the
 //! first point where the path touches A (`T₁` for a cylinder on A), a point that moves over A with
 //! the pose.
 
 use crate::scalar::Number;
 use nalgebra::{Matrix3, Vector3};
+use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// The rigid body a path point or wrap surface is fixed to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -180,9 +186,201 @@ fn sign(x: f64) -> bool {
     x >= 0.0
 }
 
-fn normalize<U: Number>(v: Vector3<U>) -> Vector3<U> {
-    let n = v.norm();
-    if n.value_f64() > 0.0 {
+/// The arithmetic of the cylinder-frame construction: a real number type whose decisions are
+/// taken on [`WrapNum::real`]. Every [`Number`] is one (`f64`, and the dual numbers of the DAE
+/// Jacobian), and so is [`Grad3`], the value with its gradient in R³ that the speed needs.
+pub trait WrapNum:
+    nalgebra::Scalar
+    + Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    /// The real part.
+    fn real(self) -> f64;
+    /// A constant.
+    fn of(x: f64) -> Self;
+    /// The square root.
+    fn root(self) -> Self;
+    /// The arc cosine.
+    fn arccos(self) -> Self;
+}
+
+impl<U: Number> WrapNum for U {
+    fn real(self) -> f64 {
+        self.value_f64()
+    }
+    fn of(x: f64) -> Self {
+        U::lit(x)
+    }
+    fn root(self) -> Self {
+        self.sqrt()
+    }
+    fn arccos(self) -> Self {
+        self.acos()
+    }
+}
+
+/// A value `re` with its gradient `eps` along three directions (forward-mode automatic
+/// differentiation, all three directions in one pass, no allocation, no branch).
+///
+/// The value is computed by exactly the `f64` operations (a quotient is `a / b`), so it is the
+/// `f64` result bit for bit; each gradient component follows num-dual's `Dual64` rules
+/// (`(a/b)' = (a' b - b' a) (1/b) (1/b)`, `√x' = x' √x (1/x) / 2`,
+/// `acos x' = -x' √(1/(1 - x²))`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grad3 {
+    /// The value.
+    pub re: f64,
+    /// `∂/∂ε_k`, k = 0, 1, 2.
+    pub eps: [f64; 3],
+}
+
+impl Grad3 {
+    /// `x` seeded along direction `k` (`∂x/∂ε_k = 1`).
+    pub fn seeded(x: f64, k: usize) -> Self {
+        let mut eps = [0.0; 3];
+        eps[k] = 1.0;
+        Grad3 { re: x, eps }
+    }
+
+    fn chain(self, re: f64, slope: f64) -> Self {
+        Grad3 {
+            re,
+            eps: self.eps.map(|e| e * slope),
+        }
+    }
+}
+
+impl Add for Grad3 {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Grad3 {
+            re: self.re + o.re,
+            eps: [0, 1, 2].map(|k| self.eps[k] + o.eps[k]),
+        }
+    }
+}
+
+impl Sub for Grad3 {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Grad3 {
+            re: self.re - o.re,
+            eps: [0, 1, 2].map(|k| self.eps[k] - o.eps[k]),
+        }
+    }
+}
+
+impl Mul for Grad3 {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Grad3 {
+            re: self.re * o.re,
+            eps: [0, 1, 2].map(|k| self.eps[k] * o.re + o.eps[k] * self.re),
+        }
+    }
+}
+
+impl Div for Grad3 {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        let inv = 1.0 / o.re;
+        Grad3 {
+            re: self.re / o.re,
+            eps: [0, 1, 2].map(|k| (self.eps[k] * o.re - o.eps[k] * self.re) * inv * inv),
+        }
+    }
+}
+
+impl Neg for Grad3 {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Grad3 {
+            re: -self.re,
+            eps: self.eps.map(|e| -e),
+        }
+    }
+}
+
+impl AddAssign for Grad3 {
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+
+impl SubAssign for Grad3 {
+    fn sub_assign(&mut self, o: Self) {
+        *self = *self - o;
+    }
+}
+
+impl MulAssign for Grad3 {
+    fn mul_assign(&mut self, o: Self) {
+        *self = *self * o;
+    }
+}
+
+impl DivAssign for Grad3 {
+    fn div_assign(&mut self, o: Self) {
+        *self = *self / o;
+    }
+}
+
+impl WrapNum for Grad3 {
+    fn real(self) -> f64 {
+        self.re
+    }
+    fn of(x: f64) -> Self {
+        Grad3 {
+            re: x,
+            eps: [0.0; 3],
+        }
+    }
+    fn root(self) -> Self {
+        let rec = 1.0 / self.re;
+        let f0 = self.re.sqrt();
+        self.chain(f0, f0 * rec * 0.5)
+    }
+    fn arccos(self) -> Self {
+        let rec = 1.0 / (1.0 - self.re * self.re);
+        self.chain(self.re.acos(), -rec.sqrt())
+    }
+}
+
+/// `a · b`, summed in nalgebra's order (so `f64` results are `Vector3::dot`'s bit for bit).
+fn dot<U: WrapNum>(a: &Vector3<U>, b: &Vector3<U>) -> U {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// `|a|²` (nalgebra's `norm_squared`).
+fn norm_squared<U: WrapNum>(a: &Vector3<U>) -> U {
+    dot(a, a)
+}
+
+/// `|a|` (nalgebra's `norm`).
+fn norm<U: WrapNum>(a: &Vector3<U>) -> U {
+    dot(a, a).root()
+}
+
+/// `a × b` (nalgebra's `cross`, the same operations).
+fn cross<U: WrapNum>(a: &Vector3<U>, b: &Vector3<U>) -> Vector3<U> {
+    Vector3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
+}
+
+fn normalize<U: WrapNum>(v: Vector3<U>) -> Vector3<U> {
+    let n = norm(&v);
+    if n.real() > 0.0 {
         v / n
     } else {
         v
@@ -191,11 +389,11 @@ fn normalize<U: Number>(v: Vector3<U>) -> Vector3<U> {
 
 /// The two 2D tangent points of the circle seen from `x`, at `x`'s height, and `x`'s distance
 /// to the axis.
-fn tangent_candidates<U: Number>(x: &Vector3<U>, r: f64) -> (Vector3<U>, Vector3<U>, U) {
-    let d = (x.x * x.x + x.y * x.y).sqrt();
+fn tangent_candidates<U: WrapNum>(x: &Vector3<U>, r: f64) -> (Vector3<U>, Vector3<U>, U) {
+    let d = (x.x * x.x + x.y * x.y).root();
     let (vx, vy) = (x.x / d, x.y / d);
-    let along = U::lit(r * r) / d;
-    let across = (U::lit(r * r) - along * along).sqrt();
+    let along = U::of(r * r) / d;
+    let across = (U::of(r * r) - along * along).root();
     let (px, py) = (vx * along, vy * along);
     // uu = ẑ × v̂ = (-v_y, v_x, 0)
     let a = Vector3::new(px - vy * across, py + vx * across, x.z);
@@ -227,14 +425,14 @@ impl WrapCylinder {
 
     /// `WrapCylinder::wrapLine` in the cylinder frame (`pl`, `ql` the segment's ends there):
     /// tangent points, length, kind, or `None` when the segment stays straight.
-    pub(crate) fn wrap_local<U: Number>(
+    pub(crate) fn wrap_local<U: WrapNum>(
         &self,
         pl: &Vector3<U>,
         ql: &Vector3<U>,
     ) -> Option<(Vector3<U>, Vector3<U>, U, WrapKind)> {
         let r = self.radius;
         let r2 = r * r;
-        let re = |v: &Vector3<U>| [v.x.value_f64(), v.y.value_f64(), v.z.value_f64()];
+        let re = |v: &Vector3<U>| [v.x.real(), v.y.real(), v.z.real()];
         let (pr, qr) = (re(pl), re(ql));
         if pr[0] * pr[0] + pr[1] * pr[1] < r2 || qr[0] * qr[0] + qr[1] * qr[1] < r2 {
             return None;
@@ -252,7 +450,7 @@ impl WrapCylinder {
         let (r1a, r1b, p_dist) = tangent_candidates(pl, r);
         let (r2a, r2b, q_dist) = tangent_candidates(ql, r);
         let dir = |t: &Vector3<U>| {
-            let (a, b) = (t.x.value_f64(), t.y.value_f64());
+            let (a, b) = (t.x.real(), t.y.real());
             let n = (a * a + b * b).sqrt();
             [a / n, b / n]
         };
@@ -291,7 +489,7 @@ impl WrapCylinder {
                 let (a1, b1, a2, b2) = (dir(&r1a), dir(&r1b), dir(&r2a), dir(&r2b));
                 let alpha = dot2(a1, b2).clamp(-1.0, 1.0).acos();
                 let beta = dot2(b1, a2).clamp(-1.0, 1.0).acos();
-                let c = |t: &Vector3<U>| on([t.x.value_f64(), t.y.value_f64()][axis]);
+                let c = |t: &Vector3<U>| on([t.x.real(), t.y.real()][axis]);
                 let (r1, r2, far) = if c(&r1a) && c(&r1b) {
                     if c(&r2a) {
                         (r1b, r2a, alpha <= beta)
@@ -312,8 +510,8 @@ impl WrapCylinder {
                 // A long wrap (more than half round): the tangent points' radial directions point
                 // against the muscle's approach.
                 let sum_musc = (r1 - pl) + (r2 - ql);
-                let sum_r = Vector3::new(r1.x + r2.x, r1.y + r2.y, U::zero());
-                let long = sum_r.dot(&sum_musc).value_f64() < 0.0;
+                let sum_r = Vector3::new(r1.x + r2.x, r1.y + r2.y, U::of(0.0));
+                let long = dot(&sum_r, &sum_musc).real() < 0.0;
                 (kind, r1, r2, far, long)
             }
         };
@@ -321,31 +519,30 @@ impl WrapCylinder {
         // meets the cylinder, on the muscle's side (far side for a far-side wrap).
         let t = p_dist / (p_dist + q_dist);
         let mpt = pl + (ql - pl) * t;
-        let axispt = Vector3::new(U::zero(), U::zero(), mpt.z);
+        let axispt = Vector3::new(U::of(0.0), U::of(0.0), mpt.z);
         let l1 = normalize(pl - axispt);
         let l2 = normalize(ql - axispt);
-        let n = normalize(l1.cross(&l2));
-        let dn = Vector3::new(U::zero(), U::zero(), U::one());
-        let vert1 = normalize(dn.cross(&n));
-        let apex1 = axispt + vert1 * U::lit(r);
-        let apex2 = axispt - vert1 * U::lit(r);
-        let nearer1 =
-            (mpt - apex1).norm_squared().value_f64() < (mpt - apex2).norm_squared().value_f64();
+        let n = normalize(cross(&l1, &l2));
+        let dn = Vector3::new(U::of(0.0), U::of(0.0), U::of(1.0));
+        let vert1 = normalize(cross(&dn, &n));
+        let apex1 = axispt + vert1 * U::of(r);
+        let apex2 = axispt - vert1 * U::of(r);
+        let nearer1 = norm_squared(&(mpt - apex1)).real() < norm_squared(&(mpt - apex2)).real();
         let apex = if nearer1 != far_side { apex1 } else { apex2 };
         // Slide each tangent point along the axis onto the plane through p, q and the apex.
-        let plane = normalize(normalize(pl - apex).cross(&normalize(ql - apex)));
-        let d = -pl.dot(&plane);
+        let plane = normalize(cross(&normalize(pl - apex), &normalize(ql - apex)));
+        let d = -dot(pl, &plane);
         let slide = |x: Vector3<U>, other_z: f64, own_z: f64| -> Vector3<U> {
-            if plane.z.value_f64().abs() < 1e-300 {
+            if plane.z.real().abs() < 1e-300 {
                 return x;
             }
-            let s = -(d + plane.dot(&x)) / plane.z;
+            let s = -(d + dot(&plane, &x)) / plane.z;
             // OpenSim intersects the segment x ± 10 m along the axis.
-            if s.value_f64().abs() > 10.0 {
+            if s.real().abs() > 10.0 {
                 return x;
             }
             let z = x.z + s;
-            if (z.value_f64() - other_z).powi(2) < (own_z - other_z).powi(2) {
+            if (z.real() - other_z).powi(2) < (own_z - other_z).powi(2) {
                 Vector3::new(x.x, x.y, z)
             } else {
                 x
@@ -354,30 +551,30 @@ impl WrapCylinder {
         let r1 = slide(r1, qr[2], pr[2]);
         let r2 = slide(r2, pr[2], qr[2]);
         let half = 0.5 * self.length;
-        if r1.z.value_f64().abs() > half && r2.z.value_f64().abs() > half {
+        if r1.z.real().abs() > half && r2.z.real().abs() > half {
             return None;
         }
         // The spiral: angle between the tangent points' radii, and the axial distance.
         let (u, v) = (
-            Vector3::new(r1.x, r1.y, U::zero()),
-            Vector3::new(r2.x, r2.y, U::zero()),
+            Vector3::new(r1.x, r1.y, U::of(0.0)),
+            Vector3::new(r2.x, r2.y, U::of(0.0)),
         );
-        let cos = u.dot(&v) / (u.norm() * v.norm());
-        let cos = if cos.value_f64() > 1.0 {
-            U::one()
-        } else if cos.value_f64() < -1.0 {
-            -U::one()
+        let cos = dot(&u, &v) / (norm(&u) * norm(&v));
+        let cos = if cos.real() > 1.0 {
+            U::of(1.0)
+        } else if cos.real() < -1.0 {
+            -U::of(1.0)
         } else {
             cos
         };
-        let mut theta = cos.acos();
+        let mut theta = cos.arccos();
         if long_wrap {
-            theta = U::lit(std::f64::consts::TAU) - theta;
+            theta = U::of(std::f64::consts::TAU) - theta;
         }
-        let arc = theta * U::lit(r);
+        let arc = theta * U::of(r);
         let rise = r2.z - r1.z;
-        let helix = (arc * arc + rise * rise).sqrt();
-        let length = (pl - r1).norm() + helix + (r2 - ql).norm();
+        let helix = (arc * arc + rise * rise).root();
+        let length = norm(&(pl - r1)) + helix + norm(&(r2 - ql));
         Some((r1, r2, length, kind))
     }
 }
