@@ -280,6 +280,8 @@ impl Sub for Grad3 {
 
 impl Mul for Grad3 {
     type Output = Self;
+    // The product rule: the gradient of a product is a sum.
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn mul(self, o: Self) -> Self {
         Grad3 {
             re: self.re * o.re,
