@@ -122,6 +122,21 @@ impl<'e> ForwardProblem<'e> {
         })
     }
 
+    /// For each sample, the index into [`Self::times`] of its output time (an action boundary's
+    /// two samples share one output; [`ForwardSolution::samples`] reads the same one).
+    pub fn output_indices(&self) -> Vec<usize> {
+        let mut k = 0;
+        self.samples
+            .iter()
+            .map(|s| {
+                while k + 1 < self.times.len() && self.times[k] < s.time - SAME_TIME_S {
+                    k += 1;
+                }
+                k
+            })
+            .collect()
+    }
+
     /// The DAE.
     pub fn system(&self) -> ForwardSystem<'_> {
         ForwardSystem {

@@ -212,7 +212,10 @@ fn forward_experiments_and_wrapped_load_points_are_refused() {
         matches!(err, Error::Usage(_)) && err.exit_code() == 2,
         "{err}"
     );
-    assert!(err.to_string().contains("inverse runs only"), "{err}");
+    assert!(
+        err.to_string().contains("through inverse dynamics"),
+        "{err}"
+    );
 
     let wrapped = Experiment::load("experiments/paper-table1-wrapped.yaml").expect("loads");
     let k = wrapped

@@ -9,6 +9,13 @@
 //! Each segment between breakpoints is a fresh diffsol problem whose initial state is the
 //! end state of the previous segment; diffsol makes the algebraic components consistent when
 //! the solver state is created.
+//!
+//! Forward sensitivities ([`integrate_sensitivities`]) use diffsol's own forward sensitivity
+//! equations (`rhs_sens_implicit`, `init_sens`, `bdf_solver_sens`, `*_solver_sens`): after each
+//! step's Newton solve of the states diffsol solves the linear sensitivity equations of the same
+//! step with the step's iteration matrix, includes them in the local error test, and keeps them
+//! in its interpolant. At a restart the sensitivities are carried over like the states and
+//! their algebraic entries made consistent (`0 = f_y s + f_p` on the algebraic rows).
 
 use std::cell::{Cell, RefCell};
 
@@ -20,8 +27,8 @@ use diffsol::{
 use nalgebra::DMatrix;
 
 use super::{
-    bisect_crossing, BackendOutput, DaeProblem, EventLog, Method, Plan, Segment, SolverError,
-    SolverStats,
+    bisect_crossing, BackendOutput, DaeProblem, DaeSensitivities, EventLog, Method, Plan, Segment,
+    SolverError, SolverStats,
 };
 
 type Mat = NalgebraMat<f64>;
@@ -450,5 +457,340 @@ impl<P: DaeProblem + ?Sized> SegmentRun<'_, P> {
             }
         }
         Ok(())
+    }
+}
+
+/// `∂f/∂p` at the last `(t, y)`, if `valid` (diffsol assembles it from `f_p e_k`, one column
+/// per parameter, all at the same `(t, y)`).
+struct ParameterCache {
+    valid: bool,
+    t: f64,
+    y: Vec<f64>,
+    fp: DMatrix<f64>,
+}
+
+/// [`Evaluator`] with the parameter Jacobian of a [`DaeSensitivities`] problem.
+struct SensEvaluator<'p, P: ?Sized> {
+    ev: Evaluator<'p, P>,
+    params: RefCell<ParameterCache>,
+}
+
+impl<P: DaeSensitivities + ?Sized> SensEvaluator<'_, P> {
+    /// `out = f_p(t, y) v`, skipping the zero entries of `v`.
+    fn fp_mul(&self, t: f64, y: &[f64], v: &[f64], out: &mut [f64]) {
+        let mut c = self.params.borrow_mut();
+        if !(c.valid && c.t == t && c.y.as_slice() == y) {
+            let ParameterCache { fp, .. } = &mut *c;
+            self.ev
+                .problem
+                .parameter_jacobian_on(self.ev.segment.get(), t, y, fp);
+            c.t = t;
+            c.y.copy_from_slice(y);
+            c.valid = true;
+        }
+        out.fill(0.0);
+        for (k, &vk) in v.iter().enumerate() {
+            if vk != 0.0 {
+                for (o, &a) in out.iter_mut().zip(c.fp.column(k).iter()) {
+                    *o += a * vk;
+                }
+            }
+        }
+    }
+}
+
+/// States and sensitivities at the output times.
+struct SensOutput<'a> {
+    times: &'a [f64],
+    states: Vec<Vec<f64>>,
+    /// Per output time, one vector per parameter.
+    sens: Vec<Vec<Vec<f64>>>,
+}
+
+/// The columns of a batched sensitivity vector (one lane per parameter).
+fn lanes(s: &NalgebraVec<f64>) -> Vec<Vec<f64>> {
+    s.inner()
+        .column_iter()
+        .map(|c| c.iter().copied().collect())
+        .collect()
+}
+
+/// Integrates the states and the forward sensitivities over all segments of `plan` with
+/// the diffsol method `plan.options.method`, from the sensitivities `s0` (one vector per
+/// parameter) at t0; returns the states, the sensitivities at every output time and the
+/// counters.
+pub(crate) fn integrate_sensitivities<P: DaeSensitivities + ?Sized>(
+    problem: &P,
+    plan: &Plan<'_>,
+    s0: &[Vec<f64>],
+) -> Result<(Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>, SolverStats), SolverError> {
+    let n = plan.y0.len();
+    let np = s0.len();
+    let sev = SensEvaluator {
+        ev: Evaluator::new(problem, n),
+        params: RefCell::new(ParameterCache {
+            valid: false,
+            t: 0.0,
+            y: vec![0.0; n],
+            fp: DMatrix::zeros(n, np),
+        }),
+    };
+    let mut out = SensOutput {
+        times: &plan.output_times,
+        states: Vec::with_capacity(plan.output_times.len()),
+        sens: Vec::with_capacity(plan.output_times.len()),
+    };
+    let mut stats = SolverStats::default();
+    let mut y = plan.y0.clone();
+    let mut s = s0.to_vec();
+    let mut t = plan.t0;
+    let result = (|| {
+        if plan.segment_ends.is_empty() {
+            run_sens_segment(&sev, plan, t, &mut y, &mut s, None, &mut out, &mut stats)?;
+        }
+        for (k, &t_end) in plan.segment_ends.iter().enumerate() {
+            let last = k + 1 == plan.segment_ends.len();
+            run_sens_segment(
+                &sev,
+                plan,
+                t,
+                &mut y,
+                &mut s,
+                Some((t_end, last)),
+                &mut out,
+                &mut stats,
+            )?;
+            t = t_end;
+        }
+        Ok(())
+    })();
+    stats.rhs_evals = sev.ev.rhs_evals.get();
+    stats.jacobian_evals = sev.ev.jac_evals.get();
+    result?;
+    if out.states.len() < plan.output_times.len() {
+        return Err(SolverError::StepFailed {
+            method: plan.options.method,
+            time: t,
+            cause: format!(
+                "{} of {} outputs written",
+                out.states.len(),
+                plan.output_times.len()
+            ),
+        });
+    }
+    Ok((out.states, out.sens, stats))
+}
+
+/// [`run_segment`] with the sensitivities `s` carried along (no events).
+#[allow(clippy::too_many_arguments)]
+fn run_sens_segment<P: DaeSensitivities + ?Sized>(
+    sev: &SensEvaluator<'_, P>,
+    plan: &Plan<'_>,
+    t0: f64,
+    y: &mut Vec<f64>,
+    s: &mut Vec<Vec<f64>>,
+    end: Option<(f64, bool)>,
+    out: &mut SensOutput<'_>,
+    stats: &mut SolverStats,
+) -> Result<(), SolverError> {
+    let ev = &sev.ev;
+    let method = plan.options.method;
+    let n = y.len();
+    let np = s.len();
+    ev.segment.set(Segment {
+        start: t0,
+        end: end.map_or(t0, |(t_end, _)| t_end),
+    });
+    ev.cache.borrow_mut().valid = false;
+    sev.params.borrow_mut().valid = false;
+    let start: &[f64] = y;
+    let start_sens: &[Vec<f64>] = s;
+    let mass = &plan.mass;
+    let ic_error = |e: DiffsolError| SolverError::InitialConditions {
+        method,
+        time: t0,
+        cause: e.to_string(),
+    };
+    let mut problem = OdeBuilder::<Mat>::new()
+        .t0(t0)
+        .rtol(plan.options.rtol)
+        .atol(plan.atol.clone())
+        .sens_rtol(plan.options.rtol)
+        .sens_atol(plan.atol.clone())
+        .p(vec![0.0; np])
+        .rhs_sens_implicit(
+            |x: &[f64], _p: &[f64], t: f64, f: &mut [f64]| ev.rhs(t, x, f),
+            |x: &[f64], _p: &[f64], t: f64, v: &[f64], f: &mut [f64]| ev.jac_mul(t, x, v, f),
+            |x: &[f64], _p: &[f64], t: f64, v: &[f64], f: &mut [f64]| sev.fp_mul(t, x, v, f),
+        )
+        .mass(|v: &[f64], _p: &[f64], _t: f64, beta: f64, f: &mut [f64]| {
+            for ((fi, &vi), &mi) in f.iter_mut().zip(v).zip(mass) {
+                *fi = if beta == 0.0 {
+                    mi * vi
+                } else {
+                    mi * vi + beta * *fi
+                };
+            }
+        })
+        .init_sens(
+            |_p: &[f64], _t: f64, y0: &mut [f64]| y0.copy_from_slice(start),
+            |_p: &[f64], _t: f64, v: &[f64], f: &mut [f64]| {
+                f.fill(0.0);
+                for (sk, &vk) in start_sens.iter().zip(v) {
+                    if vk != 0.0 {
+                        for (fi, &si) in f.iter_mut().zip(sk) {
+                            *fi += vk * si;
+                        }
+                    }
+                }
+            },
+            n,
+        )
+        .build()
+        .map_err(|e| SolverError::InvalidOptions {
+            reason: format!("diffsol rejected the sensitivity problem: {e}"),
+        })?;
+    problem.ode_options.max_number_timesteps = plan.max_steps.saturating_sub(stats.steps);
+    let h0 = plan.options.initial_step;
+    ev.non_finite.set(None);
+    let seg = SegmentRun {
+        method,
+        max_steps: plan.max_steps,
+        end,
+        ev_non_finite: &ev.non_finite,
+        problem: ev.problem,
+        first: t0 == plan.t0,
+    };
+    let (y_end, s_end) = match method {
+        Method::Bdf => {
+            let mut state = problem.bdf_state_sens::<Lu>().map_err(ic_error)?;
+            if let Some(h) = h0 {
+                *state.as_mut().h = h;
+            }
+            let solver = problem.bdf_solver_sens::<Lu>(state).map_err(ic_error)?;
+            seg.drive_sens(solver, out, stats)?
+        }
+        Method::TrBdf2 => {
+            let mut state = problem
+                .rk_state_sens_and_consistent::<Lu>(&Tableau::<f64>::tr_bdf2())
+                .map_err(ic_error)?;
+            if let Some(h) = h0 {
+                *state.as_mut().h = h;
+            }
+            let solver = problem.tr_bdf2_solver_sens::<Lu>(state).map_err(ic_error)?;
+            seg.drive_sens(solver, out, stats)?
+        }
+        Method::Esdirk34 => {
+            let mut state = problem
+                .rk_state_sens_and_consistent::<Lu>(&Tableau::<f64>::esdirk34())
+                .map_err(ic_error)?;
+            if let Some(h) = h0 {
+                *state.as_mut().h = h;
+            }
+            let solver = problem
+                .esdirk34_solver_sens::<Lu>(state)
+                .map_err(ic_error)?;
+            seg.drive_sens(solver, out, stats)?
+        }
+        Method::Ida => {
+            return Err(SolverError::Unavailable {
+                method,
+                reason: "IDA is not a diffsol method".to_string(),
+            })
+        }
+    };
+    debug_assert_eq!(y_end.len(), n);
+    *y = y_end;
+    *s = s_end;
+    Ok(())
+}
+
+impl<P: DaeProblem + ?Sized> SegmentRun<'_, P> {
+    /// [`Self::drive`] for a solver with forward sensitivities: steps to the end of the
+    /// segment, writing the states and sensitivities at the output times (interpolated inside
+    /// a step, diffsol's own interpolant of both); returns the end state and sensitivities.
+    fn drive_sens<'a, Eqn, S>(
+        &self,
+        mut solver: S,
+        out: &mut SensOutput<'_>,
+        stats: &mut SolverStats,
+    ) -> Result<(Vec<f64>, Vec<Vec<f64>>), SolverError>
+    where
+        Eqn: OdeEquationsImplicit<T = f64, V = NalgebraVec<f64>, M = Mat> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let result = self.step_sens_to_end(&mut solver, out);
+        let s = solver.get_statistics();
+        stats.accumulate(&SolverStats {
+            steps: s.number_of_steps,
+            lu_factorizations: s.number_of_linear_solver_setups,
+            error_test_failures: s.number_of_error_test_failures,
+            nonlinear_failures: s.number_of_nonlinear_solver_fails,
+            ..SolverStats::default()
+        });
+        result?;
+        let state = solver.state();
+        Ok((state.y.inner().as_slice().to_vec(), lanes(state.s)))
+    }
+
+    fn step_sens_to_end<'a, Eqn, S>(
+        &self,
+        solver: &mut S,
+        out: &mut SensOutput<'_>,
+    ) -> Result<(), SolverError>
+    where
+        Eqn: OdeEquationsImplicit<T = f64, V = NalgebraVec<f64>, M = Mat> + 'a,
+        S: OdeSolverMethod<'a, Eqn>,
+    {
+        let push_state = |solver: &S, out: &mut SensOutput<'_>| {
+            let state = solver.state();
+            out.states.push(state.y.inner().as_slice().to_vec());
+            out.sens.push(lanes(state.s));
+        };
+        let t_start = solver.state().t;
+        while out.states.len() < out.times.len() && out.times[out.states.len()] <= t_start {
+            push_state(solver, out);
+        }
+        let Some((t_end, last_segment)) = self.end else {
+            return Ok(());
+        };
+        solver
+            .set_stop_time(t_end)
+            .map_err(|e| self.error(e, t_start))?;
+        let mut ybuf = solver.state().y.clone();
+        let mut sbuf = solver.state().s.clone();
+        loop {
+            let reason = solver.step().map_err(|e| self.error(e, solver.state().t))?;
+            let t_now = solver.state().t;
+            let last = match reason {
+                OdeSolverStopReason::InternalTimestep => false,
+                OdeSolverStopReason::TstopReached => true,
+                OdeSolverStopReason::RootFound(t, _) => {
+                    return Err(SolverError::StepFailed {
+                        method: self.method,
+                        time: t,
+                        cause: "unexpected root found (no root function is defined)".into(),
+                    })
+                }
+            };
+            while let Some(&t) = out.times.get(out.states.len()) {
+                if !(t <= t_now && (t < t_end || last_segment)) {
+                    break;
+                }
+                if t >= t_now {
+                    push_state(solver, out);
+                } else {
+                    solver
+                        .interpolate_inplace(t, &mut ybuf)
+                        .and_then(|()| solver.interpolate_sens_inplace(t, &mut sbuf))
+                        .map_err(|e| self.error(e, t_now))?;
+                    out.states.push(ybuf.inner().as_slice().to_vec());
+                    out.sens.push(lanes(&sbuf));
+                }
+            }
+            if last {
+                return Ok(());
+            }
+        }
     }
 }

@@ -99,6 +99,121 @@ pub trait DaeProblem {
     }
 }
 
+/// Forward sensitivities of a [`DaeProblem`] with respect to `n_p` parameters `p_k`, at their
+/// nominal values: `s_k = ∂y/∂p_k` solves the linear sensitivity DAE
+///
+/// ```text
+///   M s_k' = f_y(t, y) s_k + f_{p_k}(t, y),    s_k(t0) = ∂y(t0)/∂p_k       k = 1 .. n_p
+/// ```
+///
+/// (the mass matrix does not depend on the parameters). On the algebraic rows it reads
+/// `0 = f_y s_k + f_{p_k}`: the back-end makes the algebraic entries of `s_k(t0)` consistent
+/// with it, as it does for `y(t0)`, at the start and after every restart at a breakpoint.
+pub trait DaeSensitivities: DaeProblem {
+    /// Number of parameters `n_p` (> 0).
+    fn parameter_count(&self) -> usize;
+
+    /// `s_k(t0)` for every parameter (each of length n). The algebraic entries may be a guess;
+    /// the differential ones must be exact.
+    fn initial_sensitivities(&self) -> Vec<Vec<f64>>;
+
+    /// `∂f/∂p` (n x n_p) at `(t, y)` on the piece of `segment` (see [`DaeProblem::rhs_on`]),
+    /// written into `fp` (already sized, entries arbitrary): column k is `f_{p_k}`.
+    fn parameter_jacobian_on(&self, segment: Segment, t: f64, y: &[f64], fp: &mut DMatrix<f64>);
+}
+
+/// The result of [`solve_sensitivities`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensitivitySolution {
+    /// Output times (s), the ones requested.
+    pub times: Vec<f64>,
+    /// `states[k]` is y(`times[k]`).
+    pub states: Vec<Vec<f64>>,
+    /// `sensitivities[k][j]` is `s_j(times[k]) = ∂y/∂p_j`, length n.
+    pub sensitivities: Vec<Vec<Vec<f64>>>,
+    /// Work counters.
+    pub stats: SolverStats,
+    /// The method that produced the solution.
+    pub method: Method,
+}
+
+/// Integrates `problem` and its forward sensitivities ([`DaeSensitivities`]) with diffsol's
+/// forward sensitivity equations, and returns both at `output_times` (the rules of [`solve`]:
+/// same segments, same restarts, same output times).
+///
+/// The sensitivities are part of the local error test (with the states' `rtol` and `atol`, per
+/// unit of each parameter), so the step sequence controls their error as well as the states';
+/// each step's sensitivity solve reuses the step's Newton matrix. No event functions.
+///
+/// # Errors
+/// As [`solve`]; [`SolverError::Unavailable`] for IDA (its sensitivities are not wired up: use
+/// a diffsol method), [`SolverError::InvalidOptions`] for a problem without parameters or with
+/// initial sensitivities of the wrong shape, [`SolverError::NonFinite`] for a non-finite
+/// sensitivity.
+pub fn solve_sensitivities<P: DaeSensitivities + ?Sized>(
+    problem: &P,
+    options: &SolverOptions,
+    output_times: &[f64],
+) -> Result<SensitivitySolution, SolverError> {
+    let start = Instant::now();
+    let plan = make_plan(problem, options, output_times)?;
+    let n = plan.y0.len();
+    let np = problem.parameter_count();
+    let s0 = problem.initial_sensitivities();
+    if np == 0 || s0.len() != np || s0.iter().any(|s| s.len() != n) {
+        return Err(SolverError::InvalidOptions {
+            reason: format!(
+                "initial sensitivities: expected {np} > 0 vectors of length {n}, got {} of \
+                 lengths {:?}",
+                s0.len(),
+                s0.iter().map(Vec::len).collect::<Vec<_>>()
+            ),
+        });
+    }
+    if !s0.iter().flatten().all(|v| v.is_finite()) {
+        return Err(SolverError::InvalidOptions {
+            reason: "initial sensitivities are not finite".into(),
+        });
+    }
+    let (mut states, mut sens, mut stats) = match options.method {
+        Method::Bdf | Method::TrBdf2 | Method::Esdirk34 => {
+            diffsol_backend::integrate_sensitivities(problem, &plan, &s0)?
+        }
+        Method::Ida => {
+            return Err(SolverError::Unavailable {
+                method: Method::Ida,
+                reason: "forward sensitivities are solved by diffsol's methods (bdf, tr-bdf2, \
+                         esdirk34); IDA's sensitivity module is not wired up"
+                    .to_string(),
+            })
+        }
+    };
+    states.truncate(output_times.len());
+    sens.truncate(output_times.len());
+    for (k, (y, s)) in states.iter().zip(&sens).enumerate() {
+        let bad = y
+            .iter()
+            .chain(s.iter().flatten())
+            .position(|v| !v.is_finite());
+        if let Some(i) = bad {
+            return Err(SolverError::NonFinite {
+                method: options.method,
+                time: output_times[k],
+                component: i % n,
+            });
+        }
+    }
+    stats.restarts = plan.segment_ends.len().saturating_sub(1);
+    stats.wall_time_s = start.elapsed().as_secs_f64();
+    Ok(SensitivitySolution {
+        times: output_times[..states.len()].to_vec(),
+        states,
+        sensitivities: sens,
+        stats,
+        method: options.method,
+    })
+}
+
 /// One integration segment: the interval between two consecutive breakpoints (or the ends
 /// of the integration), exactly as the back-end stops and restarts.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -424,6 +424,50 @@ impl ForwardSystem<'_> {
     }
 }
 
+impl ForwardSystem<'_> {
+    /// Re-solve the algebraic entries of a sensitivity `s = ∂y/∂p` in `action` at `t`, as
+    /// [`Self::algebraic_in_action`] does for `y` (whose re-solved value `y` must be): the
+    /// algebraic rows of the sensitivity equation `M s' = f_y s + f_p` read
+    /// `0 = f_y s + f_p`, linear in the algebraic entries `s_a` for the differential ones `s_d`:
+    ///
+    /// ```text
+    ///   f_{y,aa} s_a = -(f_{y,ad} s_d + f_{p,a})
+    /// ```
+    ///
+    /// with `f_y` on the action's piece of the path and `fp = f_p(t, y)`. Returns `false`
+    /// (leaving `s`) when `f_{y,aa}` is singular.
+    pub fn algebraic_sensitivity_in_action(
+        &self,
+        action: usize,
+        t: f64,
+        y: &[f64],
+        fp: &[f64],
+        s: &mut [f64],
+    ) -> bool {
+        let n = y.len();
+        let differential = self.is_differential();
+        let mut jac = DMatrix::zeros(n, n);
+        self.jacobian_in(t, PieceChoice::InAction(action), y, &mut jac);
+        let alg: Vec<usize> = (0..n).filter(|&i| !differential[i]).collect();
+        let a = DMatrix::from_fn(alg.len(), alg.len(), |i, j| jac[(alg[i], alg[j])]);
+        let b = nalgebra::DVector::from_fn(alg.len(), |i, _| {
+            let row = alg[i];
+            let known: f64 = (0..n)
+                .filter(|&j| differential[j])
+                .map(|j| jac[(row, j)] * s[j])
+                .sum();
+            -(known + fp[row])
+        });
+        let Some(sa) = a.lu().solve(&b) else {
+            return false;
+        };
+        for (i, &row) in alg.iter().enumerate() {
+            s[row] = sa[i];
+        }
+        true
+    }
+}
+
 impl DaeProblem for ForwardSystem<'_> {
     /// 25 plus the muscle-law states.
     fn size(&self) -> usize {

@@ -406,8 +406,20 @@ pub struct Study {
     pub limits: Vec<Limit>,
 }
 
-/// Load and check a study file.
+/// Load and check a study file (its experiment must be inverse: Monte Carlo and Sobol runs are
+/// inverse dynamics).
 pub fn load_study(path: &Path) -> Result<Study, InputError> {
+    load(path, false)
+}
+
+/// [`load_study`] for `reductio sensitivity`, whose derivatives are also computed for a forward
+/// experiment (through the DAE solve, [`crate::sensitivity::forward`]); only the parameters are
+/// used, not their distributions.
+pub fn load_sensitivity_study(path: &Path) -> Result<Study, InputError> {
+    load(path, true)
+}
+
+fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
     let file: StudyFile = read_yaml(path)?;
     let c = Checker { file: path };
     let exp_file = relative_to(path, &file.experiment.value);
@@ -419,7 +431,8 @@ pub fn load_study(path: &Path) -> Result<Study, InputError> {
         ));
     }
     let experiment = load_experiment(&exp_file)?;
-    if experiment.analysis != Analysis::Inverse {
+    let inverse = experiment.analysis == Analysis::Inverse;
+    if !(inverse || forward_ok) {
         return Err(c.error_at(
             "experiment",
             &file.experiment,
@@ -437,12 +450,14 @@ pub fn load_study(path: &Path) -> Result<Study, InputError> {
             ),
         ));
     };
-    if experiment.model.muscles.iter().any(|m| {
-        crate::config::model::build_law(&m.law, m.parameters)
-            .states()
-            .iter()
-            .any(|s| s.kind == crate::muscle::StateKind::Differential)
-    }) {
+    if inverse
+        && experiment.model.muscles.iter().any(|m| {
+            crate::config::model::build_law(&m.law, m.parameters)
+                .states()
+                .iter()
+                .any(|s| s.kind == crate::muscle::StateKind::Differential)
+        })
+    {
         return Err(c.error_at(
             "experiment",
             &file.experiment,

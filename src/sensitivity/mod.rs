@@ -1,7 +1,9 @@
-//! Exact local sensitivities of the peak forces of an inverse run: the derivative of the peak rod
-//! force and the peak muscle force, at each checkpoint and in each action, with respect to a
-//! parameter, at its nominal value. Forward-mode automatic differentiation (dual numbers), no
-//! finite differences.
+//! Exact local sensitivities of the peak forces of a run: the derivative of the peak rod force
+//! and the peak muscle force, at each checkpoint and in each action, with respect to a
+//! parameter, at its nominal value. No finite differences: for an inverse run forward-mode
+//! automatic differentiation (dual numbers) through inverse dynamics (this module); for a
+//! forward run diffsol's forward sensitivity equations through the DAE solve ([`forward`],
+//! where the equations are).
 //!
 //! A parameter is a [`Direction`] in the space of the experiment's constants (every muscle's
 //! `F0, L0, L_ts, α0`, path length and load points, the moving body's mass and centre of mass,
@@ -28,10 +30,12 @@
 //! [`TIE_TOLERANCE`] of the maximum the peak is not differentiable (its one-sided derivatives may
 //! differ): it is reported as a tie, with no derivative.
 //!
-//! Refused (an [`Error::Usage`], exit 2, naming the parameter): a forward experiment (forward
-//! sensitivities are not implemented), a law without exact constant partials, or a direction that
-//! moves the load points of a wrapped muscle (the study and report perturb the straight-line load
-//! points; a wrapped path's own points are not differentiated here).
+//! Refused for an inverse run (an [`Error::Usage`], exit 2, naming the parameter): a law without
+//! exact constant partials, or a direction that moves the load points of a wrapped muscle (the
+//! study and report perturb the straight-line load points; a wrapped path's own points are not
+//! differentiated here). [`forward`] lists what a forward run refuses.
+
+pub mod forward;
 
 use crate::config::experiment::{Analysis, Experiment};
 use crate::error::Error;
@@ -396,12 +400,39 @@ pub struct Peak {
     pub ties: Vec<(usize, usize)>,
 }
 
-/// The peak of `force` over `samples` (indices into `series.samples`).
-fn peak_of(series: &SampleSeries, samples: &[usize], force: Force, scope: Scope) -> Option<Peak> {
-    let entries: Vec<(usize, usize, f64)> = samples
+/// What a peak is taken over at one sample: its time, action, leg forces and tensions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeakSample {
+    /// Time (s).
+    pub time: f64,
+    /// 0-based action.
+    pub action: usize,
+    /// Leg forces (N).
+    pub leg_forces: Vector6<f64>,
+    /// Tensions (N), per muscle.
+    pub muscle_forces: Vec<f64>,
+}
+
+/// The peak samples of an inverse run.
+fn peak_samples(series: &SampleSeries) -> Vec<PeakSample> {
+    series
+        .samples
+        .iter()
+        .map(|r| PeakSample {
+            time: r.time,
+            action: r.action,
+            leg_forces: r.leg_forces,
+            muscle_forces: r.muscle_forces.clone(),
+        })
+        .collect()
+}
+
+/// The peak of `force` over `which` (indices into `samples`).
+fn peak_of(samples: &[PeakSample], which: &[usize], force: Force, scope: Scope) -> Option<Peak> {
+    let entries: Vec<(usize, usize, f64)> = which
         .iter()
         .flat_map(|&i| {
-            let s = &series.samples[i];
+            let s = &samples[i];
             let values: Vec<f64> = match force {
                 Force::Rod => s.leg_forces.iter().map(|f| f.abs()).collect(),
                 Force::Muscle => s.muscle_forces.clone(),
@@ -432,25 +463,45 @@ fn peak_of(series: &SampleSeries, samples: &[usize], force: Force, scope: Scope)
 
 /// Every peak of a run: rod then muscle at each checkpoint, then in each action.
 pub fn peaks(exp: &Experiment, series: &SampleSeries) -> Vec<Peak> {
+    peaks_of(exp, &peak_samples(series), &series.checkpoint_samples)
+}
+
+/// [`peaks`] over `samples`, with the checkpoints at `checkpoints` (indices into `samples`).
+pub fn peaks_of(exp: &Experiment, samples: &[PeakSample], checkpoints: &[usize]) -> Vec<Peak> {
     let mut out = Vec::new();
-    let mut scopes: Vec<(Scope, Vec<usize>)> = series
-        .checkpoint_samples
+    let mut scopes: Vec<(Scope, Vec<usize>)> = checkpoints
         .iter()
         .enumerate()
         .map(|(k, &i)| (Scope::Checkpoint(k), vec![i]))
         .collect();
     for k in 0..exp.path.actions.len() {
-        let idx = (0..series.samples.len())
-            .filter(|&i| series.samples[i].action == k)
+        let idx = (0..samples.len())
+            .filter(|&i| samples[i].action == k)
             .collect();
         scopes.push((Scope::Action(k), idx));
     }
     for (scope, idx) in scopes {
         for force in [Force::Rod, Force::Muscle] {
-            out.extend(peak_of(series, &idx, force, scope));
+            out.extend(peak_of(samples, &idx, force, scope));
         }
     }
     out
+}
+
+/// The carrier of each peak and the entries that tie with it (`leg 5 at t = 4.5 s`,
+/// `;`-separated), for [`Table::carriers`].
+fn carriers(exp: &Experiment, peaks: &[Peak], samples: &[PeakSample]) -> Vec<(String, String)> {
+    peaks
+        .iter()
+        .map(|p| {
+            let ties: Vec<String> = p
+                .ties
+                .iter()
+                .map(|&(i, j)| format!("{} at t = {} s", p.carrier(exp, j), samples[i].time))
+                .collect();
+            (p.carrier(exp, p.at.1), ties.join("; "))
+        })
+        .collect()
 }
 
 impl Peak {
@@ -535,11 +586,18 @@ pub struct Cell {
     /// The central difference `(peak(v + h) - peak(v - h)) / 2h`, `h` = [`Parameter::step`]; `None`
     /// when a perturbed run failed.
     pub central_difference: Option<f64>,
+    /// The level (N per unit of the parameter) below which two derivatives of the peak cannot
+    /// be told apart: 0 for an inverse run (round-off only), `rtol · peak` for a forward one
+    /// (its derivatives carry the solver's error).
+    pub resolution: f64,
 }
 
 /// The derivatives of every peak of a run with respect to every parameter.
 #[derive(Debug, Clone)]
 pub struct Table {
+    /// How the derivatives and the central differences were computed (the Markdown's first
+    /// paragraph).
+    pub header: String,
     /// `peak rod force at stretch-20mm`, ...
     pub peak_names: Vec<String>,
     /// The peaks.
@@ -553,13 +611,15 @@ pub struct Table {
     pub cells: Vec<Vec<Cell>>,
 }
 
-/// Refuse anything but an inverse experiment: forward sensitivities (diffsol's forward
-/// sensitivity equations, or dual numbers through the solve) are not implemented.
+/// Refuse anything but an inverse experiment for [`table`] (and the report's table, which
+/// scales parameter groups by dual numbers through inverse dynamics); a forward experiment's
+/// derivatives are [`forward::table`]'s (`reductio sensitivity STUDY.yaml`).
 pub fn require_inverse(exp: &Experiment) -> Result<(), Error> {
     if exp.analysis != Analysis::Inverse {
         return Err(Error::Usage(format!(
-            "exact local sensitivities are computed for inverse runs only; '{}' is a forward \
-             experiment (forward sensitivities through the DAE solve are not implemented)",
+            "'{}' is a forward experiment: this table is computed through inverse dynamics; \
+             `reductio sensitivity STUDY.yaml` computes a forward experiment's derivatives \
+             through the DAE solve (forward sensitivity equations)",
             exp.name
         )));
     }
@@ -657,6 +717,7 @@ pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Resul
                     derivative,
                     tie,
                     central_difference,
+                    resolution: 0.0,
                 });
             }
             Ok(cells)
@@ -666,20 +727,18 @@ pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Resul
         .map(|q| columns.iter().map(|c| c[q].clone()).collect())
         .collect();
     Ok(Table {
+        header: format!(
+            "Exact derivatives of the peak forces (forward-mode dual numbers through inverse \
+             dynamics, Eqs. 3-14, and the muscle laws; algebraic fibre states by the \
+             implicit-function theorem) at the nominal parameters, against central differences \
+             with a step of {FACTOR_STEP:e} (a factor) or {OFFSET_STEP:e} (an offset, in its \
+             unit). The elasticity is `d ln peak / d ln p` (factor parameters only; an offset of \
+             a coordinate has no scale). A peak with another entry within a relative \
+             {TIE_TOLERANCE:e} of it whose derivative differs is a TIE: not differentiable, no \
+             derivative given.\n"
+        ),
         peak_names: peaks.iter().map(|p| p.name(exp)).collect(),
-        carriers: peaks
-            .iter()
-            .map(|p| {
-                let ties: Vec<String> = p
-                    .ties
-                    .iter()
-                    .map(|&(i, j)| {
-                        format!("{} at t = {} s", p.carrier(exp, j), series.samples[i].time)
-                    })
-                    .collect();
-                (p.carrier(exp, p.at.1), ties.join("; "))
-            })
-            .collect(),
+        carriers: carriers(exp, &peaks, &peak_samples(&series)),
         parameters: parameters
             .iter()
             .map(|p| (p.label.clone(), p.what.clone(), p.unit.clone(), p.factor))
@@ -733,10 +792,10 @@ impl Table {
 }
 
 impl Cell {
-    /// `|exact - central| / max(|exact|, |central|)` (0 when both are 0).
+    /// `|exact - central| / max(|exact|, |central|, resolution)` (0 when all are 0).
     pub fn relative_difference(&self) -> Option<f64> {
         let (a, b) = (self.derivative?, self.central_difference?);
-        let scale = a.abs().max(b.abs());
+        let scale = a.abs().max(b.abs()).max(self.resolution);
         Some(if scale == 0.0 {
             0.0
         } else {
@@ -752,6 +811,7 @@ impl Cell {
 /// direction built here.
 pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
     let exp = &study.experiment;
+    let forward = exp.analysis == Analysis::Forward;
     let nominal = study.nominal_values();
     study
         .scalars
@@ -816,7 +876,12 @@ pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
                 unit: unit.into(),
                 nominal: nominal[index],
                 factor,
-                step: if factor { FACTOR_STEP } else { OFFSET_STEP },
+                step: match (forward, factor) {
+                    (false, true) => FACTOR_STEP,
+                    (false, false) => OFFSET_STEP,
+                    (true, true) => forward::FORWARD_FACTOR_STEP,
+                    (true, false) => forward::FORWARD_OFFSET_STEP,
+                },
                 direction: dir,
                 perturbed: Box::new(move |h| {
                     let mut values = nominal_values.clone();
@@ -837,14 +902,8 @@ impl Table {
     /// parameter with the exact derivative, the elasticity and the central difference.
     pub fn markdown(&self, title: &str, command: &str) -> String {
         let mut md = format!(
-            "# {title}\n\nGENERATED by `{command}`; do not edit by hand.\n\n\
-             Exact derivatives of the peak forces (forward-mode dual numbers through inverse \
-             dynamics, Eqs. 3-14, and the muscle laws; algebraic fibre states by the \
-             implicit-function theorem) at the nominal parameters, against central differences \
-             with a step of {FACTOR_STEP:e} (a factor) or {OFFSET_STEP:e} (an offset, in its unit). The elasticity is \
-             `d ln peak / d ln p` (factor parameters only; an offset of a coordinate has no \
-             scale). A peak with another entry within a relative {TIE_TOLERANCE:e} of it whose \
-             derivative differs is a TIE: not differentiable, no derivative given.\n"
+            "# {title}\n\nGENERATED by `{command}`; do not edit by hand.\n\n{}",
+            self.header
         );
         for (q, name) in self.peak_names.iter().enumerate() {
             let (carrier, tie) = &self.carriers[q];
@@ -910,7 +969,7 @@ pub fn run_study(
     out_dir: &std::path::Path,
     command: &str,
 ) -> Result<Written, Error> {
-    let study = crate::variability::study::load_study(study_file)?;
+    let study = crate::variability::study::load_sensitivity_study(study_file)?;
     let outputs = vec![
         out_dir.join("sensitivity.csv"),
         out_dir.join("sensitivity.md"),
@@ -919,7 +978,10 @@ pub fn run_study(
     inputs.push(&study.file);
     crate::output::refuse_overwrite(&outputs, &inputs)?;
     let parameters = study_parameters(&study);
-    let table = table(&study.experiment, &parameters, true)?;
+    let table = match study.experiment.analysis {
+        Analysis::Forward => forward::table(&study.experiment, &parameters, true)?,
+        Analysis::Inverse => table(&study.experiment, &parameters, true)?,
+    };
     crate::output::ensure_dir(out_dir)?;
     crate::output::write_atomic(&outputs[0], table.csv().as_bytes())?;
     let title = format!(

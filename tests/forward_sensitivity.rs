@@ -1,0 +1,248 @@
+//! Exact local sensitivities of forward runs (`src/sensitivity/forward.rs`: diffsol's forward
+//! sensitivity equations through the DAE solve) against central differences of whole forward
+//! runs, on short forward experiments: prescribed legs with Zajac's rigid-tendon law and with
+//! the algebraic fibre state of `elastic-tendon`, and a leg servo (the pose itself then depends
+//! on the parameters); refusals with exit 2.
+//!
+//! Agreement: both sides carry the solver's error. The derivative is the exact derivative of the
+//! DAE solution up to an error of the order of the solver's `rtol` relative to the
+//! sensitivities (they are in the local error test); the central difference with step `h`
+//! carries the forward runs' error (solved at 1/100 of the experiment's tolerances) divided by
+//! `h`, plus its truncation `h² f‴/6`: about 2.5e-6 of the derivative for `L_ts` at `h = 1e-4`
+//! (an elasticity of about 46, `h² f‴ / 6 f′ ≈ (46 h)² / 6`), which dominates the measured
+//! differences (at most 2.5e-6 relative where the derivative is not near zero). The bound used
+//! is `1e-5 |D| + 1e-10 · peak / h` (the second term for derivatives near zero, whose central
+//! difference is the runs' noise over `2h`).
+
+use reductio::dae::Method;
+use reductio::sensitivity::{self, forward, Force, Table};
+use reductio::variability::study::load_sensitivity_study;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A short forward experiment in `dir` (2 mm stretch at 5 mm/s, then 1 deg rotation; checkpoints
+/// at 1 and 2 mm) on `model` (a file under `models/`) with `drive`.
+fn experiment(dir: &Path, model: &str, drive: &str) -> PathBuf {
+    let path = dir.join("experiment.yaml");
+    let text = format!(
+        r#"name: forward-sensitivity
+description: test
+robot: {robot}
+model: {model}
+analysis: forward
+gravity_m_s2: [0, 0, -9.81]
+start_pose: {{translation_mm: [0, 0, 0], rotation_deg: [0, 0, 0]}}
+pivot_in_platform_mm: [0, 0, 0]
+sample_rate_hz: 20
+profile: {{trapezoidal: {{accel_time_s: 0.5}}}}
+actions:
+  - translate: {{label: stretch, axis: [-1, 0, 0], amount_mm: 2, speed_mm_s: 5}}
+  - rotate: {{label: rotate, axis: [0, 0, 1], amount_deg: 1, speed_deg_s: 4}}
+checkpoints:
+  - {{name: stretch-1mm, action: 1, progress: 1}}
+  - {{name: stretch-2mm, action: 1, progress: 2}}
+forward:
+  drive: {drive}
+  solver: {{kind: bdf, rtol: 1.0e-8, atol: 1.0e-10}}
+"#,
+        robot = root().join("models/hexapod-default.yaml").display(),
+        model = root().join("models").join(model).display(),
+    );
+    std::fs::write(&path, text).expect("write experiment");
+    path
+}
+
+/// A study file in `dir` on `experiment` with `parameters` (YAML list entries).
+fn study(dir: &Path, experiment: &Path, parameters: &[&str]) -> PathBuf {
+    let path = dir.join("study.yaml");
+    let mut text = format!(
+        "name: forward-sensitivity\nexperiment: {}\nseed: 1\nparameters:\n",
+        experiment.display()
+    );
+    for p in parameters {
+        text.push_str(&format!("  - {p}\n"));
+    }
+    std::fs::write(&path, text).expect("write study");
+    path
+}
+
+/// F0, L0 and L_ts of the tensor fasciae latae (the muscle peak's carrier on this short
+/// stretch), every L_ts (shared), and the body mass (an offset).
+const PARAMETERS: [&str; 5] = [
+    "{name: f0-tfl, parameter: max_isometric_force, muscles: [tfl_r], factor: {uniform: {min: 0.9, max: 1.1}}}",
+    "{name: l0-tfl, parameter: optimal_fibre_length, muscles: [tfl_r], factor: {uniform: {min: 0.9, max: 1.1}}}",
+    "{name: lts-tfl, parameter: tendon_slack_length, muscles: [tfl_r], factor: {uniform: {min: 0.99, max: 1.01}}}",
+    "{name: lts, parameter: tendon_slack_length, factor: {uniform: {min: 0.99, max: 1.01}}}",
+    "{name: mass, parameter: body_mass, offset: {uniform: {min: -1, max: 1}}}",
+];
+
+fn assert_agrees(table: &Table, steps: &[f64]) -> f64 {
+    let mut worst = 0.0_f64;
+    let mut checked = 0;
+    for (q, row) in table.cells.iter().enumerate() {
+        let peak = table.peaks[q].value;
+        for (p, c) in row.iter().enumerate() {
+            let d = c.derivative.expect("no tie on these peaks");
+            let fd = c.central_difference.expect("perturbed runs succeed");
+            let bound = 1e-5 * d.abs() + 1e-10 * peak / steps[p];
+            assert!(
+                (d - fd).abs() <= bound,
+                "{} / {}: exact {d}, central {fd}, bound {bound}",
+                table.peak_names[q],
+                table.parameters[p].0
+            );
+            worst = worst.max(c.relative_difference().unwrap_or(0.0));
+            checked += 1;
+        }
+    }
+    assert!(checked > 0);
+    worst
+}
+
+/// The table of the study in `dir` on `model` with `drive`, checked against the central
+/// differences; returns it.
+fn checked_table(dir: &Path, model: &str, drive: &str) -> Table {
+    let exp = experiment(dir, model, drive);
+    let study = load_sensitivity_study(&study(dir, &exp, &PARAMETERS)).expect("study loads");
+    let params = sensitivity::study_parameters(&study);
+    assert_eq!(params.len(), 5);
+    let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
+    let table = forward::table(&study.experiment, &params, true).expect("forward table");
+    assert_eq!(table.peaks.len(), 4 + 2 * 2, "two checkpoints, two actions");
+    let worst = assert_agrees(&table, &steps);
+    eprintln!("{model} {drive}: largest relative difference {worst:.1e}");
+    // The body mass moves every rod peak.
+    let mass = 4;
+    for (q, peak) in table.peaks.iter().enumerate() {
+        let d = table.cells[q][mass].derivative.expect("derivative");
+        if peak.force == Force::Rod {
+            assert!(d.abs() > 1e-3 * peak.value, "{}: {d}", table.peak_names[q]);
+        }
+    }
+    table
+}
+
+/// Prescribed legs, Zajac's rigid-tendon law. The pose is the planned one (up to the drift of
+/// the Baumgarte-stabilised constraint), so the muscle peak's tension depends on its own
+/// constants only: `d f / d ln F0 = f` (`f = F0 g(L_mt)`), and scaling every L_ts moves it as
+/// much as scaling its own.
+#[test]
+fn forward_derivatives_match_central_differences_with_prescribed_legs() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let table = checked_table(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+    let mut checked = 0;
+    for (q, peak) in table.peaks.iter().enumerate() {
+        if peak.force == Force::Muscle {
+            assert_eq!(table.carriers[q].0, "tfl_r");
+            let d = |p: usize| table.cells[q][p].derivative.expect("derivative");
+            assert!(
+                (d(0) - peak.value).abs() <= 1e-7 * peak.value,
+                "{} vs {}",
+                d(0),
+                peak.value
+            );
+            assert!(
+                (d(2) - d(3)).abs() <= 1e-7 * d(2).abs(),
+                "{} vs {}",
+                d(2),
+                d(3)
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 4);
+}
+
+/// Prescribed legs with the algebraic fibre equilibrium of `elastic-tendon`.
+#[test]
+fn forward_derivatives_match_central_differences_with_an_elastic_tendon() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    checked_table(
+        dir.path(),
+        "femur-lower-middle-8-elastic-tendon.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+}
+
+/// A leg servo: the muscles push the fragment off the planned path (about load / K_p), so the
+/// pose, and through it every force, depends on the parameters (the differential entries of the
+/// sensitivities are not zero).
+#[test]
+fn forward_derivatives_match_central_differences_with_a_servo() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    checked_table(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{servo: {kp_n_per_mm: 200, kd_n_s_per_mm: 20}}",
+    );
+}
+
+/// `reductio sensitivity` on a forward study writes its table; a load point (fixation) is
+/// refused with exit 2 naming the parameter, and nothing is written.
+#[test]
+fn forward_sensitivity_command_writes_the_table_and_refuses_load_points() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let exp = experiment(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+    let bin = env!("CARGO_BIN_EXE_reductio");
+    let out = dir.path().join("out");
+    let ok = study(dir.path(), &exp, &PARAMETERS[2..3]);
+    let run = Command::new(bin)
+        .args(["sensitivity"])
+        .arg(&ok)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown");
+    assert!(md.contains("forward sensitivity equations"), "{md}");
+    assert!(md.contains("| lts-tfl | 1 |"), "{md}");
+    let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 1 + 8, "{csv}");
+
+    let out = dir.path().join("refused");
+    let bad = study(
+        dir.path(),
+        &exp,
+        &["{name: fixation-y, parameter: fixation_y, offset: {uniform: {min: -5, max: 5}}}"],
+    );
+    let run = Command::new(bin)
+        .args(["sensitivity"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("'fixation-y'") && err.contains("load points"),
+        "{err}"
+    );
+    assert!(!out.exists());
+
+    // IDA is refused up front (its sensitivities are not wired up), also without `sundials`.
+    let st = load_sensitivity_study(&ok).expect("study");
+    let mut e = st.experiment.clone();
+    e.forward.as_mut().expect("forward").solver.method = Method::Ida;
+    let params = sensitivity::study_parameters(&st);
+    let err = forward::table(&e, &params, false).expect_err("refused");
+    assert_eq!(err.exit_code(), 2, "{err}");
+    assert!(err.to_string().contains("IDA"), "{err}");
+}
