@@ -59,16 +59,18 @@ pub enum StudyCommand {
     },
     /// Exact local sensitivities of a study's nominal experiment: the derivative of the peak rod
     /// and muscle force at every checkpoint and in every action with respect to every declared
-    /// parameter (one per scalar draw), by dual numbers through inverse dynamics, with its
-    /// elasticity and a central-difference column; writes sensitivity.csv and sensitivity.md.
-    /// A peak that ties (two entries within 1e-9) is flagged, with no derivative.
+    /// parameter (one per scalar draw), by dual numbers through inverse dynamics (an inverse
+    /// experiment) or by the forward sensitivity equations through the DAE solve (a forward
+    /// one), with its elasticity and a central-difference column; writes sensitivity.csv and
+    /// sensitivity.md. A peak that ties (two entries within 1e-9) is flagged, with no
+    /// derivative.
     ///
     /// Exit code 0: written; 2: invalid input, or a parameter without an exact derivative
-    /// (named: a load point of a wrapped muscle, a law without exact partials); 3: the nominal
-    /// run fails.
+    /// (named: a load point of a wrapped muscle or of a forward run, a law without exact
+    /// partials; IDA for a forward run); 3: the nominal run fails.
     Sensitivity {
-        /// The study YAML file (its experiment is inverse; only the parameters are used, not
-        /// their distributions).
+        /// The study YAML file (its experiment is inverse or forward; only the parameters are
+        /// used, not their distributions).
         study: PathBuf,
         /// Output directory.
         #[arg(long)]

@@ -2,7 +2,7 @@
 //!
 //! ```yaml
 //! name: paper-table1-population
-//! experiment: ../paper-table1.yaml       # relative to this file; analysis: inverse
+//! experiment: ../paper-table1.yaml       # relative to this file; analysis: inverse (forward: `sensitivity` only)
 //! seed: 2015
 //! parameters:
 //!   - name: lts                          # label, unique
