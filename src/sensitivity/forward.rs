@@ -175,8 +175,8 @@ fn parameter_column(
             &accel,
             &mech.gravity,
         );
-        for i in 0..6 {
-            col[ACCELERATION + i] += w[i].eps;
+        for (c, wi) in col[ACCELERATION..ACCELERATION + 6].iter_mut().zip(w.iter()) {
+            *c += wi.eps;
         }
     }
     let mut offset = 0;
@@ -212,8 +212,8 @@ fn parameter_column(
             let df = out.d_tension_d_length * d.fixed_length
                 + partials.as_ref().map_or(0.0, |p| dc(&p.tension));
             let w = path.unit_wrench();
-            for i in 0..6 {
-                col[ACCELERATION + i] -= w[i] * df;
+            for (c, wi) in col[ACCELERATION..ACCELERATION + 6].iter_mut().zip(w.iter()) {
+                *c -= wi * df;
             }
             if n > 0 {
                 let jac = mu.law.state_jacobian(&input, xk);
@@ -330,9 +330,7 @@ fn initial_sensitivity(
                     ),
                 })
             })?;
-            for i in 0..n {
-                s0[MUSCLE_STATE + offset + i] = dx[i];
-            }
+            s0[MUSCLE_STATE + offset..MUSCLE_STATE + offset + n].copy_from_slice(dx.as_slice());
         }
         offset += n;
     }
@@ -409,7 +407,9 @@ fn tight_options(solver: &SolverOptions) -> SolverOptions {
 }
 
 /// Leg forces and tensions at sample `(t, action)` with their derivatives along `dir`, from the
-/// re-solved state `y` and the solver's sensitivity `s` (its algebraic entries re-solved here).
+/// re-solved state `y` and the solver's sensitivity `s` (its algebraic entries re-solved here);
+/// `label` names the parameter in a refusal.
+#[allow(clippy::too_many_arguments)]
 fn sample_derivative(
     exp: &Experiment,
     system: &ForwardSystem<'_>,
@@ -418,6 +418,7 @@ fn sample_derivative(
     y: &[f64],
     s: &[f64],
     dir: &Direction,
+    label: &str,
 ) -> Result<SampleDerivative, Error> {
     let mut fp = vec![0.0; y.len()];
     parameter_column(system, time, y, dir, &mut fp);
@@ -460,7 +461,7 @@ fn sample_derivative(
                 .constant_partials(&input, &x[offset..offset + n])
                 .ok_or_else(|| {
                     refused(
-                        "(forward)",
+                        label,
                         format!("the law of '{}' gives no constant partials", mu.name),
                     )
                 })?;
@@ -531,6 +532,7 @@ pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Resul
                         &ys[i],
                         &solution.sensitivities[index[i]][j],
                         &p.direction,
+                        &p.label,
                     )?;
                     exact.push((i, d));
                     exact.len() - 1
