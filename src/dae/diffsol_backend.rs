@@ -515,6 +515,9 @@ fn lanes(s: &NalgebraVec<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The states, the sensitivities (per output time, one vector per parameter) and the counters.
+type SensitivityOutputs = (Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>, SolverStats);
+
 /// Integrates the states and the forward sensitivities over all segments of `plan` with
 /// the diffsol method `plan.options.method`, from the sensitivities `s0` (one vector per
 /// parameter) at t0; returns the states, the sensitivities at every output time and the
@@ -523,7 +526,7 @@ pub(crate) fn integrate_sensitivities<P: DaeSensitivities + ?Sized>(
     problem: &P,
     plan: &Plan<'_>,
     s0: &[Vec<f64>],
-) -> Result<(Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>, SolverStats), SolverError> {
+) -> Result<SensitivityOutputs, SolverError> {
     let n = plan.y0.len();
     let np = s0.len();
     let sev = SensEvaluator {

@@ -380,6 +380,9 @@ fn peak_sample(
     })
 }
 
+/// A perturbed experiment and the samples of its whole forward run.
+type PerturbedRun = (Experiment, Vec<PeakSample>);
+
 /// The samples of a whole forward run of `exp` at the experiment's tolerances times
 /// [`CENTRAL_DIFFERENCE_TOLERANCE_FACTOR`] (a central-difference run).
 fn tight_run(exp: &Experiment) -> Result<Vec<PeakSample>, Error> {
@@ -567,7 +570,7 @@ pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Resul
     }
     // Central differences: two whole forward runs per parameter.
     use rayon::prelude::*;
-    let runs: Vec<[Option<(Experiment, Vec<PeakSample>)>; 2]> = parameters
+    let runs: Vec<[Option<PerturbedRun>; 2]> = parameters
         .par_iter()
         .map(|p| {
             [p.step, -p.step].map(|h| {
