@@ -2,7 +2,8 @@
 //! sensitivity equations through the DAE solve) against central differences of whole forward
 //! runs, on short forward experiments: prescribed legs with Zajac's rigid-tendon law and with
 //! the algebraic fibre state of `elastic-tendon`, and a leg servo (the pose itself then depends
-//! on the parameters); refusals with exit 2.
+//! on the parameters), for muscle constants, the body mass, load points and the fixation;
+//! refusals with exit 2.
 //!
 //! Agreement: both sides carry the solver's error. The derivative is the exact derivative of the
 //! DAE solution up to an error of the order of the solver's `rtol` relative to the
@@ -103,19 +104,33 @@ fn assert_agrees(table: &Table, steps: &[f64]) -> f64 {
     worst
 }
 
-/// The table of the study in `dir` on `model` with `drive`, checked against the central
-/// differences; returns it.
-fn checked_table(dir: &Path, model: &str, drive: &str) -> Table {
+/// Load points (offsets in mm): the fixation along y and z (every distal point moves), the
+/// tensor fasciae latae's distal point along x (the bone axis) and the short head's proximal point along x.
+const POINT_PARAMETERS: [&str; 4] = [
+    "{name: fixation-y, parameter: fixation_y, offset: {uniform: {min: -5, max: 5}}}",
+    "{name: fixation-z, parameter: fixation_z, offset: {uniform: {min: -5, max: 5}}}",
+    "{name: distal-x-tfl, parameter: distal_x, muscles: [tfl_r], offset: {uniform: {min: -1, max: 1}}}",
+    "{name: proximal-x-bfsh, parameter: proximal_x, muscles: [bifemsh_r], offset: {uniform: {min: -1, max: 1}}}",
+];
+
+/// The table of the study with `parameters` in `dir` on `model` with `drive`, checked against
+/// the central differences; returns it.
+fn checked_table(dir: &Path, model: &str, drive: &str, parameters: &[&str]) -> Table {
     let exp = experiment(dir, model, drive);
-    let study = load_sensitivity_study(&study(dir, &exp, &PARAMETERS)).expect("study loads");
+    let study = load_sensitivity_study(&study(dir, &exp, parameters)).expect("study loads");
     let params = sensitivity::study_parameters(&study);
-    assert_eq!(params.len(), 5);
+    assert_eq!(params.len(), parameters.len());
     let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
     let table = forward::table(&study.experiment, &params, true).expect("forward table");
     assert_eq!(table.peaks.len(), 4 + 2 * 2, "two checkpoints, two actions");
     let worst = assert_agrees(&table, &steps);
     eprintln!("{model} {drive}: largest relative difference {worst:.1e}");
-    // The body mass moves every rod peak.
+    table
+}
+
+/// [`checked_table`] with [`PARAMETERS`]; the body mass moves every rod peak.
+fn checked_constants_table(dir: &Path, model: &str, drive: &str) -> Table {
+    let table = checked_table(dir, model, drive, &PARAMETERS);
     let mass = 4;
     for (q, peak) in table.peaks.iter().enumerate() {
         let d = table.cells[q][mass].derivative.expect("derivative");
@@ -133,7 +148,7 @@ fn checked_table(dir: &Path, model: &str, drive: &str) -> Table {
 #[test]
 fn forward_derivatives_match_central_differences_with_prescribed_legs() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let table = checked_table(
+    let table = checked_constants_table(
         dir.path(),
         "femur-lower-middle-8.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
@@ -165,7 +180,7 @@ fn forward_derivatives_match_central_differences_with_prescribed_legs() {
 #[test]
 fn forward_derivatives_match_central_differences_with_an_elastic_tendon() {
     let dir = tempfile::tempdir().expect("temp dir");
-    checked_table(
+    checked_constants_table(
         dir.path(),
         "femur-lower-middle-8-elastic-tendon.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
@@ -178,17 +193,69 @@ fn forward_derivatives_match_central_differences_with_an_elastic_tendon() {
 #[test]
 fn forward_derivatives_match_central_differences_with_a_servo() {
     let dir = tempfile::tempdir().expect("temp dir");
-    checked_table(
+    checked_constants_table(
         dir.path(),
         "femur-lower-middle-8.yaml",
         "{servo: {kp_n_per_mm: 200, kd_n_s_per_mm: 20}}",
     );
 }
 
-/// `reductio sensitivity` on a forward study writes its table; a load point (fixation) is
-/// refused with exit 2 naming the parameter, and nothing is written.
+/// Load points and the fixation (Eqs. 10-13 in dual numbers in the points: the length, its
+/// speed, and the wrench's direction and moment arm move), with prescribed legs, the algebraic
+/// fibre state of `elastic-tendon`, and a servo. With prescribed legs the pose is the planned one,
+/// so the tensor fasciae latae's peak tension does not depend on another muscle's point (up to
+/// the constraint's drift), while its own distal point and the fixation move it.
 #[test]
-fn forward_sensitivity_command_writes_the_table_and_refuses_load_points() {
+fn forward_derivatives_of_load_points_and_fixation_match_central_differences() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let prescribed = "{prescribed-legs: {baumgarte_rate_rad_s: 50}}";
+    let table = checked_table(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        prescribed,
+        &POINT_PARAMETERS,
+    );
+    let mut checked = 0;
+    for (q, peak) in table.peaks.iter().enumerate() {
+        let d = |p: usize| table.cells[q][p].derivative.expect("derivative");
+        if peak.force == Force::Muscle {
+            assert_eq!(table.carriers[q].0, "tfl_r");
+            assert!(d(2).abs() > 1e-2 * peak.value, "own point: {}", d(2));
+            assert!(
+                d(3).abs() <= 1e-7 * d(2).abs(),
+                "{}: another muscle's point moves it by {}",
+                table.peak_names[q],
+                d(3)
+            );
+            checked += 1;
+        } else {
+            // The fixation moves every rod peak.
+            assert!(
+                d(0).abs() + d(1).abs() > 1e-3 * peak.value,
+                "{}",
+                peak.value
+            );
+        }
+    }
+    assert_eq!(checked, 4);
+    checked_table(
+        dir.path(),
+        "femur-lower-middle-8-elastic-tendon.yaml",
+        prescribed,
+        &POINT_PARAMETERS,
+    );
+    checked_table(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{servo: {kp_n_per_mm: 200, kd_n_s_per_mm: 20}}",
+        &POINT_PARAMETERS,
+    );
+}
+
+/// `reductio sensitivity` on a forward study writes its table; a law without exact constant
+/// partials is refused with exit 2 naming the parameter, and nothing is written.
+#[test]
+fn forward_sensitivity_command_writes_the_table_and_refuses_a_law_without_partials() {
     let dir = tempfile::tempdir().expect("temp dir");
     let exp = experiment(
         dir.path(),
@@ -216,12 +283,14 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_load_points() {
     let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
     assert_eq!(csv.lines().count(), 1 + 8, "{csv}");
 
+    // A law without exact constant partials is refused, and nothing is written.
     let out = dir.path().join("refused");
-    let bad = study(
+    let damped = experiment(
         dir.path(),
-        &exp,
-        &["{name: fixation-y, parameter: fixation_y, offset: {uniform: {min: -5, max: 5}}}"],
+        "femur-lower-middle-8-elastic-tendon-damped.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
     );
+    let bad = study(dir.path(), &damped, &PARAMETERS[..1]);
     let run = Command::new(bin)
         .args(["sensitivity"])
         .arg(&bad)
@@ -232,7 +301,7 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_load_points() {
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("'fixation-y'") && err.contains("load points"),
+        err.contains("'f0-tfl'") && err.contains("no exact partials"),
         "{err}"
     );
     assert!(!out.exists());

@@ -14,16 +14,19 @@
 //! `f_p` is exact too, for the constants `f` depends on directly:
 //!
 //! ```text
-//!   rows of Kane's equation (Eq. 3):  δ(M w + C u - G) - Σ_k w_k δf_k           w_k unit wrench (Eq. 13)
+//!   rows of Kane's equation (Eq. 3):  δ(M w + C u - G) - Σ_k (w_k δf_k + f_k δw_k)   w_k unit wrench (Eq. 13)
 //!     δ(M w + C u - G): dual numbers in m and r_c (Eqs. 5-8, as for inverse runs)
-//!     δf_k = ∂f/∂L_mt δL_fixed + ∂f/∂c δc                                    (the law's exact partials)
-//!   rows of the muscle states (m_j x_j' = g_j):  ∂g/∂L_mt δL_fixed + ∂g/∂c δc
+//!     δf_k = ∂f/∂L_mt δL_mt + ∂f/∂L̇_mt δL̇_mt + ∂f/∂c δc                     (the law's exact partials)
+//!   rows of the muscle states (m_j x_j' = g_j):  ∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc
 //!   kinematic and drive rows: 0 (the drive does not depend on these constants)
 //! ```
 //!
-//! with `c = [F0, L0, L_ts, α0]` ([`crate::muscle::MuscleLaw::constant_partials`]). At t = 0 the
-//! pose, twist and acceleration are the path's (independent of `p`); the muscle states start in
-//! equilibrium, `g(L_mt, L̇_mt, x0, c) = 0`, so `δx0 = -(∂g/∂x)⁻¹ (∂g/∂L_mt δL_fixed + ∂g/∂c δc)`
+//! with `c = [F0, L0, L_ts, α0]` ([`crate::muscle::MuscleLaw::constant_partials`]) and, at the
+//! fixed state `y`, `δL_mt`, `δL̇_mt`, `δw_k` the variation of the straight-line path (Eqs. 10-13)
+//! with its load points `p_B + ε δp`, `d_A + ε δd` and its fixed length `L_fixed + ε δL_fixed`,
+//! by dual numbers (a fixation offset moves every distal point). At t = 0 the pose, twist and
+//! acceleration are the path's (independent of `p`); the muscle states start in equilibrium,
+//! `g(L_mt, L̇_mt, x0, c) = 0`, so `δx0 = -(∂g/∂x)⁻¹ (∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc)`
 //! (implicit-function theorem); diffsol makes the algebraic entries of `s_k(0)` (accelerations,
 //! leg forces, algebraic fibre states) consistent with `0 = f_y s_k + f_{p_k}` on the algebraic
 //! rows, at the start and at every restart ([`crate::dae::solve_sensitivities`]).
@@ -42,21 +45,22 @@
 //! it. The central-difference column solves whole forward runs at the parameter `± h` at
 //! tolerances [`CENTRAL_DIFFERENCE_TOLERANCE_FACTOR`] times the experiment's.
 //!
-//! Refused (an [`Error::Usage`], exit 2, naming the parameter): a direction that moves load
-//! points (the forward problem's paths are not differentiated with respect to their points) or
-//! robot joints (the drive's inverse kinematics is not differentiated), a law without exact
+//! Refused (an [`Error::Usage`], exit 2, naming the parameter): a direction that moves the load
+//! points of a wrapped muscle (its path is the point list and the surface, which the study does
+//! not move) or robot joints (the drive's inverse kinematics is not differentiated), a law without exact
 //! constant partials, a law whose differential states do not start in equilibrium, IDA (its
 //! sensitivity module is not wired up; use a diffsol method).
 
 use super::{
-    body_wrench, dual, dual3, lift3, refused, Cell, Direction, Force, Parameter, Peak, PeakSample,
-    SampleDerivative, Table, TIE_DERIVATIVE_TOLERANCE, TIE_TOLERANCE,
+    body_wrench, dual, dual3, lift_accel, lift_pose, lift_twist, refuse_wrapped_points, refused,
+    straight_path_along, Cell, Direction, Force, Parameter, Peak, PeakSample, SampleDerivative,
+    Table, TIE_DERIVATIVE_TOLERANCE, TIE_TOLERANCE,
 };
 use crate::config::experiment::{Analysis, Experiment};
+use crate::config::model::ResolvedMuscle;
 use crate::dae::{self, DaeProblem, DaeSensitivities, Method, Segment, SolverOptions};
 use crate::error::{Error, NumericalError};
 use crate::forward::ForwardProblem;
-use crate::mechanics::pose::{Acceleration, Twist};
 use crate::muscle::{MuscleInput, StateKind};
 use crate::system::{decode, muscle_states, ForwardSystem, ACCELERATION, LEG_FORCE, MUSCLE_STATE};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
@@ -80,6 +84,8 @@ pub const CENTRAL_DIFFERENCE_TOLERANCE_FACTOR: f64 = 1e-2;
 /// each).
 struct Sensitive<'s, 'a> {
     system: &'s ForwardSystem<'a>,
+    /// The experiment's muscles (their load points).
+    muscles: &'s [ResolvedMuscle],
     directions: Vec<&'s Direction>,
     initial: Vec<Vec<f64>>,
 }
@@ -127,7 +133,7 @@ impl DaeSensitivities for Sensitive<'_, '_> {
     fn parameter_jacobian_on(&self, _segment: Segment, t: f64, y: &[f64], fp: &mut DMatrix<f64>) {
         let mut col = vec![0.0; y.len()];
         for (k, d) in self.directions.iter().enumerate() {
-            parameter_column(self.system, t, y, d, &mut col);
+            parameter_column(self.system, self.muscles, t, y, d, &mut col);
             fp.column_mut(k).copy_from_slice(&col);
         }
     }
@@ -137,6 +143,7 @@ impl DaeSensitivities for Sensitive<'_, '_> {
 /// pose is degenerate or a law gives no partials (the solver then stops and says when).
 fn parameter_column(
     system: &ForwardSystem<'_>,
+    muscles: &[ResolvedMuscle],
     t: f64,
     y: &[f64],
     dir: &Direction,
@@ -151,28 +158,14 @@ fn parameter_column(
         return;
     };
     if dir.body_mass != 0.0 || dir.body_com != Vector3::zeros() {
-        let pose = crate::mechanics::pose::Pose {
-            position: lift3(&s.pose.position),
-            rotation: nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::from(
-                s.pose.rotation.coords.map(Dual64::from_re),
-            )),
-        };
-        let twist = Twist {
-            linear: lift3(&s.twist.linear),
-            angular: lift3(&s.twist.angular),
-        };
-        let accel = Acceleration {
-            linear: lift3(&s.accel.linear),
-            angular: lift3(&s.accel.angular),
-        };
         let body = &mech.body;
         let w = body_wrench(
             dual(body.mass, dir.body_mass),
             &dual3(&body.com, &dir.body_com),
             &body.inertia_com,
-            &pose,
-            &twist,
-            &accel,
+            &lift_pose(&s.pose),
+            &lift_twist(&s.twist),
+            &lift_accel(&s.accel),
             &mech.gravity,
         );
         for (c, wi) in col[ACCELERATION..ACCELERATION + 6].iter_mut().zip(w.iter()) {
@@ -183,7 +176,7 @@ fn parameter_column(
     for (k, (mu, d)) in mech.muscles.iter().zip(&dir.muscles).enumerate() {
         let n = mu.law.states().len();
         let moves_constants = d.constants != [0.0; 4];
-        if moves_constants || d.fixed_length != 0.0 {
+        if moves_constants || d.fixed_length != 0.0 || d.moves_points() {
             let xk = &x[offset..offset + n];
             let path = &loads.paths[k];
             let out = &loads.outputs[k];
@@ -192,6 +185,28 @@ fn parameter_column(
                 speed: path.speed,
                 excitation: mu.excitation.at(t),
             };
+            // `δL_mt`, `δL̇_mt` and `δw` at the fixed state (the points' part, Eqs. 10-13).
+            let moved = if d.moves_points() {
+                match straight_path_along(
+                    &muscles[k],
+                    d,
+                    &lift_pose(&s.pose),
+                    &lift_twist(&s.twist),
+                ) {
+                    Some(m) => m,
+                    None => {
+                        col.fill(f64::NAN);
+                        return;
+                    }
+                }
+            } else {
+                (
+                    dual(path.length, d.fixed_length),
+                    Dual64::from_re(path.speed),
+                    path.unit_wrench().map(Dual64::from_re),
+                )
+            };
+            let (d_length, d_speed) = (moved.0.eps, moved.1.eps);
             let partials = if moves_constants {
                 match mu.law.constant_partials(&input, xk) {
                     Some(p) => Some(p),
@@ -209,16 +224,23 @@ fn parameter_column(
                     .map(|(a, b)| a * b)
                     .sum::<f64>()
             };
-            let df = out.d_tension_d_length * d.fixed_length
+            let df = out.d_tension_d_length * d_length
+                + out.d_tension_d_speed * d_speed
                 + partials.as_ref().map_or(0.0, |p| dc(&p.tension));
+            // δ(w f) = w δf + f δw.
             let w = path.unit_wrench();
-            for (c, wi) in col[ACCELERATION..ACCELERATION + 6].iter_mut().zip(w.iter()) {
-                *c -= wi * df;
+            for ((c, wi), dw) in col[ACCELERATION..ACCELERATION + 6]
+                .iter_mut()
+                .zip(w.iter())
+                .zip(moved.2.iter())
+            {
+                *c -= wi * df + out.tension * dw.eps;
             }
             if n > 0 {
                 let jac = mu.law.state_jacobian(&input, xk);
                 for i in 0..n {
-                    col[MUSCLE_STATE + offset + i] = jac.d_length[i] * d.fixed_length
+                    col[MUSCLE_STATE + offset + i] = jac.d_length[i] * d_length
+                        + jac.d_speed[i] * d_speed
                         + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i]));
                 }
             }
@@ -258,22 +280,38 @@ fn initial_sensitivity(
         .map_err(|f| crate::runner::pose_fault(exp, 0.0, f))?;
     let mut s0 = vec![0.0; system.size()];
     let mut offset = 0;
-    for (muscle, (d, (_, input))) in mech.muscles.iter().zip(dir.muscles.iter().zip(&inputs)) {
+    for (k, (muscle, (d, (_, input)))) in mech
+        .muscles
+        .iter()
+        .zip(dir.muscles.iter().zip(&inputs))
+        .enumerate()
+    {
         let info = muscle.law.states();
         let n = info.len();
         let x = &x0[offset..offset + n];
-        if d.proximal != Vector3::zeros() || d.distal != Vector3::zeros() {
-            return Err(refused(
-                label,
-                format!(
-                    "it moves the load points of '{}' (forward runs do not differentiate a \
-                     muscle path with respect to its points)",
-                    muscle.name
-                ),
-            ));
-        }
+        let resolved = &exp.model.muscles[k];
+        // `δL_mt`, `δL̇_mt` of the start (the pose and twist are the path's, independent of p).
+        let (d_length, d_speed) = if d.moves_points() {
+            refuse_wrapped_points(resolved, label)?;
+            let (l, v, _) = straight_path_along(
+                resolved,
+                d,
+                &lift_pose(&start.pose),
+                &lift_twist(&start.twist),
+            )
+            .ok_or_else(|| {
+                crate::runner::pose_fault(
+                    exp,
+                    0.0,
+                    crate::mechanics::inverse::PoseFault::DegenerateMuscle(k),
+                )
+            })?;
+            (l.eps, v.eps)
+        } else {
+            (d.fixed_length, 0.0)
+        };
         let moves_constants = d.constants != [0.0; 4];
-        if !(moves_constants || d.fixed_length != 0.0) {
+        if !(moves_constants || d_length != 0.0 || d_speed != 0.0) {
             offset += n;
             continue;
         }
@@ -317,7 +355,8 @@ fn initial_sensitivity(
             };
             let gx = DMatrix::from_fn(n, n, |i, j| jac.d_states[i][j]);
             let b = DVector::from_fn(n, |i, _| {
-                -(jac.d_length[i] * d.fixed_length
+                -(jac.d_length[i] * d_length
+                    + jac.d_speed[i] * d_speed
                     + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i])))
             });
             let dx = gx.lu().solve(&b).ok_or_else(|| {
@@ -424,7 +463,7 @@ fn sample_derivative(
     label: &str,
 ) -> Result<SampleDerivative, Error> {
     let mut fp = vec![0.0; y.len()];
-    parameter_column(system, time, y, dir, &mut fp);
+    parameter_column(system, &exp.model.muscles, time, y, dir, &mut fp);
     let mut s = s.to_vec();
     if !system.algebraic_sensitivity_in_action(action, time, y, &fp, &mut s) {
         return Err(Error::Numerical(NumericalError::Other {
@@ -445,8 +484,22 @@ fn sample_derivative(
     for (k, (mu, d)) in mech.muscles.iter().zip(&dir.muscles).enumerate() {
         let n = mu.law.states().len();
         let (path, out) = (&loads.paths[k], &loads.outputs[k]);
-        let mut df = out.d_tension_d_length * (path.length.eps + d.fixed_length)
-            + out.d_tension_d_speed * path.speed.eps
+        // The whole `δL_mt`, `δL̇_mt`: through the pose `y + ε s`, and the points' own part.
+        let (d_length, d_speed) = if d.moves_points() {
+            let (l, v, _) = straight_path_along(&exp.model.muscles[k], d, &st.pose, &st.twist)
+                .ok_or_else(|| {
+                    crate::runner::pose_fault(
+                        exp,
+                        time,
+                        crate::mechanics::inverse::PoseFault::DegenerateMuscle(k),
+                    )
+                })?;
+            (l.eps, v.eps)
+        } else {
+            (path.length.eps + d.fixed_length, path.speed.eps)
+        };
+        let mut df = out.d_tension_d_length * d_length
+            + out.d_tension_d_speed * d_speed
             + out
                 .d_tension_d_states
                 .iter()
@@ -501,6 +554,7 @@ pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Resul
     }
     let sensitive = Sensitive {
         system: &system,
+        muscles: &exp.model.muscles,
         directions: parameters.iter().map(|p| &p.direction).collect(),
         initial,
     };

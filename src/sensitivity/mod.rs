@@ -122,6 +122,62 @@ fn lift3(v: &Vector3<f64>) -> Vector3<Dual64> {
     v.map(Dual64::from_re)
 }
 
+/// `pose` in dual numbers with no variation.
+fn lift_pose(pose: &Pose<f64>) -> Pose<Dual64> {
+    Pose {
+        position: lift3(&pose.position),
+        rotation: nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::from(
+            pose.rotation.coords.map(Dual64::from_re),
+        )),
+    }
+}
+
+/// `twist` in dual numbers with no variation.
+fn lift_twist(twist: &Twist<f64>) -> Twist<Dual64> {
+    Twist {
+        linear: lift3(&twist.linear),
+        angular: lift3(&twist.angular),
+    }
+}
+
+/// `accel` in dual numbers with no variation.
+fn lift_accel(accel: &Acceleration<f64>) -> Acceleration<Dual64> {
+    Acceleration {
+        linear: lift3(&accel.linear),
+        angular: lift3(&accel.angular),
+    }
+}
+
+/// Length, speed and unit wrench of the straight-line path of `muscle` (Eqs. 10-13) with its
+/// load points moved along `d` and its fixed length along `d.fixed_length`, at a pose and twist
+/// that may carry their own variation (the dual parts add):
+///
+/// ```text
+///   l = c + R (d_A + ε δd) - (p_B + ε δp),   L_mt = |l| + L_fixed + ε δL_fixed,   e = l / |l|
+///   dL_mt/dt = J·u,   J = [eᵀ, ((R d_A) × e)ᵀ],   w = -J
+/// ```
+///
+/// `None` when the path has zero length. A wrapped muscle's path is not this one (its caller
+/// refuses moving its points).
+fn straight_path_along(
+    muscle: &crate::config::model::ResolvedMuscle,
+    d: &MuscleDirection,
+    pose: &Pose<Dual64>,
+    twist: &Twist<Dual64>,
+) -> Option<(Dual64, Dual64, Vector6<Dual64>)> {
+    let p = dual3(&muscle.proximal_in_b_m.into(), &d.proximal);
+    let arm = pose.rotation * dual3(&muscle.distal_in_a_m.into(), &d.distal);
+    let span = pose.position + arm - p;
+    let n = span.norm();
+    if n.re <= 1e-12 {
+        return None;
+    }
+    let e = span / n;
+    let j = stack(&e, &arm.cross(&e));
+    let length = n + dual(muscle.fixed_path_length_m, d.fixed_length);
+    Some((length, j.dot(&twist.as_vector()), -j))
+}
+
 /// The Jacobian of Eq. 9 with the joints in `T`: row `i` is `[n_iᵀ, ((R a_i) × n_i)ᵀ]`,
 /// `l_i = c + R a_i - b_i`, `n_i = l_i / |l_i|` (the formula of
 /// [`crate::mechanics::stewart::StewartGeometry::kinematics`], whose joints are constants).
@@ -172,6 +228,25 @@ fn body_wrench(
     stack(&linear, &angular)
 }
 
+/// Refuse moving the load points of a wrapped muscle (its path is the whole point list and the
+/// surface, not the two points [`straight_path_along`] moves).
+fn refuse_wrapped_points(
+    muscle: &crate::config::model::ResolvedMuscle,
+    parameter: &str,
+) -> Result<(), Error> {
+    if muscle.wrapped_path.is_some() {
+        return Err(refused(
+            parameter,
+            format!(
+                "it moves the load points of '{}', whose path wraps (exact derivatives of a \
+                 wrapped path with respect to its points are not implemented)",
+                muscle.name
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn refused(parameter: &str, reason: String) -> Error {
     Error::Usage(format!(
         "no exact local sensitivity for parameter '{parameter}': {reason}"
@@ -193,20 +268,9 @@ pub fn sample_derivative(
     parameter: &str,
 ) -> Result<SampleDerivative, Error> {
     let state = exp.path.state(s.action, s.time);
-    let pose = Pose {
-        position: lift3(&state.pose.position),
-        rotation: nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::from(
-            state.pose.rotation.coords.map(Dual64::from_re),
-        )),
-    };
-    let twist = Twist {
-        linear: lift3(&state.twist.linear),
-        angular: lift3(&state.twist.angular),
-    };
-    let accel = Acceleration {
-        linear: lift3(&state.accel.linear),
-        angular: lift3(&state.accel.angular),
-    };
+    let pose = lift_pose(&state.pose);
+    let twist = lift_twist(&state.twist);
+    let accel = lift_accel(&state.accel);
     let Some(platform) = mech.actuation.stewart() else {
         return Err(Error::Numerical(crate::error::NumericalError::Other {
             time: s.time,
@@ -244,27 +308,8 @@ pub fn sample_derivative(
         };
         // Path length, speed and unit wrench, with the load points in dual numbers.
         let (length, speed, wrench) = if d.moves_points() {
-            if resolved.wrapped_path.is_some() {
-                return Err(refused(
-                    parameter,
-                    format!(
-                        "it moves the load points of '{}', whose path wraps (exact derivatives \
-                         of a wrapped path with respect to its points are not implemented)",
-                        muscle.name
-                    ),
-                ));
-            }
-            let p = dual3(&resolved.proximal_in_b_m.into(), &d.proximal);
-            let arm = pose.rotation * dual3(&resolved.distal_in_a_m.into(), &d.distal);
-            let span = pose.position + arm - p;
-            let n = span.norm();
-            if n.re <= 1e-12 {
-                return Err(degenerate().into());
-            }
-            let e = span / n;
-            let j = stack(&e, &arm.cross(&e));
-            let length = n + dual(resolved.fixed_path_length_m, d.fixed_length);
-            (length, j.dot(&twist.as_vector()), -j)
+            refuse_wrapped_points(resolved, parameter)?;
+            straight_path_along(resolved, d, &pose, &twist).ok_or_else(degenerate)?
         } else {
             let st = muscle.path.evaluate(&pose, &twist).ok_or_else(degenerate)?;
             (
