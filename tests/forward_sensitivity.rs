@@ -187,6 +187,18 @@ fn forward_derivatives_match_central_differences_with_an_elastic_tendon() {
     );
 }
 
+/// Prescribed legs with the differential fibre state of `elastic-tendon-damped` (its constant
+/// partials by dual numbers through its formulas; the damping `c` depends on `F0` and `L0`).
+#[test]
+fn forward_derivatives_match_central_differences_with_a_damped_tendon() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    checked_constants_table(
+        dir.path(),
+        "femur-lower-middle-8-elastic-tendon-damped.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+}
+
 /// A leg servo: the muscles push the fragment off the planned path (about load / K_p), so the
 /// pose, and through it every force, depends on the parameters (the differential entries of the
 /// sensitivities are not zero).
@@ -252,10 +264,10 @@ fn forward_derivatives_of_load_points_and_fixation_match_central_differences() {
     );
 }
 
-/// `reductio sensitivity` on a forward study writes its table; a law without exact constant
-/// partials is refused with exit 2 naming the parameter, and nothing is written.
+/// `reductio sensitivity` on a forward study writes its table; an IDA experiment is refused with
+/// exit 2, and nothing is written.
 #[test]
-fn forward_sensitivity_command_writes_the_table_and_refuses_a_law_without_partials() {
+fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
     let dir = tempfile::tempdir().expect("temp dir");
     let exp = experiment(
         dir.path(),
@@ -283,14 +295,23 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_a_law_without_partia
     let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
     assert_eq!(csv.lines().count(), 1 + 8, "{csv}");
 
-    // A law without exact constant partials is refused, and nothing is written.
+    // IDA is refused up front by the table (its sensitivities are not wired up), also without
+    // `sundials`.
+    let st = load_sensitivity_study(&ok).expect("study");
+    let mut e = st.experiment.clone();
+    e.forward.as_mut().expect("forward").solver.method = Method::Ida;
+    let params = sensitivity::study_parameters(&st);
+    let err = forward::table(&e, &params, false).expect_err("refused");
+    assert_eq!(err.exit_code(), 2, "{err}");
+    assert!(err.to_string().contains("IDA"), "{err}");
+
+    // IDA is refused (at load without `sundials`, by the sensitivity command with it), and
+    // nothing is written.
     let out = dir.path().join("refused");
-    let damped = experiment(
-        dir.path(),
-        "femur-lower-middle-8-elastic-tendon-damped.yaml",
-        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
-    );
-    let bad = study(dir.path(), &damped, &PARAMETERS[..1]);
+    let ida = dir.path().join("ida.yaml");
+    let text = std::fs::read_to_string(&exp).expect("experiment");
+    std::fs::write(&ida, text.replace("kind: bdf", "kind: ida")).expect("write");
+    let bad = study(dir.path(), &ida, &PARAMETERS[..1]);
     let run = Command::new(bin)
         .args(["sensitivity"])
         .arg(&bad)
@@ -300,18 +321,6 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_a_law_without_partia
         .expect("runs");
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("'f0-tfl'") && err.contains("no exact partials"),
-        "{err}"
-    );
+    assert!(err.to_lowercase().contains("ida"), "{err}");
     assert!(!out.exists());
-
-    // IDA is refused up front (its sensitivities are not wired up), also without `sundials`.
-    let st = load_sensitivity_study(&ok).expect("study");
-    let mut e = st.experiment.clone();
-    e.forward.as_mut().expect("forward").solver.method = Method::Ida;
-    let params = sensitivity::study_parameters(&st);
-    let err = forward::table(&e, &params, false).expect_err("refused");
-    assert_eq!(err.exit_code(), 2, "{err}");
-    assert!(err.to_string().contains("IDA"), "{err}");
 }

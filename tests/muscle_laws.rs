@@ -355,9 +355,9 @@ fn constant_partials_match_central_differences() {
             let law = (entry.build)(&defaults, p);
             let n = law.states().len();
             for (input, x) in sample_points(law.as_ref(), &p) {
-                let Some(partials) = law.constant_partials(&input, &x) else {
-                    continue;
-                };
+                let partials = law
+                    .constant_partials(&input, &x)
+                    .expect("every registered law gives its constant partials");
                 let what = format!("{} at {input:?} x {x:?}", law.kind());
                 for j in 0..4 {
                     let at = |s: f64| {
@@ -399,8 +399,9 @@ fn constant_partials_match_central_differences() {
             }
         }
     }
-    // zajac-passive, kelvin-voigt, elastic-tendon (hand-written) and thelen2003-passive (duals).
-    assert!(checked >= 4 * 3 * 25, "{checked}");
+    // zajac-passive, kelvin-voigt, elastic-tendon (hand-written), thelen2003-passive,
+    // elastic-tendon-damped and thelen2003-active (dual numbers).
+    assert!(checked >= LAWS.len() * 3 * 25, "{checked}");
 }
 
 /// `thelen2003-passive`'s curve: Thelen 2003's published shape (zero at `l̃ = 1`, `F0` at

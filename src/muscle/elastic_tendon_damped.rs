@@ -28,8 +28,8 @@ use super::elastic_tendon::{SeriesFibre, FIBRE_STATE, TENDON_STRAIN};
 use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::{
-    LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo, StateInfo,
-    StateJacobian, StateKind,
+    ConstantPartials, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
+    ParameterInfo, StateInfo, StateJacobian, StateKind,
 };
 
 /// Fibre damping `β`: key `fibre_damping`, dimensionless, default 0.1 (Millard 2012), bounds
@@ -167,6 +167,14 @@ impl MuscleLaw for ElasticTendonDamped {
         j
     }
 
+    /// By dual numbers through this law's [`GenericLaw`](super::generic::GenericLaw) formulas
+    /// (the damping `c = β F0 / (v_max L0)` depends on `F0` and `L0`).
+    fn constant_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<ConstantPartials> {
+        Some(super::generic::constant_partials_by_duals(
+            self, input, states,
+        ))
+    }
+
     fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
         Ok(vec![self.series.equilibrium(self.kind(), input)?])
     }
@@ -183,8 +191,7 @@ impl MuscleLaw for ElasticTendonDamped {
 }
 
 /// The formulas of [`ElasticTendonDamped`] once, for [`ByDuals`] (the reference of its
-/// hand-written partials; its constant partials too, which the hand-written law does not give:
-/// `c` depends on `F0` and `L0`).
+/// hand-written partials, and of its constant partials).
 impl super::generic::GenericLaw for ElasticTendonDamped {
     fn kind(&self) -> &'static str {
         LAW.name

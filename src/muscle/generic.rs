@@ -198,18 +198,46 @@ impl<L: GenericLaw> ByDuals<L> {
             .into_iter()
             .chain((0..self.0.states().len()).map(Seed::State))
     }
+}
 
-    /// The `ε` parts of the residuals at `(c, i, x)`.
-    fn residual_derivatives(
-        &self,
-        c: &Constants<Dual64>,
-        i: &Input<Dual64>,
-        x: &[Dual64],
-    ) -> PerState {
-        let mut g = vec![Dual64::from_re(0.0); x.len()];
-        self.0.state_residuals(c, i, x, &mut g);
-        g.iter().map(|v| v.eps).collect()
+/// The `ε` parts of `law`'s residuals at `(c, i, x)`.
+fn residual_derivatives<L: GenericLaw>(
+    law: &L,
+    c: &Constants<Dual64>,
+    i: &Input<Dual64>,
+    x: &[Dual64],
+) -> PerState {
+    let mut g = vec![Dual64::from_re(0.0); x.len()];
+    law.state_residuals(c, i, x, &mut g);
+    g.iter().map(|v| v.eps).collect()
+}
+
+/// `∂f_mt/∂c_j` and `∂g_i/∂c_j` of `law`, `c = [F0, L0, L_ts, α0]`, by one dual evaluation of
+/// its tension and residuals per constant: [`MuscleLaw::constant_partials`] of [`ByDuals`],
+/// and of a hand-written law that has no closed form of its own for them.
+pub fn constant_partials_by_duals<L: GenericLaw>(
+    law: &L,
+    input: &MuscleInput,
+    states: &[f64],
+) -> ConstantPartials {
+    let n = states.len();
+    let i = Input::<Dual64>::from_input(input);
+    let x: Vec<Dual64> = states.iter().map(|&v| Dual64::from_re(v)).collect();
+    let mut partials = ConstantPartials {
+        tension: [0.0; 4],
+        residuals: smallvec::smallvec![[0.0; 4]; n],
+    };
+    for j in 0..4 {
+        let c = Constants::seeded(law.parameters(), j);
+        partials.tension[j] = law.tension(&c, &i, &x).tension.eps;
+        for (row, d) in residual_derivatives(law, &c, &i, &x)
+            .into_iter()
+            .enumerate()
+        {
+            partials.residuals[row][j] = d;
+        }
     }
+    partials
 }
 
 impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
@@ -272,7 +300,7 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
         let mut j = StateJacobian::zeros(n);
         for seed in self.seeds() {
             let (c, i, x) = self.seeded(input, states, seed);
-            let column = self.residual_derivatives(&c, &i, &x);
+            let column = residual_derivatives(&self.0, &c, &i, &x);
             for (row, d) in column.into_iter().enumerate() {
                 match seed {
                     Seed::Length => j.d_length[row] = d,
@@ -294,25 +322,7 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
 
     /// One dual evaluation of tension and residuals per constant `[F0, L0, L_ts, α0]`.
     fn constant_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<ConstantPartials> {
-        let n = states.len();
-        let i = Input::<Dual64>::from_input(input);
-        let x: Vec<Dual64> = states.iter().map(|&v| Dual64::from_re(v)).collect();
-        let mut partials = ConstantPartials {
-            tension: [0.0; 4],
-            residuals: smallvec::smallvec![[0.0; 4]; n],
-        };
-        for j in 0..4 {
-            let c = Constants::seeded(self.0.parameters(), j);
-            partials.tension[j] = self.0.tension(&c, &i, &x).tension.eps;
-            for (row, d) in self
-                .residual_derivatives(&c, &i, &x)
-                .into_iter()
-                .enumerate()
-            {
-                partials.residuals[row][j] = d;
-            }
-        }
-        Some(partials)
+        Some(constant_partials_by_duals(&self.0, input, states))
     }
 
     fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {

@@ -7,6 +7,9 @@
 //! parameter values. A law written once as a [`super::generic::GenericLaw`] gets every partial
 //! derivative from dual numbers ([`super::generic::ByDuals`]); a law that hand-writes them also
 //! names its dual-number form ([`LawEntry::by_duals`]), and a test holds the two to round-off.
+//! `elastic-tendon-damped` and `thelen2003-active` hand-write the partials by length, speed and
+//! state, and take their constant partials from their dual-number form
+//! ([`super::generic::constant_partials_by_duals`]).
 //! The model loader ([`crate::config::model`]) reads, checks, writes back and builds every law
 //! through its entry alone, so adding a law is its file plus one line in [`LAWS`] (and `pub mod`
 //! in [`crate::muscle`]).

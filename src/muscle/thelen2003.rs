@@ -37,8 +37,8 @@ use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::zajac::{rigid_tendon_fibre_in, ZajacPassive};
 use super::{
-    check_input, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters, ParameterInfo,
-    StateInfo, StateJacobian, StateKind,
+    check_input, ConstantPartials, LawError, MuscleInput, MuscleLaw, MuscleOutput,
+    MuscleParameters, ParameterInfo, StateInfo, StateJacobian, StateKind,
 };
 
 /// Activation time constant `τ_act`: key `activation_time_constant_s`, s, default 0.010
@@ -221,6 +221,13 @@ impl MuscleLaw for Thelen2003Active {
     }
 
     /// The steady state `a = e` (exact; `g` vanishes only there).
+    /// By dual numbers through this law's [`GenericLaw`](super::generic::GenericLaw) formulas.
+    fn constant_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<ConstantPartials> {
+        Some(super::generic::constant_partials_by_duals(
+            self, input, states,
+        ))
+    }
+
     fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
         check_input(self.kind(), input)?;
         Ok(vec![input.excitation])
@@ -237,7 +244,7 @@ impl MuscleLaw for Thelen2003Active {
 }
 
 /// The formulas of [`Thelen2003Active`] once, for [`ByDuals`] (the reference of its
-/// hand-written partials; its constant partials too, which the hand-written law does not give).
+/// hand-written partials, and of its constant partials).
 impl super::generic::GenericLaw for Thelen2003Active {
     fn kind(&self) -> &'static str {
         LAW.name
