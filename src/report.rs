@@ -10,7 +10,8 @@
 //!
 //! The literature comparison is taken at the experiment's last declared checkpoint (the end of
 //! the stretch in `experiments/paper-table1.yaml`); the sensitivities at every checkpoint, by
-//! inverse dynamics there ([`runner::run_checkpoints`]).
+//! inverse dynamics there ([`runner::run_checkpoints`]), or for a forward experiment by the
+//! forward sensitivity equations through the DAE solve ([`sensitivity::forward::table`]).
 
 use crate::config::experiment::{Check, Experiment};
 use crate::config::model::Model;
@@ -574,22 +575,31 @@ fn write_literature(md: &mut String, exp: &Experiment, results: &SampleSeries, c
 }
 
 fn write_sensitivity(md: &mut String, exp: &Experiment) -> Result<(), Error> {
+    let forward = exp.analysis == crate::config::experiment::Analysis::Forward;
+    let (how, step) = if forward {
+        (
+            "exact, by diffsol's forward sensitivity equations through the DAE solve\n\
+             (`src/sensitivity/forward.rs`; they carry the solver's error, of the order of its rtol),\n\
+             against a central difference of two whole forward runs at 1/100 of the tolerances",
+            sensitivity::forward::FORWARD_FACTOR_STEP,
+        )
+    } else {
+        (
+            "exact, by dual numbers through inverse dynamics and the\n\
+             muscle laws (`src/sensitivity/`), against a central difference",
+            sensitivity::FACTOR_STEP,
+        )
+    };
     let _ = writeln!(
         md,
         "\n## Local sensitivity (exact derivatives)\n\n\
          Elasticity `d ln peak / d ln s` of the peak rod and peak muscle force at each checkpoint\n\
          when one parameter group is scaled by `s` about the calibrated values (`s = 1`), and\n\
-         `d peak / d s` (N per unit scale): exact, by dual numbers through inverse dynamics and the\n\
-         muscle laws (`src/sensitivity.rs`), against a central difference with `s = 1 ± {:e}`. A\n\
+         `d peak / d s` (N per unit scale): {how} with `s = 1 ± {step:e}`. A\n\
          peak that ties with an entry of another derivative is marked TIE (not differentiable).\n\
          `reductio sensitivity STUDY.yaml --out DIR` gives the same for every parameter of a study.\n\n\
-         | group | what is scaled | peak | d peak / d s (N) | elasticity | elasticity, central difference | relative difference |\n|---|---|---|---|---|---|---|",
-        sensitivity::FACTOR_STEP
+         | group | what is scaled | peak | d peak / d s (N) | elasticity | elasticity, central difference | relative difference |\n|---|---|---|---|---|---|---|"
     );
-    if let Err(Error::Usage(why)) = sensitivity::require_inverse(exp) {
-        let _ = writeln!(md, "| all | - | - | refused: {why} | - | - | - |");
-        return Ok(());
-    }
     let mut largest: Option<(String, String, f64)> = None;
     for (name, what, perturb) in perturbations() {
         let parameter = sensitivity::Parameter {
@@ -598,7 +608,7 @@ fn write_sensitivity(md: &mut String, exp: &Experiment) -> Result<(), Error> {
             unit: "1".into(),
             nominal: 1.0,
             factor: true,
-            step: sensitivity::FACTOR_STEP,
+            step,
             direction: group_direction(exp, name),
             perturbed: Box::new(move |h| {
                 let mut e = exp.clone();
@@ -606,7 +616,13 @@ fn write_sensitivity(md: &mut String, exp: &Experiment) -> Result<(), Error> {
                 Ok(e)
             }),
         };
-        let table = match sensitivity::table(exp, std::slice::from_ref(&parameter), false) {
+        let one = std::slice::from_ref(&parameter);
+        let table = if forward {
+            sensitivity::forward::table(exp, one, false)
+        } else {
+            sensitivity::table(exp, one, false)
+        };
+        let table = match table {
             Ok(t) => t,
             Err(Error::Usage(why)) => {
                 let _ = writeln!(md, "| {name} | {what} | all | refused: {why} | - | - | - |");

@@ -324,3 +324,68 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
     assert!(err.to_lowercase().contains("ida"), "{err}");
     assert!(!out.exists());
 }
+
+/// `reductio report` on a forward experiment: its sensitivity table comes from the forward
+/// sensitivity equations, each group's derivative agrees with its central difference, and the
+/// robot-radii group (joints, which the drive is not differentiated by) is refused in its row.
+#[test]
+fn report_of_a_forward_experiment_has_forward_sensitivities() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let exp = experiment(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+    let out = dir.path().join("report");
+    let run = Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .arg("report")
+        .arg(&exp)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("README.md")).expect("report");
+    let section = &md[md
+        .find("## Local sensitivity")
+        .expect("sensitivity section")..];
+    assert!(
+        section.contains("forward sensitivity equations"),
+        "{section}"
+    );
+    let rows: Vec<Vec<&str>> = section
+        .lines()
+        .skip_while(|l| !l.starts_with("|---"))
+        .skip(1)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.split('|').map(str::trim).collect())
+        .collect();
+    let mut group = "";
+    let mut checked = 0;
+    for r in &rows {
+        if !r[1].is_empty() {
+            group = r[1];
+        }
+        if group == "robot radii" {
+            assert!(
+                r[4].contains("refused") && r[4].contains("robot joints"),
+                "{r:?}"
+            );
+            continue;
+        }
+        let exact: f64 = r[5].parse().expect("elasticity");
+        let central: f64 = r[6].parse().expect("central difference");
+        assert!(
+            (exact - central).abs() <= 1e-5 * exact.abs() + 1e-6,
+            "{group} {}: {exact} vs {central}",
+            r[3]
+        );
+        checked += 1;
+    }
+    // F0, L0, L_ts, pennation and load points, each at 2 checkpoints x (rod, muscle).
+    assert_eq!(checked, 5 * 4, "{section}");
+}
