@@ -15,6 +15,8 @@
 //! is `1e-5 |D| + 1e-10 · peak / h` (the second term for derivatives near zero, whose central
 //! difference is the runs' noise over `2h`).
 
+mod common;
+
 use reductio::dae::Method;
 use reductio::sensitivity::{self, forward, Force, Table};
 use reductio::variability::study::load_sensitivity_study;
@@ -82,26 +84,7 @@ const PARAMETERS: [&str; 5] = [
 ];
 
 fn assert_agrees(table: &Table, steps: &[f64]) -> f64 {
-    let mut worst = 0.0_f64;
-    let mut checked = 0;
-    for (q, row) in table.cells.iter().enumerate() {
-        let peak = table.peaks[q].value;
-        for (p, c) in row.iter().enumerate() {
-            let d = c.derivative.expect("no tie on these peaks");
-            let fd = c.central_difference.expect("perturbed runs succeed");
-            let bound = 1e-5 * d.abs() + 1e-10 * peak / steps[p];
-            assert!(
-                (d - fd).abs() <= bound,
-                "{} / {}: exact {d}, central {fd}, bound {bound}",
-                table.peak_names[q],
-                table.parameters[p].0
-            );
-            worst = worst.max(c.relative_difference().unwrap_or(0.0));
-            checked += 1;
-        }
-    }
-    assert!(checked > 0);
-    worst
+    common::assert_table_agrees(table, steps, 1e-5, 1e-10)
 }
 
 /// Load points (offsets in mm): the fixation along y and z (every distal point moves), the

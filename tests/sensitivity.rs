@@ -1,4 +1,4 @@
-//! Exact local sensitivities (`src/sensitivity.rs`) against central differences, on the paper
+//! Exact local sensitivities (`src/sensitivity/`) against central differences, on the paper
 //! experiment (Zajac's law, rigid tendon) and with the algebraic fibre state of
 //! `elastic-tendon`; exact zeros; ties; refusals.
 //!
@@ -6,6 +6,8 @@
 //! derivative for the steps chosen, see `FACTOR_STEP`) and round-off about `1e-15 · peak / h`
 //! (inverse dynamics carries ~1e-15 relative error per sample); the bound used is
 //! `1e-6 |D| + 1e-13 · peak / h`, a decade above both.
+
+mod common;
 
 use reductio::config::experiment::Experiment;
 use reductio::error::Error;
@@ -20,23 +22,7 @@ fn paper() -> Experiment {
 }
 
 fn assert_agrees(table: &Table, steps: &[f64]) {
-    let mut checked = 0;
-    for (q, row) in table.cells.iter().enumerate() {
-        let peak = table.peaks[q].value;
-        for (p, c) in row.iter().enumerate() {
-            let d = c.derivative.expect("no tie on these peaks");
-            let fd = c.central_difference.expect("perturbed runs succeed");
-            let bound = 1e-6 * d.abs() + 1e-13 * peak / steps[p];
-            assert!(
-                (d - fd).abs() <= bound,
-                "{} / {}: exact {d}, central {fd}, bound {bound}",
-                table.peak_names[q],
-                table.parameters[p].0
-            );
-            checked += 1;
-        }
-    }
-    assert!(checked > 0);
+    common::assert_table_agrees(table, steps, 1e-6, 1e-13);
 }
 
 /// Every study parameter of the population study (per-muscle L_ts, L0, F0; fixation offsets;

@@ -132,3 +132,35 @@ pub fn mechanism(gravity: Vector3<f64>) -> Mechanism {
         ],
     }
 }
+
+/// Every cell of a sensitivity `table` has a derivative `D` and a central difference `C` with
+/// `|D - C| <= relative |D| + noise · peak / h` (`h` the parameter's step in `steps`: the
+/// truncation of the difference, and the runs' noise over the step); returns the largest
+/// relative difference of the table.
+pub fn assert_table_agrees(
+    table: &reductio::sensitivity::Table,
+    steps: &[f64],
+    relative: f64,
+    noise: f64,
+) -> f64 {
+    let mut worst = 0.0_f64;
+    let mut checked = 0;
+    for (q, row) in table.cells.iter().enumerate() {
+        let peak = table.peaks[q].value;
+        for (p, c) in row.iter().enumerate() {
+            let d = c.derivative.expect("no tie on these peaks");
+            let fd = c.central_difference.expect("perturbed runs succeed");
+            let bound = relative * d.abs() + noise * peak / steps[p];
+            assert!(
+                (d - fd).abs() <= bound,
+                "{} / {}: exact {d}, central {fd}, bound {bound}",
+                table.peak_names[q],
+                table.parameters[p].0
+            );
+            worst = worst.max(c.relative_difference().unwrap_or(0.0));
+            checked += 1;
+        }
+    }
+    assert!(checked > 0);
+    worst
+}
