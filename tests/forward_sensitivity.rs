@@ -21,7 +21,7 @@ use reductio::dae::Method;
 use reductio::sensitivity::{self, forward, Force, Table};
 use reductio::variability::study::load_sensitivity_study;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -57,6 +57,17 @@ forward:
     );
     std::fs::write(&path, text).expect("write experiment");
     path
+}
+
+/// `reductio COMMAND INPUT --out OUT`.
+fn reductio(command: &str, input: &Path, out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .arg(command)
+        .arg(input)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("runs")
 }
 
 /// A study file in `dir` on `experiment` with `parameters` (YAML list entries).
@@ -257,16 +268,9 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
         "femur-lower-middle-8.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
     );
-    let bin = env!("CARGO_BIN_EXE_reductio");
     let out = dir.path().join("out");
     let ok = study(dir.path(), &exp, &PARAMETERS[2..3]);
-    let run = Command::new(bin)
-        .args(["sensitivity"])
-        .arg(&ok)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let run = reductio("sensitivity", &ok, &out);
     assert!(
         run.status.success(),
         "{}",
@@ -295,13 +299,7 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
     let text = std::fs::read_to_string(&exp).expect("experiment");
     std::fs::write(&ida, text.replace("kind: bdf", "kind: ida")).expect("write");
     let bad = study(dir.path(), &ida, &PARAMETERS[..1]);
-    let run = Command::new(bin)
-        .args(["sensitivity"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let run = reductio("sensitivity", &bad, &out);
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{err}");
     assert!(err.to_lowercase().contains("ida"), "{err}");
@@ -320,13 +318,7 @@ fn report_of_a_forward_experiment_has_forward_sensitivities() {
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
     );
     let out = dir.path().join("report");
-    let run = Command::new(env!("CARGO_BIN_EXE_reductio"))
-        .arg("report")
-        .arg(&exp)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let run = reductio("report", &exp, &out);
     assert!(
         run.status.success(),
         "{}",
