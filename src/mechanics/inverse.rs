@@ -181,19 +181,31 @@ impl Mechanism {
             let n = muscle.law.states().len();
             let x = &states[offset..offset + n];
             offset += n;
-            let x_re: PerState = x.iter().map(|v| v.re()).collect();
-            let out = muscle.law.evaluate(&input, &x_re);
-            let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> = smallvec::smallvec![
-                (out.d_tension_d_length, state.length),
-                (out.d_tension_d_speed, state.speed),
-            ];
-            partials.extend(
-                out.d_tension_d_states
-                    .iter()
-                    .copied()
-                    .zip(x.iter().copied()),
-            );
-            let tension = T::chain(out.tension, &partials);
+            let (out, tension) = if n == 0 {
+                // A law without states: its partials on the stack.
+                let out = muscle.law.evaluate(&input, &[]);
+                let partials = [
+                    (out.d_tension_d_length, state.length),
+                    (out.d_tension_d_speed, state.speed),
+                ];
+                let tension = T::chain(out.tension, &partials);
+                (out, tension)
+            } else {
+                let x_re: PerState = x.iter().map(|v| v.re()).collect();
+                let out = muscle.law.evaluate(&input, &x_re);
+                let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> = smallvec::smallvec![
+                    (out.d_tension_d_length, state.length),
+                    (out.d_tension_d_speed, state.speed),
+                ];
+                partials.extend(
+                    out.d_tension_d_states
+                        .iter()
+                        .copied()
+                        .zip(x.iter().copied()),
+                );
+                let tension = T::chain(out.tension, &partials);
+                (out, tension)
+            };
             wrench += state.unit_wrench() * tension;
             paths.push(state);
             outputs.push(out);
@@ -213,9 +225,7 @@ impl Mechanism {
         accel: &Acceleration<T>,
         muscles: &MuscleLoads<T>,
     ) -> Vector6<T> {
-        self.body.mass_matrix(pose) * accel.as_vector() + self.body.velocity_term(pose, twist)
-            - self.body.gravity_wrench(pose, &self.gravity)
-            - muscles.wrench
+        self.body.dynamics_wrench(pose, twist, accel, &self.gravity) - muscles.wrench
     }
 
     /// Actuator efforts at one instant `time` (s) of a prescribed motion: leg forces

@@ -235,6 +235,21 @@ impl MusclePath {
         rotation: &Matrix3<T>,
         twist: &Twist<T>,
     ) -> Option<MusclePathState<T>> {
+        if self.wrap.is_none() {
+            self.evaluate_unwrapped(pose, rotation, twist)
+        } else {
+            self.evaluate_general(pose, rotation, twist)
+        }
+    }
+
+    /// [`evaluate_rotated`](Self::evaluate_rotated) for any path, with or without a wrap
+    /// cylinder.
+    fn evaluate_general<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        rotation: &Matrix3<T>,
+        twist: &Twist<T>,
+    ) -> Option<MusclePathState<T>> {
         let rotation = *rotation;
         let place = |fragment: Fragment, x: &Vector3<f64>| -> Vector3<T> {
             let x = x.map(T::cst);
@@ -296,10 +311,11 @@ impl MusclePath {
         let mut length = T::cst(self.constant_length);
         let mut jacobian = Vector6::zeros();
         let mut first_span: Option<(Vector3<T>, Vector3<T>)> = None;
-        // A straight piece X₁ → X₂: its ∂ℓ/∂u, and the first spanning one for the report.
+        // A straight piece X₁ → X₂ on two fragments: its ∂ℓ/∂u and its length `|X₂ - X₁|`
+        // (`None` within one fragment: no rates), and the first spanning one for the report.
         let mut straight = |x1: &Vector3<T>, f1: Fragment, x2: &Vector3<T>, f2: Fragment| {
             if f1 == f2 {
-                return Some(Vector6::zeros());
+                return Some((Vector6::zeros(), None));
             }
             let d = x2 - x1;
             let n = d.norm();
@@ -314,10 +330,12 @@ impl MusclePath {
             let arm = on_a - pose.position;
             let m = arm.cross(&e);
             first_span.get_or_insert((e, arm));
-            Some(Vector6::new(e.x, e.y, e.z, m.x, m.y, m.z))
+            Some((Vector6::new(e.x, e.y, e.z, m.x, m.y, m.z), Some(n)))
         };
+        // Each point placed once: segment j's end is segment j + 1's start.
+        let mut a = placed(0);
         for j in 0..self.points.len() - 1 {
-            let (a, b) = (&placed(j), &placed(j + 1));
+            let b = placed(j + 1);
             match (&chosen, cylinder) {
                 (Some((k, s, rates)), Some(w)) if *k == j => {
                     // The straight parts locate the load point; the rates come from the whole
@@ -328,12 +346,14 @@ impl MusclePath {
                     jacobian += rates;
                 }
                 _ => {
-                    jacobian += straight(&a.at, a.fragment, &b.at, b.fragment)?;
+                    let (rates, piece) = straight(&a.at, a.fragment, &b.at, b.fragment)?;
+                    jacobian += rates;
                     if self.constant[j].is_none() {
-                        length += (b.at - a.at).norm();
+                        length += piece.unwrap_or_else(|| (b.at - a.at).norm());
                     }
                 }
             }
+            a = b;
         }
         let (direction, arm) = first_span?;
         let speed = jacobian.dot(&twist.as_vector());
@@ -344,6 +364,59 @@ impl MusclePath {
             arm,
             length_jacobian: jacobian,
             wrapped: chosen.is_some(),
+        })
+    }
+
+    /// [`evaluate_rotated`](Self::evaluate_rotated) of a path without a wrap cylinder, the same
+    /// operations bit for bit: the segments within one fragment are in `constant_length`, and
+    /// each spanning piece `X₁ → X₂` adds `|X₂ - X₁|` and `[e; (X - c) × e]`.
+    fn evaluate_unwrapped<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        rotation: &Matrix3<T>,
+        twist: &Twist<T>,
+    ) -> Option<MusclePathState<T>> {
+        let place = |p: &PathPoint| -> Vector3<T> {
+            let x = p.location.map(T::cst);
+            match p.fragment {
+                Fragment::Proximal => x,
+                Fragment::Distal => pose.position + rotation * x,
+            }
+        };
+        let mut length = T::cst(self.constant_length);
+        let mut jacobian = Vector6::zeros();
+        let mut first_span: Option<(Vector3<T>, Vector3<T>)> = None;
+        for pair in self.points.windows(2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            if a.fragment == b.fragment {
+                continue;
+            }
+            let (x1, x2) = (place(a), place(b));
+            let d = x2 - x1;
+            let n = d.norm();
+            if n.re().is_nan() || n.re() <= 1e-12 {
+                return None;
+            }
+            // Oriented from B's side to A's, with its load point on A.
+            let (e, on_a) = match b.fragment {
+                Fragment::Distal => (d / n, x2),
+                Fragment::Proximal => (-d / n, x1),
+            };
+            let arm = on_a - pose.position;
+            let m = arm.cross(&e);
+            first_span.get_or_insert((e, arm));
+            jacobian += Vector6::new(e.x, e.y, e.z, m.x, m.y, m.z);
+            length += n;
+        }
+        let (direction, arm) = first_span?;
+        let speed = jacobian.dot(&twist.as_vector());
+        Some(MusclePathState {
+            length,
+            speed,
+            direction,
+            arm,
+            length_jacobian: jacobian,
+            wrapped: false,
         })
     }
 
@@ -492,6 +565,81 @@ mod tests {
         };
         let s = path.evaluate(&moved, &Twist::zero()).expect("regular pose");
         (s.length.re, s.length.eps)
+    }
+
+    /// The path evaluation without a cylinder gives the general one's result bit for bit (value
+    /// and dual parts), for every straight muscle of the shipped models at random poses.
+    #[test]
+    fn unwrapped_paths_match_the_general_evaluation_bit_for_bit() {
+        let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+        let mut paths = Vec::new();
+        for name in [
+            "femur-lower-middle-rajagopal-identified.yaml",
+            "femur-lower-middle-12.yaml",
+            "femur-lower-middle-rajagopal.yaml",
+        ] {
+            let model = crate::config::model::load_model(&models.join(name))
+                .unwrap_or_else(|e| panic!("{e}"));
+            paths.extend(model.muscles.iter().map(|m| m.path()));
+        }
+        paths.retain(|p| p.wrap.is_none());
+        assert!(paths.len() >= 20, "{} straight paths", paths.len());
+        // A path crossing the fracture twice, with a segment within each fragment.
+        let point = |fragment, x: f64| PathPoint {
+            fragment,
+            location: Vector3::new(x, 0.01 * x, -0.02),
+        };
+        paths.push(
+            MusclePath::new(
+                vec![
+                    point(Fragment::Proximal, 0.2),
+                    point(Fragment::Proximal, 0.1),
+                    point(Fragment::Distal, -0.1),
+                    point(Fragment::Proximal, 0.05),
+                ],
+                None,
+                0.01,
+            )
+            .expect("four points"),
+        );
+        let mut rng = Rng(14);
+        for _ in 0..200 {
+            let pose = Pose {
+                position: rng.vector(0.03),
+                rotation: UnitQuaternion::from_scaled_axis(rng.vector(0.3)),
+            };
+            let twist = Twist {
+                linear: rng.vector(0.05),
+                angular: rng.vector(0.5),
+            };
+            let rotation = pose.rotation.to_rotation_matrix().into_inner();
+            // Dual parts along the first twist component: the derivative path too.
+            let dual = |x: &Vector3<f64>, dx: &Vector3<f64>| {
+                Vector3::from_fn(|i, _| Dual64::new(x[i], dx[i]))
+            };
+            let dpose = Pose {
+                position: dual(&pose.position, &twist.linear),
+                rotation: {
+                    let q = pose.rotation.into_inner().coords.map(Dual64::from_re);
+                    UnitQuaternion::new_unchecked(Quaternion::from_vector(q))
+                },
+            };
+            let drotation = dpose.rotation.to_rotation_matrix().into_inner();
+            let dtwist = Twist {
+                linear: dual(&twist.linear, &twist.angular),
+                angular: twist.angular.map(Dual64::from_re),
+            };
+            for path in &paths {
+                assert_eq!(
+                    path.evaluate_unwrapped(&pose, &rotation, &twist),
+                    path.evaluate_general(&pose, &rotation, &twist)
+                );
+                assert_eq!(
+                    path.evaluate_unwrapped(&dpose, &drotation, &dtwist),
+                    path.evaluate_general(&dpose, &drotation, &dtwist)
+                );
+            }
+        }
     }
 
     /// The one-pass rates give the previous scalar-dual passes' numbers, the wrap is the f64

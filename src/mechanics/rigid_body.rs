@@ -14,7 +14,7 @@
 //! With `r_c = 0` these are exactly the paper's Eq. 5 (`M = diag(m E, R I Rᵀ)`), Eq. 7
 //! (`C = diag(0, [ω]× R I Rᵀ)`) and Eq. 8 (gravity; the paper takes g along Z).
 
-use super::pose::{Pose, Twist};
+use super::pose::{Acceleration, Pose, Twist};
 use super::skew;
 use crate::scalar::Scalar;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -47,16 +47,19 @@ impl MassProperties {
 
     /// The generalized mass matrix `M(q)` (6x6, kg and kg m blocks).
     pub fn mass_matrix<T: Scalar>(&self, pose: &Pose<T>) -> Matrix6<T> {
-        let r = self.com_offset(pose);
+        self.mass_matrix_at(&self.com_offset(pose), &self.inertia_about_origin(pose))
+    }
+
+    /// `M(q)` from `r = R r_c` and `I_O` (both in B).
+    fn mass_matrix_at<T: Scalar>(&self, r: &Vector3<T>, inertia: &Matrix3<T>) -> Matrix6<T> {
         let mass = T::cst(self.mass);
-        let rx = skew(&r) * mass;
+        let rx = skew(r) * mass;
         let mut m = Matrix6::zeros();
         m.fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&(Matrix3::identity() * mass));
         m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-rx));
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&rx);
-        m.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&self.inertia_about_origin(pose));
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(inertia);
         m
     }
 
@@ -74,18 +77,53 @@ impl MassProperties {
 
     /// The velocity term `C u = [m ω × (ω × r); ω × (I_O ω)]` (N, N m).
     pub fn velocity_term<T: Scalar>(&self, pose: &Pose<T>, twist: &Twist<T>) -> Vector6<T> {
-        let r = self.com_offset(pose);
+        self.velocity_term_at(
+            &self.com_offset(pose),
+            &self.inertia_about_origin(pose),
+            twist,
+        )
+    }
+
+    /// `C u` from `r = R r_c` and `I_O` (both in B).
+    fn velocity_term_at<T: Scalar>(
+        &self,
+        r: &Vector3<T>,
+        inertia: &Matrix3<T>,
+        twist: &Twist<T>,
+    ) -> Vector6<T> {
         let w = twist.angular;
-        let f = w.cross(&w.cross(&r)) * T::cst(self.mass);
-        let t = w.cross(&(self.inertia_about_origin(pose) * w));
+        let f = w.cross(&w.cross(r)) * T::cst(self.mass);
+        let t = w.cross(&(inertia * w));
         Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
     }
 
     /// The gravity wrench about A's origin, `G = [m g; r × m g]` (Eq. 8 generalised), g in m/s².
     pub fn gravity_wrench<T: Scalar>(&self, pose: &Pose<T>, gravity: &Vector3<f64>) -> Vector6<T> {
+        self.gravity_wrench_at(&self.com_offset(pose), gravity)
+    }
+
+    /// `G` from `r = R r_c` (in B).
+    fn gravity_wrench_at<T: Scalar>(&self, r: &Vector3<T>, gravity: &Vector3<f64>) -> Vector6<T> {
         let f = (self.mass * gravity).map(T::cst);
-        let t = self.com_offset(pose).cross(&f);
+        let t = r.cross(&f);
         Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+    }
+
+    /// `M(q) du/dt + C(q,u) u - G(q)` (N, N m; Eq. 3's body terms), with `r` and `I_O` computed
+    /// once: bit for bit [`mass_matrix`](Self::mass_matrix) times `accel`, plus
+    /// [`velocity_term`](Self::velocity_term), minus [`gravity_wrench`](Self::gravity_wrench).
+    pub fn dynamics_wrench<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        twist: &Twist<T>,
+        accel: &Acceleration<T>,
+        gravity: &Vector3<f64>,
+    ) -> Vector6<T> {
+        let r = self.com_offset(pose);
+        let inertia = self.inertia_about_origin(pose);
+        self.mass_matrix_at(&r, &inertia) * accel.as_vector()
+            + self.velocity_term_at(&r, &inertia, twist)
+            - self.gravity_wrench_at(&r, gravity)
     }
 
     /// Kinetic energy `T = ½ uᵀ M u` (J).

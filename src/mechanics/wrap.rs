@@ -449,6 +449,26 @@ impl WrapCylinder {
             (-1.0, [pr[0], pr[1]])
         };
         let crosses = near[0] * near[0] + near[1] * near[1] < r2 && t12 > 0.0 && t12 < 1.0;
+        // Whether it wraps at all is decided on the real parts before any tangent point is
+        // computed (a segment that stays straight costs no lifted arithmetic).
+        let kind = match self.quadrant {
+            Quadrant::All if crosses => WrapKind::Mandatory,
+            Quadrant::All => return None,
+            Quadrant::Half { axis, positive } => {
+                let on = |x: f64| sign(x) == positive;
+                if on(pr[axis]) || on(qr[axis]) {
+                    if crosses {
+                        WrapKind::Mandatory
+                    } else if sign(pr[axis]) != sign(qr[axis]) && !on(near[axis]) {
+                        WrapKind::Potential
+                    } else {
+                        return None;
+                    }
+                } else {
+                    WrapKind::Potential
+                }
+            }
+        };
         let (r1a, r1b, p_dist) = tangent_candidates(pl, r);
         let (r2a, r2b, q_dist) = tangent_candidates(ql, r);
         let dir = |t: &Vector3<U>| {
@@ -457,11 +477,8 @@ impl WrapCylinder {
             [a / n, b / n]
         };
         let dot2 = |u: [f64; 2], v: [f64; 2]| u[0] * v[0] + u[1] * v[1];
-        let (kind, r1, r2, far_side, long_wrap) = match self.quadrant {
+        let (r1, r2, far_side, long_wrap) = match self.quadrant {
             Quadrant::All => {
-                if !crosses {
-                    return None;
-                }
                 let (a1, b1, a2, b2) = (dir(&r1a), dir(&r1b), dir(&r2a), dir(&r2b));
                 let (d1, d2, d3, d4) = (dot2(a1, a2), dot2(a1, b2), dot2(b1, a2), dot2(b1, b2));
                 let (r1, r2) = if d1 > d2 && d1 > d3 && d1 > d4 {
@@ -473,21 +490,10 @@ impl WrapCylinder {
                 } else {
                     (r1b, r2b)
                 };
-                (WrapKind::Mandatory, r1, r2, false, false)
+                (r1, r2, false, false)
             }
             Quadrant::Half { axis, positive } => {
                 let on = |x: f64| sign(x) == positive;
-                let kind = if on(pr[axis]) || on(qr[axis]) {
-                    if crosses {
-                        WrapKind::Mandatory
-                    } else if sign(pr[axis]) != sign(qr[axis]) && !on(near[axis]) {
-                        WrapKind::Potential
-                    } else {
-                        return None;
-                    }
-                } else {
-                    WrapKind::Potential
-                };
                 let (a1, b1, a2, b2) = (dir(&r1a), dir(&r1b), dir(&r2a), dir(&r2b));
                 let alpha = dot2(a1, b2).clamp(-1.0, 1.0).acos();
                 let beta = dot2(b1, a2).clamp(-1.0, 1.0).acos();
@@ -514,7 +520,7 @@ impl WrapCylinder {
                 let sum_musc = (r1 - pl) + (r2 - ql);
                 let sum_r = Vector3::new(r1.x + r2.x, r1.y + r2.y, U::of(0.0));
                 let long = dot(&sum_r, &sum_musc).real() < 0.0;
-                (kind, r1, r2, far, long)
+                (r1, r2, far, long)
             }
         };
         // The apex: where the plane through p, q and the axis point nearest the muscle line
