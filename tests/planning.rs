@@ -2,7 +2,7 @@
 //! replay catching a constraint the planner was made to break.
 
 use reductio::config::experiment::load_experiment;
-use reductio::planning::baseline::baseline_path;
+use reductio::planning::baseline::{baseline_path, plan_baseline_sampled};
 use reductio::planning::case::load_case;
 use reductio::planning::plan::{experiment_yaml, ReplayAnalysis};
 use reductio::planning::replay::check_replay;
@@ -258,6 +258,56 @@ fn optimiser_without_muscles_finds_the_straight_geodesic() {
     );
     // The baseline's corner path was longer: the optimiser moved.
     assert!(initial.length(rho) > geodesic * 1.1);
+    // Every sample holds the planning margin and every segment the limit: no excess left.
+    let e = reductio::planning::evaluate::PoseEvaluator::new(&case).evaluate_path(&plan);
+    assert_eq!(e.excess, 0.0);
+    assert!(e.min_clearance >= case.constraints.clearance_m);
+}
+
+#[test]
+fn the_planning_margin_is_declared_and_spares_the_ends() {
+    let dir = tempfile::tempdir().expect("tmp");
+    // Default: 0.3 mm above the declared 1 mm.
+    let p = write_case(dir.path(), "m", SLID, OBLIQUE, 3.0, "");
+    let case = load_case(&p).expect("case");
+    assert!((case.planning_clearance() - 1.3e-3).abs() < 1e-15);
+    // A margin the goal cannot hold is no contradiction: the 60 deg oblique planes 3 mm apart
+    // along the axis are 1.5 mm apart, below the 2 mm planning clearance, and the start and
+    // the goal are held to the declared limit only. The baseline holds the margin between them.
+    let p = write_case(
+        dir.path(),
+        "wide",
+        SLID,
+        OBLIQUE,
+        3.0,
+        "planner: {clearance_margin_mm: 1}\n",
+    );
+    let case = load_case(&p).expect("case");
+    assert!((case.planning_clearance() - 2e-3).abs() < 1e-15);
+    let goal = case.geometry.clearance(&case.goal);
+    assert!((goal - 1.5e-3).abs() < 1e-6, "{goal}");
+    let (declared, d0) = plan_baseline_sampled(&case, case.constraints.clearance_m).expect("plan");
+    let (held, d1) = plan_baseline_sampled(&case, case.planning_clearance()).expect("plan");
+    assert!(d1 > d0, "the margin stretches more: {d1} vs {d0}");
+    let s = &case.planner;
+    for (plan, least) in [(&declared, 1e-3), (&held, 2e-3)] {
+        let poses = plan.sample_poses(s.sample_step_m, s.rotation_length_m_per_rad);
+        for p in &poses[1..poses.len() - 1] {
+            assert!(case.geometry.clearance(p) >= least);
+        }
+    }
+    // A negative margin is refused with its field and line.
+    let p = write_case(
+        dir.path(),
+        "neg",
+        SLID,
+        OBLIQUE,
+        3.0,
+        "planner: {clearance_margin_mm: -0.1}\n",
+    );
+    let e = load_case(&p).expect_err("must refuse");
+    assert_eq!(e.field, "planner.clearance_margin_mm");
+    assert_eq!(e.location.as_ref().map(|l| l.line), Some(11));
 }
 
 #[test]

@@ -245,7 +245,8 @@ impl<'a> ReductionLattice<'a> {
             return *d;
         }
         let e = self.eval.evaluate(&self.pose(n));
-        let d = (e.excess(&self.case.constraints) == 0.0).then(|| NodeData {
+        let held = self.clearance_held(n);
+        let d = (e.excess(&self.case.constraints, held) == 0.0).then(|| NodeData {
             peak_muscle: e.peak_muscle(),
             peak_leg: e.peak_leg(),
             clearance: e.clearance,
@@ -254,9 +255,23 @@ impl<'a> ReductionLattice<'a> {
         d
     }
 
+    /// The clearance (m) node `n` must hold: the declared limit at the start and the goal
+    /// (fixed, checked at load), the planning clearance (the limit plus the planning margin,
+    /// [`FractureCase::planning_clearance`]) elsewhere.
+    fn clearance_held(&self, n: LatticeNode) -> f64 {
+        if n == [0; 4] || n == self.goal {
+            self.case.constraints.clearance_m
+        } else {
+            self.case.planning_clearance()
+        }
+    }
+
     /// Whether the clearance stays above the case's limit all along the edge between nodes `a`
     /// and `b` (both holding every constraint): samples no more than the case's sample step
-    /// apart, and the Lipschitz bound between them, refined by bisection near the limit
+    /// apart, each holding the clearance its ends hold (the lesser of [`Self::clearance_held`]:
+    /// the planning clearance, or the declared limit on the edges of the start and the goal,
+    /// which may lie closer than the margin), and the Lipschitz bound between them proving the
+    /// limit itself, refined by bisection
     /// ([`crate::planning::geometry::FractureGeometry::segment_clearance`]). The samples run
     /// from the smaller node to the larger, ending on the nodes' own poses, so the answer is
     /// the same from either end and is computed once.
@@ -270,6 +285,7 @@ impl<'a> ReductionLattice<'a> {
         let samples = ((len * 1e-3 / self.case.planner.sample_step_m).ceil() as usize).max(1);
         let g = &self.case.geometry;
         let required = self.case.constraints.clearance_m;
+        let held = self.clearance_held(lo.0).min(self.clearance_held(hi.0));
         let mut prev = (pa, lo.1.clearance);
         let mut clear = true;
         let mut hint = Vector3::zeros();
@@ -280,9 +296,10 @@ impl<'a> ReductionLattice<'a> {
                 let p = interpolate(&pa, &pb, i as f64 / samples as f64);
                 (p, g.clearance_near(&p, &mut hint))
             };
-            let bound =
-                g.segment_clearance((&prev.0, prev.1), (&next.0, next.1), required, &mut hint);
-            if bound < required {
+            if next.1 < held
+                || g.segment_clearance((&prev.0, prev.1), (&next.0, next.1), required, &mut hint)
+                    < required
+            {
                 clear = false;
                 break;
             }

@@ -54,9 +54,11 @@ pub fn baseline_path(case: &FractureCase, d: f64) -> Plan {
     plan
 }
 
-/// Whether `plan` keeps the declared clearance everywhere: at every sample and, by the
-/// Lipschitz bound between consecutive samples, in between.
-fn clears(case: &FractureCase, plan: &Plan) -> bool {
+/// Whether `plan` keeps the declared clearance everywhere: at every sample but the first and
+/// the last (the case's start and goal, held to the declared limit at load) at least `sampled`
+/// (m, the declared limit or more) and, by the Lipschitz bound between consecutive samples, the
+/// declared limit in between.
+fn clears(case: &FractureCase, plan: &Plan, sampled: f64) -> bool {
     let s = &case.planner;
     let poses = plan.sample_poses(s.sample_step_m, s.rotation_length_m_per_rad);
     let g = &case.geometry;
@@ -65,26 +67,34 @@ fn clears(case: &FractureCase, plan: &Plan) -> bool {
         .iter()
         .map(|p| g.clearance_near(p, &mut hint))
         .collect();
-    (1..poses.len()).all(|i| {
-        let c = case.constraints.clearance_m;
-        g.segment_clearance((&poses[i - 1], d[i - 1]), (&poses[i], d[i]), c, &mut hint) >= c
-    })
+    let c = case.constraints.clearance_m;
+    let interior = d.len().saturating_sub(2);
+    d.iter().skip(1).take(interior).all(|&x| x >= sampled)
+        && (1..poses.len()).all(|i| {
+            g.segment_clearance((&poses[i - 1], d[i - 1]), (&poses[i], d[i]), c, &mut hint) >= c
+        })
 }
 
 /// Plan the clinical baseline; `None` when no stretch up to 100 mm clears.
 pub fn plan_baseline(case: &FractureCase) -> Option<(Plan, f64)> {
+    plan_baseline_sampled(case, case.constraints.clearance_m)
+}
+
+/// [`plan_baseline`] with the samples held to `sampled` (m, at least the declared limit): with
+/// [`FractureCase::planning_clearance`], the optimiser's initial path.
+pub fn plan_baseline_sampled(case: &FractureCase, sampled: f64) -> Option<(Plan, f64)> {
     let step = 0.5e-3;
     let mut prev = None;
     for i in 0..=200 {
         let d = i as f64 * step;
-        if clears(case, &baseline_path(case, d)) {
+        if clears(case, &baseline_path(case, d), sampled) {
             let Some(mut lo) = prev else {
                 return Some((baseline_path(case, d), d));
             };
             let mut hi = d;
             while hi - lo > 1e-5 {
                 let mid = 0.5 * (lo + hi);
-                if clears(case, &baseline_path(case, mid)) {
+                if clears(case, &baseline_path(case, mid), sampled) {
                     hi = mid;
                 } else {
                     lo = mid;

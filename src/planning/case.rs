@@ -57,6 +57,15 @@ pub const TABLE1_SPEED_DEG_S: f64 = 8.0;
 pub const DEFAULT_ACCEL_MM_S2: f64 = 10.0;
 /// The same for rotations: 16 deg/s².
 pub const DEFAULT_ACCEL_DEG_S2: f64 = 16.0;
+/// The planners' default clearance margin (mm). Between two samples whose clearances exceed
+/// the limit by `m`, the Lipschitz bound of
+/// [`super::geometry::FractureGeometry::segment_clearance`] proves the limit once the pieces
+/// are no more than `δ <= 2m` long, so a path held `m` above the limit at its samples costs
+/// about `δ / 2m` distance queries per sample step (δ about 1.6 mm for a 1 mm step of pure
+/// rotation about a transverse axis with 80 mm ends, 0.27 mm about the bone axis) instead of
+/// bisecting to full depth. 0.3 mm cut the optimiser's time on the benchmark cases more than
+/// 0.1 mm did (README, "Planning").
+pub const DEFAULT_CLEARANCE_MARGIN_MM: f64 = 0.3;
 
 /// The case file as written.
 #[derive(Debug, Deserialize)]
@@ -226,6 +235,12 @@ pub struct PlannerSpec {
     /// Optimiser: Nelder-Mead iterations; default 3000.
     #[serde(default)]
     pub max_iterations: Option<Spanned<u64>>,
+    /// Planning margin on the clearance (mm), >= 0; default 0.3: the A* nodes and edge samples
+    /// and the optimiser's samples (start and goal excepted) must clear
+    /// `constraints.clearance_mm` plus this, while the geodesic between samples is proven clear
+    /// of `constraints.clearance_mm` itself.
+    #[serde(default)]
+    pub clearance_margin_mm: Option<Spanned<f64>>,
 }
 
 /// Resolved constraints (SI).
@@ -283,6 +298,8 @@ pub struct PlannerSettings {
     pub via_poses: usize,
     /// Optimiser iterations.
     pub max_iterations: u64,
+    /// Planning margin on the clearance (m), [`FractureCase::planning_clearance`].
+    pub clearance_margin_m: f64,
 }
 
 /// A resolved fracture case.
@@ -583,6 +600,7 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
             max_expansions: 200_000,
             via_poses: 3,
             max_iterations: 3000,
+            clearance_margin_m: DEFAULT_CLEARANCE_MARGIN_MM * MM,
         },
         Some(p) => PlannerSettings {
             rotation_length_m_per_rad: opt(
@@ -623,6 +641,13 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
                 }
                 None => 3000,
             },
+            clearance_margin_m: opt(
+                &c,
+                "planner.clearance_margin_mm",
+                &p.clearance_margin_mm,
+                DEFAULT_CLEARANCE_MARGIN_MM,
+                false,
+            )? * MM,
         },
     };
 
@@ -692,4 +717,15 @@ pub fn load_case(path: &Path) -> Result<FractureCase, InputError> {
         return Err(c.error_at("goal", &file.goal, format!("unreachable goal: {v}")));
     }
     Ok(case)
+}
+
+impl FractureCase {
+    /// The clearance (m) the planners hold at their samples and lattice nodes other than the
+    /// start and the goal (fixed poses, held to the declared limit at load, which may hold less
+    /// than this): the declared limit plus the planning margin. Between samples the planners
+    /// prove the declared limit itself, and the replay checks that limit, so the margin costs
+    /// path length, not safety.
+    pub fn planning_clearance(&self) -> f64 {
+        self.constraints.clearance_m + self.planner.clearance_margin_m
+    }
 }

@@ -49,12 +49,13 @@ impl PoseEval {
         self.leg_forces.amax()
     }
 
-    /// Sum of the normalised constraint excesses (0 when every pose constraint holds): the
-    /// clearance deficit in mm, force excesses relative to their limits, stroke excess in mm,
-    /// condition excess relative to its limit.
-    pub fn excess(&self, c: &Constraints) -> f64 {
+    /// Sum of the normalised constraint excesses (0 when every pose constraint holds, with the
+    /// clearance held to `clearance_m`, the declared limit or the planners' margin above it,
+    /// [`FractureCase::planning_clearance`]): the clearance deficit in mm, force excesses
+    /// relative to their limits, stroke excess in mm, condition excess relative to its limit.
+    pub fn excess(&self, c: &Constraints, clearance_m: f64) -> f64 {
         let pos = |x: f64| x.max(0.0);
-        let mut e = pos(c.clearance_m - self.clearance) * 1e3;
+        let mut e = pos(clearance_m - self.clearance) * 1e3;
         for &l in self.leg_lengths.iter() {
             e += pos(c.leg_length_m[0] - l) * 1e3 + pos(l - c.leg_length_m[1]) * 1e3;
         }
@@ -205,6 +206,12 @@ impl<'a> PoseEvaluator<'a> {
     }
 
     /// Evaluate `plan` at samples no more than the case's sample step apart (in path length).
+    /// The excess counts each sample's pose constraints with the clearance held to
+    /// [`FractureCase::planning_clearance`] (the path's first and last pose, the case's start
+    /// and goal, to the declared limit), and the deficit (mm) of the clearance proven
+    /// between consecutive samples below the declared limit
+    /// ([`crate::planning::geometry::FractureGeometry::segment_clearance`]); the least
+    /// clearance is the least proven one.
     pub fn evaluate_path(&self, plan: &Plan) -> PathEval {
         let settings = &self.case.planner;
         let mut out = PathEval {
@@ -217,26 +224,33 @@ impl<'a> PoseEvaluator<'a> {
             objective: 0.0,
         };
         let c = &self.case.constraints;
+        let planning = self.case.planning_clearance();
         let mut prev: Option<(Pose, f64)> = None;
         let mut hint = Vector3::zeros();
-        for pose in plan.sample_poses(settings.sample_step_m, settings.rotation_length_m_per_rad) {
-            let mut e = self.evaluate_near(&pose, &mut hint);
-            let sampled = e.clearance;
+        let poses = plan.sample_poses(settings.sample_step_m, settings.rotation_length_m_per_rad);
+        let last = poses.len() - 1;
+        for (i, pose) in poses.into_iter().enumerate() {
+            let e = self.evaluate_near(&pose, &mut hint);
+            let mut clearance = e.clearance;
+            let held = if i == 0 || i == last {
+                c.clearance_m
+            } else {
+                planning
+            };
+            out.excess += e.excess(c, held);
             if let Some((p, d)) = prev {
-                // The clearance between the samples, bounded below (Lipschitz, refined by
-                // bisection near the limit).
-                e.clearance = self.case.geometry.segment_clearance(
+                clearance = self.case.geometry.segment_clearance(
                     (&p, d),
-                    (&pose, sampled),
+                    (&pose, e.clearance),
                     c.clearance_m,
                     &mut hint,
                 );
+                out.excess += (c.clearance_m - clearance).max(0.0) * 1e3;
             }
-            prev = Some((pose, sampled));
+            prev = Some((pose, e.clearance));
             out.peak_muscle = out.peak_muscle.max(e.peak_muscle());
             out.peak_leg = out.peak_leg.max(e.peak_leg());
-            out.min_clearance = out.min_clearance.min(e.clearance);
-            out.excess += e.excess(c);
+            out.min_clearance = out.min_clearance.min(clearance);
         }
         let w = &self.case.objectives;
         out.objective = w.peak_muscle_force_per_n * out.peak_muscle

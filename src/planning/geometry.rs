@@ -89,6 +89,31 @@ pub struct FractureGeometry {
     pub proximal: FragmentEnd,
     /// Distal end (in A).
     pub distal: FragmentEnd,
+    /// How far the distal end's vertices reach from A's origin (m), for the clearance bound
+    /// of a segment ([`Self::segment_clearance_bound`]).
+    distal_reach: DistalReach,
+}
+
+/// The extent of the distal end's vertices (m), in A.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DistalReach {
+    /// `r_max = max |v|`.
+    full: f64,
+    /// `ℓ_x = max |v_x|`, along the bone axis.
+    axial: f64,
+    /// `ρ = max |v_yz|`, across it (the polygons' vertex radius).
+    radial: f64,
+}
+
+impl DistalReach {
+    fn of(vertices: &[Vector3<f64>]) -> Self {
+        let max = |f: &dyn Fn(&Vector3<f64>) -> f64| vertices.iter().map(f).fold(0.0, f64::max);
+        DistalReach {
+            full: max(&|v| v.norm()),
+            axial: max(&|v| v.x.abs()),
+            radial: max(&|v| v.y.hypot(v.z)),
+        }
+    }
 }
 
 impl FractureGeometry {
@@ -115,8 +140,10 @@ impl FractureGeometry {
             distal.push(on_plane);
             distal.push(Vector3::new(-end_length, y, z));
         }
+        let distal_reach = DistalReach::of(&distal);
         FractureGeometry {
             radius,
+            distal_reach,
             end_length,
             plane_normal: n,
             proximal: FragmentEnd {
@@ -135,20 +162,47 @@ impl FractureGeometry {
     /// The largest distance (m) of a distal vertex from A's origin: no point of the distal end
     /// moves farther than `|Δp| + r_max |θ|` along the geodesic between two poses.
     pub fn distal_reach(&self) -> f64 {
-        self.distal
-            .vertices
-            .iter()
-            .map(|v| v.norm())
-            .fold(0.0, f64::max)
+        self.distal_reach.full
+    }
+
+    /// An upper bound (m) of the distance of every distal point from the line through A's
+    /// origin along the unit vector `axis` (in A). A point `v = (x, v_yz)` of the end has
+    /// `|x| <= ℓ_x` (the largest `|x|` of its vertices) and `|v_yz| <= ρ` (the vertex radius), so
+    ///
+    /// ```text
+    ///   |axis × v| <= |x| |axis × e_x| + |axis × v_yz| <= ℓ_x sin β + ρ,   sin β = |axis × e_x|
+    /// ```
+    ///
+    /// and `|axis × v| <= |v| <= r_max` ([`Self::distal_reach`]); the smaller of the two is
+    /// returned. For a rotation about the bone axis (β = 0) this is the shaft's radius instead
+    /// of the reach of its far corners.
+    pub fn distal_reach_from_axis(&self, axis: &Vector3<f64>) -> f64 {
+        let sin_beta = axis.cross(&Vector3::x()).norm().min(1.0);
+        let r = &self.distal_reach;
+        (r.axial * sin_beta + r.radial).min(r.full)
     }
 
     /// A lower bound (m) of the clearance all along the geodesic from `a` to `b`, from the
-    /// clearances `da`, `db` at its ends: the clearance is 1-Lipschitz in the largest point
-    /// displacement, at most `δ = |Δp| + r_max |θ|` along the segment, so
-    /// `min d >= (d_a + d_b - δ) / 2`.
+    /// clearances `da`, `db` at its ends. Along the geodesic (position linear, rotation
+    /// `exp(s θ) R_a`, `s` in [0, 1]) a distal point `v` (in A) sits at `p(s) + exp(s θ) R_a v`
+    /// in B and moves at most
+    ///
+    /// ```text
+    ///   δ = |Δp| + |θ| max_v |θ̂ × R_a v| = |Δp| + |θ| max_v |(R_aᵀ θ̂) × v|
+    /// ```
+    ///
+    /// (a rotation about `θ̂` keeps every point's distance from that axis), bounded by
+    /// [`Self::distal_reach_from_axis`] of `R_aᵀ θ̂`. The clearance is 1-Lipschitz in the largest
+    /// point displacement, so `min d >= (d_a + d_b - δ) / 2`.
     pub fn segment_clearance_bound(&self, a: &Pose, b: &Pose, da: f64, db: f64) -> f64 {
-        let theta = (b.rotation * a.rotation.inverse()).angle();
-        let delta = (b.position - a.position).norm() + self.distal_reach() * theta;
+        let theta = (b.rotation * a.rotation.inverse()).scaled_axis();
+        let angle = theta.norm();
+        let reach = if angle > 0.0 {
+            self.distal_reach_from_axis(&(a.rotation.inverse() * (theta / angle)))
+        } else {
+            0.0
+        };
+        let delta = (b.position - a.position).norm() + reach * angle;
         (0.5 * (da + db - delta)).min(da).min(db)
     }
 
@@ -504,5 +558,126 @@ mod tests {
             }
         }
         assert!(touched, "the path must reach contact");
+    }
+
+    #[test]
+    fn the_segment_bound_holds_along_dense_samples_and_is_tighter_about_the_bone_axis() {
+        // Segments from near-contact poses, rotating about assorted axes: the bound never
+        // exceeds the clearance at 200 points along the geodesic, and about the bone axis it
+        // uses the shaft's radius, not the far corners' reach.
+        let g = FractureGeometry::new(R, L, 35f64.to_radians(), 1.1, 64);
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut checked = 0;
+        for _ in 0..60 {
+            let a = pose(
+                -0.004 + 0.002 * next(),
+                0.003 * next(),
+                0.003 * next(),
+                UnitQuaternion::from_scaled_axis(Vector3::new(next(), next(), next()) * 0.05),
+            );
+            let step = Vector3::new(next(), next(), next()) * 0.001;
+            let turn = Vector3::new(next() * 2.0, next() * 0.3, next() * 0.3) * 0.04;
+            let b = Pose {
+                position: a.position + step,
+                rotation: UnitQuaternion::from_scaled_axis(turn) * a.rotation,
+            };
+            let (da, db) = (g.clearance(&a), g.clearance(&b));
+            let bound = g.segment_clearance_bound(&a, &b, da, db);
+            let mut lowest = f64::INFINITY;
+            for k in 0..=200 {
+                let s = k as f64 / 200.0;
+                let p = Pose {
+                    position: a.position + step * s,
+                    rotation: UnitQuaternion::from_scaled_axis(turn * s) * a.rotation,
+                };
+                lowest = lowest.min(g.clearance(&p));
+            }
+            assert!(bound <= lowest + 1e-12, "{bound} > {lowest}");
+            checked += 1;
+        }
+        assert_eq!(checked, 60);
+        // About the bone axis at the reduced orientation: the radial reach only.
+        let id = UnitQuaternion::identity();
+        let a = pose(-0.003, 0.0, 0.0, id);
+        let b = pose(
+            -0.003,
+            0.0,
+            0.0,
+            UnitQuaternion::from_scaled_axis(Vector3::x() * 0.1),
+        );
+        let (da, db) = (g.clearance(&a), g.clearance(&b));
+        let bound = g.segment_clearance_bound(&a, &b, da, db);
+        let rho = R / (std::f64::consts::PI / 64.0).cos();
+        let expected = (0.5 * (da + db - rho * 0.1)).min(da).min(db);
+        assert!((bound - expected).abs() < 1e-15, "{bound} vs {expected}");
+        assert!(
+            g.distal_reach() > 2.0 * rho,
+            "the far corners reach farther"
+        );
+    }
+
+    #[test]
+    fn the_segment_check_never_accepts_a_segment_that_dips_below_the_limit() {
+        // Segments through the neighbourhood of contact (oblique ends, mixed translation and
+        // rotation about assorted axes), checked against a 1 mm limit: wherever 400 dense samples
+        // of the geodesic find less than the limit, the check answers below it; the answer never
+        // exceeds the least dense sample. Both answers occur, and some accepted segments needed
+        // refinement (their one-piece bound was below the limit), so the test can fail either
+        // way.
+        let g = FractureGeometry::new(R, L, 60f64.to_radians(), 0.3, 64);
+        let required = 0.001;
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut accepted, mut refined, mut rejected) = (0, 0, 0);
+        for _ in 0..300 {
+            let a = pose(
+                -0.0025 + 0.0015 * next(),
+                0.002 * next(),
+                0.002 * next(),
+                UnitQuaternion::from_scaled_axis(Vector3::new(next(), next(), next()) * 0.03),
+            );
+            let step = Vector3::new(next(), next(), next()) * 0.0007;
+            let turn = Vector3::new(next(), next(), next()) * 0.015;
+            let b = Pose {
+                position: a.position + step,
+                rotation: UnitQuaternion::from_scaled_axis(turn) * a.rotation,
+            };
+            let (da, db) = (g.clearance(&a), g.clearance(&b));
+            let answer = g.segment_clearance((&a, da), (&b, db), required, &mut Vector3::zeros());
+            let lowest = (0..=400)
+                .map(|k| {
+                    let s = k as f64 / 400.0;
+                    g.clearance(&Pose {
+                        position: a.position + step * s,
+                        rotation: UnitQuaternion::from_scaled_axis(turn * s) * a.rotation,
+                    })
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(answer <= lowest + 1e-12, "{answer} > {lowest}");
+            if lowest < required {
+                assert!(answer < required, "accepted a segment down to {lowest}");
+            }
+            if answer >= required {
+                accepted += 1;
+                if g.segment_clearance_bound(&a, &b, da, db) < required {
+                    refined += 1;
+                }
+            } else {
+                rejected += 1;
+            }
+        }
+        assert!(accepted > 20 && rejected > 20, "{accepted} / {rejected}");
+        assert!(refined > 5, "{refined} refined");
     }
 }

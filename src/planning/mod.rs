@@ -183,17 +183,20 @@ pub fn run_planner(
     progress: impl FnMut(usize),
 ) -> (Result<Plan, String>, f64) {
     let t0 = Instant::now();
-    let baseline = || {
-        baseline::plan_baseline(case)
+    let baseline = |sampled: f64| {
+        baseline::plan_baseline_sampled(case, sampled)
             .map(|(p, _)| p)
             .ok_or_else(|| "no stretch up to 100 mm clears the fragment ends".to_string())
     };
     let result = match kind {
-        PlannerKind::Baseline => baseline(),
+        PlannerKind::Baseline => baseline(case.constraints.clearance_m),
         PlannerKind::Astar => astar::plan_astar(case, progress),
-        PlannerKind::Optimize => {
-            baseline().and_then(|b| optimize::plan_optimized(case, &b).map(|(p, _)| p))
-        }
+        // Started from the baseline that holds the planning margin at its samples, or, when no
+        // stretch does (side-by-side shafts keep their distance while they stretch), from the
+        // one that holds the declared limit.
+        PlannerKind::Optimize => baseline(case.planning_clearance())
+            .or_else(|_| baseline(case.constraints.clearance_m))
+            .and_then(|b| optimize::plan_optimized(case, &b).map(|(p, _)| p)),
     };
     (result, t0.elapsed().as_secs_f64())
 }

@@ -12,6 +12,13 @@
 //!   J(x) = w_m max f_m + w_r max |F_a| + w_ℓ ℓ + w_T T + 10⁴ Σ_samples excess(pose)
 //! ```
 //!
+//! where a sample's clearance is held to the planning clearance `c + m` (the declared limit plus
+//! the planning margin, [`FractureCase::planning_clearance`]) and the geodesic between two
+//! samples to `c` itself ([`PoseEvaluator::evaluate_path`]). The optimum lies on the binding
+//! constraint; with the margin that is the samples' exact distance, and the segments between
+//! them are `m` from their limit, so their Lipschitz proof takes a few distance queries instead
+//! of a bisection to full depth at every evaluation.
+//!
 //! minimised by argmin's Nelder-Mead (derivative-free: the peaks are maxima with kinks where the
 //! carrying muscle or leg changes, so gradients would be unreliable). The initial simplex
 //! includes the initial path, so the result is never worse than it by `J`.
