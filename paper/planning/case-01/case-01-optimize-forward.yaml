@@ -13,7 +13,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-3.959097423019822, 2.330749635705661, 0.5435569789702288], rotation_deg: [-5.196380856037032, 0.11989370478724183, 2.948887399826247], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-11.713196921511383, 0.7958758506858236, -6.32003879528142], rotation_deg: [-0.287434167992746, 0.6920427075741907, 1.2935344819972312], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [0.8769909435267682, 4.108971672607327, 1.4199183633966297], rotation_deg: [-2.1712093513362083, -0.3851383512712629, -6.600692743841414], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [0.795303401004437, 2.7644028410011887, 4.35656345291456], rotation_deg: [-2.4419050102379125, -1.3254463068181042, -2.5281727994303034], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-8.326835572274021, 3.33653062730002, 0.8504094214432844], rotation_deg: [-3.9952885229049993, -1.1576224267835493, -4.4277682215441905], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-1.5466387777152095, 1.7728030067879572, -0.3792844592186759], rotation_deg: [-0.00579419985263242, -0.00010837409326971854, -0.002881052361804506], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [-0.018140107663742328, 0.1113472219466654, -0.006704508901637311], rotation_deg: [-4.627741852424263, 0.9473780201702335, -0.8590668461090235], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-4.108385542347028, 4.779319143965358, -0.4644204533229724], rotation_deg: [-1.3233939095540985, 0.00034638052908244314, 0.21939373752916214], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

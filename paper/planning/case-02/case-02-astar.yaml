@@ -10,8 +10,8 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - translate: {label: "A*: translate -X", axis: [-3.1666666666666665, 0, 0], amount_mm: 3.1666666666666665, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - rotate: {label: "A*: rotate towards the goal orientation", axis: [-14.961816398473395, -9.942761015633105, 1.3089893206226908], amount_deg: 18.011882178082473, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-3.1666666666666665, 0, 0], amount_mm: 3.1666666666666665, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.999999999999999, 0], amount_mm: 2.999999999999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-6.333333333333333, 0, 0], amount_mm: 6.333333333333333, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 3.000000000000001, 0], amount_mm: 3.000000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}

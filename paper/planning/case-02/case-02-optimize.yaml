@@ -10,7 +10,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-11.575962826844407, 6.081931951980356, -0.9948378529876407], rotation_deg: [-5.783277861898942, -3.4593319483760125, -0.27916525041525564], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-6.441465153280872, 4.24978161242304, 2.0080084702486056], rotation_deg: [-0.397639504074133, -0.4451879529885713, -0.0873695692019269], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [0.000002177152869011628, 0.0000012840909167140951, -0.00001245929812251044], rotation_deg: [-5.973360832366026, -5.003979666069242, 1.912307639053577], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-0.9825741970275877, 1.6682851515056878, -1.013158157962844], rotation_deg: [-2.8568022960648203, -0.9790215609033179, -0.2844914543743552], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-16.054764947858782, 3.3864650287152784, -0.7425207775188216], rotation_deg: [-0.2838279327831535, -0.36812588578410693, 0.16591937987639155], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-3.598071815759097, 3.473727689317232, -0.124903105588753], rotation_deg: [-3.9284095330435385, -6.891719723346636, 1.3863247120539917], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [0.3415723196527609, 3.418331446181363, 0.779505206327467], rotation_deg: [-2.521702055979176, -0.8694803027217534, -0.8578976618845725], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [0.3112644439651202, 1.7214758357861266, 0.08791867678010609], rotation_deg: [-8.155742217323239, -1.939545356181535, 0.0304670008740329], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -17,9 +17,9 @@ actions:
   - translate: {label: "A*: translate +Y", axis: [0, 3.000000000000001, 0], amount_mm: 3.000000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-6.000000000000002, 0, 0], amount_mm: 6.000000000000002, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.999999999999999, 0], amount_mm: 2.999999999999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate -X", axis: [-2.999999999999999, 0, 0], amount_mm: 2.999999999999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-5.999999999999998, 0, 0], amount_mm: 5.999999999999998, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 3.000000000000001, 0], amount_mm: 3.000000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate -X", axis: [-6.000000000000002, 0, 0], amount_mm: 6.000000000000002, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-3.0000000000000027, 0, 0], amount_mm: 3.0000000000000027, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 3.000000000000001, 0], amount_mm: 3.000000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-5.999999999999998, 0, 0], amount_mm: 5.999999999999998, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.999999999999999, -0.000000000000002204364238465236], amount_mm: 2.999999999999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}

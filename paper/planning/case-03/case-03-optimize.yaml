@@ -10,7 +10,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-15.402295158046895, 8.610285210628213, -2.2409551450961], rotation_deg: [0.0002459154775866478, 0.00031327059750410336, 0.000038711911818277766], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-3.0731011656007676, 1.9399359321460394, 0.17037970829348725], rotation_deg: [0.3085668673906638, 0.060759662528751486, -0.2128724632801736], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [-5.4390784624137565, 7.343065781133132, 2.03593843432146], rotation_deg: [17.337185644765324, 0.8184159243872831, -4.538188344535082], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-0.08552521393858162, 0.1067130760926176, 0.03463700248115048], rotation_deg: [2.3354631937276626, -0.0884160837917414, -0.23540983186287429], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-10.572775065009033, 6.814913485099466, 0.48953011569502414], rotation_deg: [4.81807193150065, -0.6277709939077585, -2.0742388946365553], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-9.24045016940019, 6.5507748125078935, -0.1586176656723523], rotation_deg: [2.5243642060839697, -0.5410558792155491, -1.0232430632899396], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [-0.000007932469021920685, 0.000012140485097268672, -0.000007551111699138392], rotation_deg: [0.0008380895207054206, -0.00011638889505744472, -0.00035444755664934465], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-4.186766833121755, 4.634299561907546, -0.33090489891097485], rotation_deg: [12.707992241216369, 1.7960049153920807, -1.6193929782499998], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -13,11 +13,11 @@ actions:
   - rotate: {label: "A*: rotate towards the goal orientation", axis: [-9.942761015633105, -14.961816398473395, 1.308989320622691], amount_deg: 18.011882178082473, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-2.9, 0, 0], amount_mm: 2.9, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.999999999999999, 0], amount_mm: 2.999999999999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate -X", axis: [-5.8, 0, 0], amount_mm: 5.8, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-8.700000000000001, 0, 0], amount_mm: 8.700000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 3.000000000000001, 0], amount_mm: 3.000000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-5.800000000000002, 0, 0], amount_mm: 5.800000000000002, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 3.000000000000001, 0], amount_mm: 3.000000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate -X", axis: [-8.700000000000001, 0, 0], amount_mm: 8.700000000000001, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-5.8, 0, 0], amount_mm: 5.8, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.999999999999999, 0], amount_mm: 2.999999999999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-5.8, 0, 0], amount_mm: 5.8, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.999999999999999, -0.00000000000000183697019872103], amount_mm: 2.999999999999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}

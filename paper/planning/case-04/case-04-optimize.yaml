@@ -10,7 +10,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-26.457469221313467, 12.968219413081044, 0.06054021920934406], rotation_deg: [-3.5442131488795003, -5.635025056933006, -0.2695485411338414], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-0.12551475578111018, 0.012224399470372061, -0.08601677223695736], rotation_deg: [-3.990406689269442, -6.347690296669216, -0.1611004129080965], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [-2.3873082135830437, 1.9894724729100435, 0.031989233783277816], rotation_deg: [-2.3089944567899234, -2.501954382055628, 1.5491406750049623], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-0.029707809322378556, 0.03008371453853914, -0.006512680755666358], rotation_deg: [-0.2916085937946937, -0.3552359397805202, 0.11314703955219661], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-20.865965907796284, 10.792615157027154, 0.00022063245942111038], rotation_deg: [-2.3646072381824115, -3.5583552465257053, 0.31112257202656096], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-4.305244068456842, 2.2268943114427064, -0.0001435100271908527], rotation_deg: [-6.039628431616176, -9.088289734698755, 0.7953314592870826], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [-1.1566383362122943, 0.5982734295819588, -0.000035158400216889954], rotation_deg: [-1.5243313471273516, -2.2937654523427713, 0.20064897320999367], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-2.672151687534581, 1.3822171019481806, -0.000041964032015204723], rotation_deg: [-0.014212496004652596, -0.021394671376627625, 0.001874901289417916], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -10,7 +10,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-32.612909229979714, -1.7545774923458344, 4.113425574709202], rotation_deg: [-8.370707598848727, -0.9305264631719776, -1.460314772874799], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-2.1850804402352155, 0.007265395834066268, -2.1920065361429337], rotation_deg: [-11.583729305117917, 0.9161610085160076, -3.091092122080394], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [2.4062923464696873, 6.881069228760923, -4.257503458577639], rotation_deg: [-3.8632157150041238, -2.246500235159736, -4.693235033971851], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-1.608302676254763, 12.866242867750847, 2.3360844200113675], rotation_deg: [-1.2265965761995974, -0.6559482786643464, -0.2707913661692145], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-25.42594170951882, 3.17915248652683, 0.12391927636320298], rotation_deg: [-10.745100538379019, -3.73063865144504, -0.2781437518861541], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-8.472182558073918, 2.3020464036052104, -2.7464787499376744], rotation_deg: [-1.4550788502773704, 2.0405599799747596, -1.9848937929114587], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [2.39068923407728, 6.365633994379232, 3.1304609989027927], rotation_deg: [0.0002653163496946286, -0.0008031273638541773, -0.0008279435285470804], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-2.492564966484541, 6.153167115488729, -0.507901525328323], rotation_deg: [-12.60074377048403, -1.2896059240570106, -7.849664539025242], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

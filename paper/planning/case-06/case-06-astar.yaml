@@ -12,8 +12,10 @@ outputs: {figures: false}
 actions:
   - translate: {label: "A*: translate +X", axis: [6.181818181818184, 0, 0], amount_mm: 6.181818181818184, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - rotate: {label: "A*: rotate towards the goal orientation", axis: [29.69196764251558, -19.53913336403883, -5.235495005698211], amount_deg: 35.92772025966271, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate +Y", axis: [0, 5.7142857142857135, 0], amount_mm: 5.7142857142857135, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate -X", axis: [-9.272727272727277, 0, 0], amount_mm: 9.272727272727277, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate +Y", axis: [0, 2.8571428571428568, 0], amount_mm: 2.8571428571428568, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-3.0909090909090957, 0, 0], amount_mm: 3.0909090909090957, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate +Y", axis: [0, 2.8571428571428568, 0], amount_mm: 2.8571428571428568, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-6.181818181818181, 0, 0], amount_mm: 6.181818181818181, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.8571428571428585, 0], amount_mm: 2.8571428571428585, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-9.272727272727273, 0, 0], amount_mm: 9.272727272727273, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.8571428571428568, 0], amount_mm: 2.8571428571428568, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -13,7 +13,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - translate: {label: "stretch along the axis (-X)", axis: [-56.0546875, 0, 0], amount_mm: 56.0546875, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "stretch along the axis (-X)", axis: [-56.04687499999999, 0, 0], amount_mm: 56.04687499999999, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "translate normal to the axis", axis: [0, 20, -0.0000000000000024492935982947065], amount_mm: 20, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - rotate: {label: "rotate to the goal orientation", axis: [29.69196764251558, -19.53913336403883, -5.235495005698209], amount_deg: 35.92772025966271, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "shorten to the goal (+X)", axis: [22.0546875, 0, 0], amount_mm: 22.0546875, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "shorten to the goal (+X)", axis: [22.046875, 0, 0], amount_mm: 22.046875, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -13,7 +13,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-30.625460410798137, 6.919085095932875, -12.112160538564865], rotation_deg: [3.488087216184707, -3.0556545784280496, -4.315510503889703], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-0.00000043524361892366414, 0.0000017792048407488936, 0.0000005005466770235945], rotation_deg: [9.12848098224334, -9.121099923034725, 0.2667367163647216], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [0.04745457927910271, 0.15993891824733417, -0.12113801907785368], rotation_deg: [-0.0000008222754234713412, -0.0000023721757432152735, -0.0000007129686432966804], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-3.4219937332373442, 12.92097420661495, 12.23329805709604], rotation_deg: [16.50040828235883, -8.257759624447168, -0.4618329249766], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-13.385858651185107, 3.9896265137108826, 0.1869147504376234], rotation_deg: [13.407479807860975, -17.59245841194784, -3.368069366078426], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-19.961381517566362, 10.219439996639842, -5.919397260876736], rotation_deg: [0.002020187411844381, -0.009725245423740422, 0.011020648243888348], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [0.0017936492724239528, 0.06031615495106883, 0.017396989866910045], rotation_deg: [0.5628051252839035, -0.12586632402379339, 0.020182282690397426], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-0.6545534805209551, 5.730617334698207, 5.7150855205722], rotation_deg: [15.695423876480866, -2.3514964511379177, 0.3295039602626133], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -10,7 +10,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-11.711104514275442, -1.8528443759352613, -1.2579931188980034], rotation_deg: [-10.70481890287797, 5.149485773020016, -16.201568406083965], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-0.17428816059341865, 7.167830912322016, -2.4201152671096517], rotation_deg: [-3.4750247796746674, -8.686068490861144, 6.245033468470139], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [-4.650588314814296, 2.5406948216107286, 0.7044342682016613], rotation_deg: [4.593586672203754, 4.705341638893587, 5.425486130509967], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [0.5359809896831568, 4.144318642002517, 2.9736741178059924], rotation_deg: [-16.268730699370693, -1.7659681300560988, -4.5915099993174655], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-14.786037134756493, -6.398927338556151, -3.821164732678267], rotation_deg: [-17.811049044656368, 1.003276911287142, 1.9828476527841767], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-2.4414264442584357, 1.1757526179973568, -1.5985038632791755], rotation_deg: [-0.05596824723339273, -2.530546985774394, -0.4208297483013126], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [2.4324577321115197, 7.750465729783482, 0.7689017597667501], rotation_deg: [10.681850403837378, -0.3930692433510821, -8.6836847727704], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-1.204994153096592, 9.472708990775311, 4.650766836190691], rotation_deg: [-17.680867179632305, -0.5816516995389063, -2.320094700577527], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

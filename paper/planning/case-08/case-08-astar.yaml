@@ -17,7 +17,7 @@ actions:
   - translate: {label: "A*: translate +Y", axis: [0, 2.7999999999999985, 0], amount_mm: 2.7999999999999985, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate -X", axis: [-6.285714285714285, 0, 0], amount_mm: 6.285714285714285, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.8000000000000003, 0], amount_mm: 2.8000000000000003, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate -X", axis: [-3.1428571428571432, 0, 0], amount_mm: 3.1428571428571432, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-6.285714285714285, 0, 0], amount_mm: 6.285714285714285, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.8000000000000003, 0], amount_mm: 2.8000000000000003, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - translate: {label: "A*: translate -X", axis: [-6.2857142857142865, 0, 0], amount_mm: 6.2857142857142865, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - translate: {label: "A*: translate -X", axis: [-3.142857142857145, 0, 0], amount_mm: 3.142857142857145, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}
   - translate: {label: "A*: translate +Y", axis: [0, 2.8000000000000003, -0.0000000000000017145055188062946], amount_mm: 2.8000000000000003, speed_mm_s: 5, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -13,7 +13,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-15.37667394011529, 6.181900380546684, -3.4038290827932323], rotation_deg: [-1.4603175901610346, -2.1738557453568403, 0.6936121225744866], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-0.6829612198529216, 0.2806047039803118, -0.03128663771214324], rotation_deg: [-0.8291750670134516, -1.341619475041358, 1.15366115149927], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [-2.735332059514667, 2.438922884533249, 0.6092033180944436], rotation_deg: [-2.9348780153697773, -3.379598507531492, -0.6314430907240207], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-3.205032780517121, 5.0985720309397555, 2.82591240241093], rotation_deg: [-6.520007285642734, -13.102449541740732, 1.0737888432263665], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-14.449994479794318, 8.200712384132252, -0.9248642269906142], rotation_deg: [-1.1604988076759095, -1.6459337604537219, -0.046389060535008304], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-5.261751847109255, 2.906930328658078, 0.8528040982445574], rotation_deg: [-8.061740474448404, -12.914315189475364, 1.6463639743233727], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5000000000000001}}}
+  - move: {label: "optimised move 3", translation_mm: [-0.06627918552117246, 0.0378057389364716, -0.02610530385026096], rotation_deg: [-0.0002683714874096884, -0.0008019823110782347, -0.00004127770801523672], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-2.2219744875752565, 2.854551548273198, 0.09816543259631598], rotation_deg: [-2.6841876599659704, -5.336409718639657, 0.5951553536653431], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -10,7 +10,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-23.874967967097163, 8.889378243091151, -5.208802963672172], rotation_deg: [1.4685383304106887, -0.7016922350619437, -1.0132677186243957], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [0.0008038600303513638, -0.011993612173129102, 0.007793268755914087], rotation_deg: [-0.000000532806772943777, -0.0000021826335608045062, 0.0000009725741524982238], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [1.348081898462741, 0.23129742555691968, 2.0387514603826618], rotation_deg: [10.9161471493403, -0.02983242901702689, -7.624609242281567], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-3.473917791395928, 6.891317943525059, 3.1622582345335943], rotation_deg: [5.753257242823736, 1.450621890976628, 0.9731506032834233], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 1", translation_mm: [-18.05045416774739, -1.0313599491403418, -1.1051973697915856], rotation_deg: [-1.7309273253298785, 2.033709723212896, -3.322676810728961], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-10.063516765989263, 0.8024177713587439, -5.074139012371963], rotation_deg: [2.3851001361932656, 1.995707691211068, 2.84023712422544], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [1.014320142634106, 14.838336250898687, -1.4777226054021242], rotation_deg: [9.613126836885952, -2.191811350370737, -6.505327200728015], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [1.099650791102547, 1.3906059268829123, 7.657058987565671], rotation_deg: [7.510016226115011, -0.8849942678488846, -1.5740728306830463], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}

@@ -13,7 +13,7 @@ pivot_in_platform_mm: [0, 0, 0]   # the distal fragment's fracture centre
 sample_rate_hz: 100
 outputs: {figures: false}
 actions:
-  - move: {label: "optimised move 1", translation_mm: [-28.413463102264682, 8.3071105568089, 0.5673115632642222], rotation_deg: [-7.190509349291796, -2.759256894754419, -0.6674930156053652], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 2", translation_mm: [-0.01128489747961349, 0.004269364315417565, -0.004816125771475092], rotation_deg: [-4.18684859794857, -1.8808077808160517, -0.3200020206550359], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 3", translation_mm: [-0.7781815145473103, 1.4814172286894602, -0.38828351547133994], rotation_deg: [-0.00018629649289816965, -0.0001636021494713826, 0.00002899067123651151], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
-  - move: {label: "optimised move 4", translation_mm: [-2.7970704857083923, 8.207202850186226, -0.17421192202140934], rotation_deg: [-10.75592878965933, -6.762902022642358, 3.544331352709099], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.4999999999999999}}}
+  - move: {label: "optimised move 1", translation_mm: [-27.739884703074043, 6.366027748960841, -1.7307060992900145], rotation_deg: [-1.3997241318155464, -0.9282297041144714, 0.22751791921860495], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 2", translation_mm: [-0.025968770047353484, 0.01397077331034488, 0.013108366437105659], rotation_deg: [-13.134547891297354, -6.857855171125753, -0.6700104083384979], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 3", translation_mm: [-3.6342931349847127, 7.078310529965486, 0.7078290980196422], rotation_deg: [-0.014986196695584113, -0.012433226755995223, -0.011456793317458734], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
+  - move: {label: "optimised move 4", translation_mm: [-0.5998533918938915, 4.541690947763331, 1.0097686348332644], rotation_deg: [-7.551835704839107, -3.716856171279955, 2.7079787264027493], speed_mm_s: 5, speed_deg_s: 8, profile: {trapezoidal: {accel_time_s: 0.5}}}
