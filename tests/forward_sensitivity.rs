@@ -2,7 +2,8 @@
 //! sensitivity equations through the DAE solve) against central differences of whole forward
 //! runs, on short forward experiments: prescribed legs with Zajac's rigid-tendon law and with
 //! the algebraic fibre state of `elastic-tendon`, and a leg servo (the pose itself then depends
-//! on the parameters); refusals with exit 2.
+//! on the parameters), for muscle constants, the body mass, load points and the fixation;
+//! refusals with exit 2.
 //!
 //! Agreement: both sides carry the solver's error. The derivative is the exact derivative of the
 //! DAE solution up to an error of the order of the solver's `rtol` relative to the
@@ -14,11 +15,13 @@
 //! is `1e-5 |D| + 1e-10 · peak / h` (the second term for derivatives near zero, whose central
 //! difference is the runs' noise over `2h`).
 
+mod common;
+
 use reductio::dae::Method;
 use reductio::sensitivity::{self, forward, Force, Table};
 use reductio::variability::study::load_sensitivity_study;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -56,6 +59,17 @@ forward:
     path
 }
 
+/// `reductio COMMAND INPUT --out OUT`.
+fn reductio(command: &str, input: &Path, out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .arg(command)
+        .arg(input)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("runs")
+}
+
 /// A study file in `dir` on `experiment` with `parameters` (YAML list entries).
 fn study(dir: &Path, experiment: &Path, parameters: &[&str]) -> PathBuf {
     let path = dir.join("study.yaml");
@@ -81,41 +95,36 @@ const PARAMETERS: [&str; 5] = [
 ];
 
 fn assert_agrees(table: &Table, steps: &[f64]) -> f64 {
-    let mut worst = 0.0_f64;
-    let mut checked = 0;
-    for (q, row) in table.cells.iter().enumerate() {
-        let peak = table.peaks[q].value;
-        for (p, c) in row.iter().enumerate() {
-            let d = c.derivative.expect("no tie on these peaks");
-            let fd = c.central_difference.expect("perturbed runs succeed");
-            let bound = 1e-5 * d.abs() + 1e-10 * peak / steps[p];
-            assert!(
-                (d - fd).abs() <= bound,
-                "{} / {}: exact {d}, central {fd}, bound {bound}",
-                table.peak_names[q],
-                table.parameters[p].0
-            );
-            worst = worst.max(c.relative_difference().unwrap_or(0.0));
-            checked += 1;
-        }
-    }
-    assert!(checked > 0);
-    worst
+    common::assert_table_agrees(table, steps, 1e-5, 1e-10)
 }
 
-/// The table of the study in `dir` on `model` with `drive`, checked against the central
-/// differences; returns it.
-fn checked_table(dir: &Path, model: &str, drive: &str) -> Table {
+/// Load points (offsets in mm): the fixation along y and z (every distal point moves), the
+/// tensor fasciae latae's distal point along x (the bone axis) and the short head's proximal point along x.
+const POINT_PARAMETERS: [&str; 4] = [
+    "{name: fixation-y, parameter: fixation_y, offset: {uniform: {min: -5, max: 5}}}",
+    "{name: fixation-z, parameter: fixation_z, offset: {uniform: {min: -5, max: 5}}}",
+    "{name: distal-x-tfl, parameter: distal_x, muscles: [tfl_r], offset: {uniform: {min: -1, max: 1}}}",
+    "{name: proximal-x-bfsh, parameter: proximal_x, muscles: [bifemsh_r], offset: {uniform: {min: -1, max: 1}}}",
+];
+
+/// The table of the study with `parameters` in `dir` on `model` with `drive`, checked against
+/// the central differences; returns it.
+fn checked_table(dir: &Path, model: &str, drive: &str, parameters: &[&str]) -> Table {
     let exp = experiment(dir, model, drive);
-    let study = load_sensitivity_study(&study(dir, &exp, &PARAMETERS)).expect("study loads");
+    let study = load_sensitivity_study(&study(dir, &exp, parameters)).expect("study loads");
     let params = sensitivity::study_parameters(&study);
-    assert_eq!(params.len(), 5);
+    assert_eq!(params.len(), parameters.len());
     let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
     let table = forward::table(&study.experiment, &params, true).expect("forward table");
     assert_eq!(table.peaks.len(), 4 + 2 * 2, "two checkpoints, two actions");
     let worst = assert_agrees(&table, &steps);
     eprintln!("{model} {drive}: largest relative difference {worst:.1e}");
-    // The body mass moves every rod peak.
+    table
+}
+
+/// [`checked_table`] with [`PARAMETERS`]; the body mass moves every rod peak.
+fn checked_constants_table(dir: &Path, model: &str, drive: &str) -> Table {
+    let table = checked_table(dir, model, drive, &PARAMETERS);
     let mass = 4;
     for (q, peak) in table.peaks.iter().enumerate() {
         let d = table.cells[q][mass].derivative.expect("derivative");
@@ -133,7 +142,7 @@ fn checked_table(dir: &Path, model: &str, drive: &str) -> Table {
 #[test]
 fn forward_derivatives_match_central_differences_with_prescribed_legs() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let table = checked_table(
+    let table = checked_constants_table(
         dir.path(),
         "femur-lower-middle-8.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
@@ -165,9 +174,21 @@ fn forward_derivatives_match_central_differences_with_prescribed_legs() {
 #[test]
 fn forward_derivatives_match_central_differences_with_an_elastic_tendon() {
     let dir = tempfile::tempdir().expect("temp dir");
-    checked_table(
+    checked_constants_table(
         dir.path(),
         "femur-lower-middle-8-elastic-tendon.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+}
+
+/// Prescribed legs with the differential fibre state of `elastic-tendon-damped` (its constant
+/// partials by dual numbers through its formulas; the damping `c` depends on `F0` and `L0`).
+#[test]
+fn forward_derivatives_match_central_differences_with_a_damped_tendon() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    checked_constants_table(
+        dir.path(),
+        "femur-lower-middle-8-elastic-tendon-damped.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
     );
 }
@@ -178,33 +199,78 @@ fn forward_derivatives_match_central_differences_with_an_elastic_tendon() {
 #[test]
 fn forward_derivatives_match_central_differences_with_a_servo() {
     let dir = tempfile::tempdir().expect("temp dir");
-    checked_table(
+    checked_constants_table(
         dir.path(),
         "femur-lower-middle-8.yaml",
         "{servo: {kp_n_per_mm: 200, kd_n_s_per_mm: 20}}",
     );
 }
 
-/// `reductio sensitivity` on a forward study writes its table; a load point (fixation) is
-/// refused with exit 2 naming the parameter, and nothing is written.
+/// Load points and the fixation (Eqs. 10-13 in dual numbers in the points: the length, its
+/// speed, and the wrench's direction and moment arm move), with prescribed legs, the algebraic
+/// fibre state of `elastic-tendon`, and a servo. With prescribed legs the pose is the planned one,
+/// so the tensor fasciae latae's peak tension does not depend on another muscle's point (up to
+/// the constraint's drift), while its own distal point and the fixation move it.
 #[test]
-fn forward_sensitivity_command_writes_the_table_and_refuses_load_points() {
+fn forward_derivatives_of_load_points_and_fixation_match_central_differences() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let prescribed = "{prescribed-legs: {baumgarte_rate_rad_s: 50}}";
+    let table = checked_table(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        prescribed,
+        &POINT_PARAMETERS,
+    );
+    let mut checked = 0;
+    for (q, peak) in table.peaks.iter().enumerate() {
+        let d = |p: usize| table.cells[q][p].derivative.expect("derivative");
+        if peak.force == Force::Muscle {
+            assert_eq!(table.carriers[q].0, "tfl_r");
+            assert!(d(2).abs() > 1e-2 * peak.value, "own point: {}", d(2));
+            assert!(
+                d(3).abs() <= 1e-7 * d(2).abs(),
+                "{}: another muscle's point moves it by {}",
+                table.peak_names[q],
+                d(3)
+            );
+            checked += 1;
+        } else {
+            // The fixation moves every rod peak.
+            assert!(
+                d(0).abs() + d(1).abs() > 1e-3 * peak.value,
+                "{}",
+                peak.value
+            );
+        }
+    }
+    assert_eq!(checked, 4);
+    checked_table(
+        dir.path(),
+        "femur-lower-middle-8-elastic-tendon.yaml",
+        prescribed,
+        &POINT_PARAMETERS,
+    );
+    checked_table(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{servo: {kp_n_per_mm: 200, kd_n_s_per_mm: 20}}",
+        &POINT_PARAMETERS,
+    );
+}
+
+/// `reductio sensitivity` on a forward study writes its table; an IDA experiment is refused with
+/// exit 2, and nothing is written.
+#[test]
+fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
     let dir = tempfile::tempdir().expect("temp dir");
     let exp = experiment(
         dir.path(),
         "femur-lower-middle-8.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
     );
-    let bin = env!("CARGO_BIN_EXE_reductio");
     let out = dir.path().join("out");
     let ok = study(dir.path(), &exp, &PARAMETERS[2..3]);
-    let run = Command::new(bin)
-        .args(["sensitivity"])
-        .arg(&ok)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let run = reductio("sensitivity", &ok, &out);
     assert!(
         run.status.success(),
         "{}",
@@ -216,28 +282,8 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_load_points() {
     let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
     assert_eq!(csv.lines().count(), 1 + 8, "{csv}");
 
-    let out = dir.path().join("refused");
-    let bad = study(
-        dir.path(),
-        &exp,
-        &["{name: fixation-y, parameter: fixation_y, offset: {uniform: {min: -5, max: 5}}}"],
-    );
-    let run = Command::new(bin)
-        .args(["sensitivity"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
-    let err = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("'fixation-y'") && err.contains("load points"),
-        "{err}"
-    );
-    assert!(!out.exists());
-
-    // IDA is refused up front (its sensitivities are not wired up), also without `sundials`.
+    // IDA is refused up front by the table (its sensitivities are not wired up), also without
+    // `sundials`.
     let st = load_sensitivity_study(&ok).expect("study");
     let mut e = st.experiment.clone();
     e.forward.as_mut().expect("forward").solver.method = Method::Ida;
@@ -245,4 +291,76 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_load_points() {
     let err = forward::table(&e, &params, false).expect_err("refused");
     assert_eq!(err.exit_code(), 2, "{err}");
     assert!(err.to_string().contains("IDA"), "{err}");
+
+    // IDA is refused (at load without `sundials`, by the sensitivity command with it), and
+    // nothing is written.
+    let out = dir.path().join("refused");
+    let ida = dir.path().join("ida.yaml");
+    let text = std::fs::read_to_string(&exp).expect("experiment");
+    std::fs::write(&ida, text.replace("kind: bdf", "kind: ida")).expect("write");
+    let bad = study(dir.path(), &ida, &PARAMETERS[..1]);
+    let run = reductio("sensitivity", &bad, &out);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    assert!(err.to_lowercase().contains("ida"), "{err}");
+    assert!(!out.exists());
+}
+
+/// `reductio report` on a forward experiment: its sensitivity table comes from the forward
+/// sensitivity equations, each group's derivative agrees with its central difference, and the
+/// robot-radii group (joints, which the drive is not differentiated by) is refused in its row.
+#[test]
+fn report_of_a_forward_experiment_has_forward_sensitivities() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let exp = experiment(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+    let out = dir.path().join("report");
+    let run = reductio("report", &exp, &out);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("README.md")).expect("report");
+    let section = &md[md
+        .find("## Local sensitivity")
+        .expect("sensitivity section")..];
+    assert!(
+        section.contains("forward sensitivity equations"),
+        "{section}"
+    );
+    let rows: Vec<Vec<&str>> = section
+        .lines()
+        .skip_while(|l| !l.starts_with("|---"))
+        .skip(1)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.split('|').map(str::trim).collect())
+        .collect();
+    let mut group = "";
+    let mut checked = 0;
+    for r in &rows {
+        if !r[1].is_empty() {
+            group = r[1];
+        }
+        if group == "robot radii" {
+            assert!(
+                r[4].contains("refused") && r[4].contains("robot joints"),
+                "{r:?}"
+            );
+            continue;
+        }
+        let exact: f64 = r[5].parse().expect("elasticity");
+        let central: f64 = r[6].parse().expect("central difference");
+        assert!(
+            (exact - central).abs() <= 1e-5 * exact.abs() + 1e-6,
+            "{group} {}: {exact} vs {central}",
+            r[3]
+        );
+        checked += 1;
+    }
+    // F0, L0, L_ts, pennation and load points, each at 2 checkpoints x (rod, muscle).
+    assert_eq!(checked, 5 * 4, "{section}");
 }
