@@ -162,6 +162,23 @@ pub fn tension_constant_partials(params: &MuscleParameters, length: f64) -> [f64
     })
 }
 
+/// Eq. 2's tension (N) at musculotendon length `length` (m) with the thickness
+/// `h = L0 sin α0` (m) given, for a caller that evaluates one muscle at many lengths (the
+/// Monte Carlo engine computes `h` once per patient): the operations of
+/// [`RigidTendonFibre::new`] and [`ZajacPassive::tension_and_slope`]'s tension, so with
+/// `h = params.thickness()` it is [`MuscleLaw::tension`] of [`ZajacPassive`] bit for bit.
+#[inline]
+pub fn tension_with_thickness(params: &MuscleParameters, thickness: f64, length: f64) -> f64 {
+    let w = length - params.tendon_slack_length_m;
+    if w <= 0.0 {
+        return 0.0;
+    }
+    let lm = (w * w + thickness * thickness).sqrt();
+    let cos_a = w / lm;
+    let shape = ZajacPassiveCurve.value(lm / params.optimal_fibre_length_m);
+    params.max_isometric_force_n * shape * cos_a
+}
+
 /// Zajac's passive law with a rigid tendon.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZajacPassive {
@@ -203,13 +220,7 @@ impl MuscleLaw for ZajacPassive {
     /// The tension of [`tension_and_slope`](ZajacPassive::tension_and_slope), with the same
     /// operations, without the slope.
     fn tension(&self, input: &MuscleInput, _states: &[f64]) -> f64 {
-        let p = &self.params;
-        let fibre = RigidTendonFibre::new(p, input.length);
-        if !fibre.taut {
-            return 0.0;
-        }
-        let shape = ZajacPassiveCurve.value(fibre.length / p.optimal_fibre_length_m);
-        p.max_isometric_force_n * shape * fibre.cos_pennation
+        tension_with_thickness(&self.params, self.params.thickness(), input.length)
     }
 
     fn evaluate(&self, input: &MuscleInput, _states: &[f64]) -> MuscleOutput {

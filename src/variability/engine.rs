@@ -14,15 +14,38 @@
 //! with the same operations in the same order as [`crate::mechanics::inverse::Mechanism`], so a
 //! patient with the nominal constants reproduces `reductio run` bit for bit (tested). Nothing is
 //! allocated per sample: the muscle forces and band keys go to a reused [`Workspace`].
+//!
+//! ## The lean path
+//! When every muscle of the model is a straight line (decided once per study), the muscles are
+//! not built per patient ([`crate::config::model::Model::build_muscles`]) nor evaluated through
+//! the general [`crate::mechanics::muscle_path::MusclePath::evaluate_rotated`]: per patient the
+//! workspace holds each muscle's load points, constant length and law constants, and per sample
+//! the spanning segment `s = c + R d - p` (Eqs. 10-11), `L_mt = L_fixed + |s|`, `e = s/|s|` and
+//! the unit wrench `-[e; (R d) × e]` (Eqs. 12-14) are computed inline with the same operations
+//! as `evaluate_rotated`. A `zajac-passive` muscle's tension is
+//! [`crate::muscle::zajac::tension_with_thickness`] with `h = L0 sin α0` computed once per
+//! patient (the law needs no speed, so `dL_mt/dt` is not formed); any other law is called
+//! through its trait object with the speed `j · u`. When the study varies the body's mass but
+//! not its centre of mass, the mass-independent parts of `M du/dt + C u - G` (the rotated
+//! centre of mass, `R I_c Rᵀ`, the parallel-axis matrix, `ω × (ω × r)`) are tabulated per sample
+//! and a patient's mass enters with the operations of
+//! [`crate::mechanics::rigid_body::MassProperties`]. Every result is bit for bit the general
+//! path's (tested on a population), so the lean path changes no output. A model with a wrapped
+//! muscle takes the general path.
 
 use crate::config::experiment::{Check, Experiment};
+use crate::config::model::{build_law, Model};
 use crate::mechanics::actuator::{Actuators, EffortMap};
 use crate::mechanics::inverse::Muscle;
+use crate::mechanics::muscle_path::MusclePath;
 use crate::mechanics::rigid_body::MassProperties;
+use crate::mechanics::skew;
 use crate::mechanics::stewart::condition_number;
-use crate::muscle::MuscleInput;
+use crate::mechanics::wrap::Fragment;
+use crate::muscle::excitation::Excitation;
+use crate::muscle::{MuscleInput, MuscleLaw, MuscleParameters};
 use crate::path::{PathState, Sample};
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use super::sketch;
 use super::study::{LimitKind, Patient, Study};
@@ -51,6 +74,10 @@ pub struct PathTable {
     body_terms: Vec<Vector6<f64>>,
     /// Whether patients carry their own moving body.
     body_varies: bool,
+    /// The mass-independent parts of the body term, when patients differ only in mass.
+    body_points: Option<Vec<BodyPoint>>,
+    /// Whether every muscle is a straight line (the lean path, module docs).
+    straight: bool,
     gravity: Vector3<f64>,
     /// `(first, last)` sample of each action.
     action_ranges: Vec<(usize, usize)>,
@@ -101,6 +128,13 @@ impl PathTable {
         let body_varies = study.parameters.iter().any(|p| {
             !p.target.is_muscle() && !matches!(p.target, super::study::Target::Fixation(_))
         });
+        let com_varies = study
+            .parameters
+            .iter()
+            .any(|p| matches!(p.target, super::study::Target::BodyCom(_)));
+        let body_points = (body_varies && !com_varies)
+            .then(|| states.iter().map(|st| BodyPoint::new(body, st)).collect());
+        let straight = exp.model.muscles.iter().all(|m| is_straight(&m.path()));
         let n_actions = exp.path.actions.len();
         let mut action_ranges = vec![(usize::MAX, 0); n_actions];
         for (j, s) in plan.iter().enumerate() {
@@ -122,10 +156,28 @@ impl PathTable {
             legs,
             body_terms,
             body_varies,
+            body_points,
+            straight,
             gravity,
             action_ranges,
             action_durations,
         }
+    }
+
+    /// The table without the lean path (every muscle built per patient and evaluated by
+    /// [`MusclePath::evaluate_rotated`] and its boxed law, the body term by
+    /// [`MassProperties`]): the reference the lean path is checked against.
+    pub fn general(study: &Study) -> Self {
+        Self {
+            body_points: None,
+            straight: false,
+            ..Self::new(study)
+        }
+    }
+
+    /// Whether patients take the lean path (every muscle a straight line).
+    pub fn is_lean(&self) -> bool {
+        self.straight
     }
 
     /// Number of output samples.
@@ -145,13 +197,111 @@ fn body_term(body: &MassProperties, gravity: &Vector3<f64>, st: &PathState) -> V
         - body.gravity_wrench(&st.pose, gravity)
 }
 
+/// Whether `path` is one straight segment from a point on B to a point on A.
+fn is_straight(path: &MusclePath) -> bool {
+    let p = path.points();
+    path.wrap().is_none()
+        && p.len() == 2
+        && p[0].fragment == Fragment::Proximal
+        && p[1].fragment == Fragment::Distal
+}
+
+/// The parts of `M du/dt + C u - G` at one sample that do not depend on the body's mass
+/// (its centre of mass `r_c` and inertia `I_c` fixed), as
+/// [`MassProperties::mass_matrix`], [`MassProperties::velocity_term`] and
+/// [`MassProperties::gravity_wrench`] compute them.
+#[derive(Debug, Clone)]
+struct BodyPoint {
+    /// `r = R r_c` by the quaternion (as `com_offset`), m.
+    r: Vector3<f64>,
+    /// `R I_c Rᵀ` (kg m²).
+    rotated_inertia: Matrix3<f64>,
+    /// `|r|² E - r rᵀ` with `r` by the rotation matrix (as `inertia_about_origin`), m².
+    parallel: Matrix3<f64>,
+    /// `ω × (ω × r)` (m/s²).
+    spin: Vector3<f64>,
+}
+
+impl BodyPoint {
+    fn new(body: &MassProperties, st: &PathState) -> Self {
+        let rot = st.pose.rotation.to_rotation_matrix();
+        let rm = rot * body.com;
+        let r = body.com_offset(&st.pose);
+        let w = st.twist.angular;
+        Self {
+            r,
+            rotated_inertia: rot.matrix() * body.inertia_com * rot.matrix().transpose(),
+            parallel: Matrix3::identity() * rm.norm_squared() - rm * rm.transpose(),
+            spin: w.cross(&w.cross(&r)),
+        }
+    }
+
+    /// `M du/dt + C u - G` (N, N m) of a body of `mass` (kg) with the tabulated centre of mass
+    /// and inertia: [`body_term`]'s operations, in its order.
+    fn term(&self, mass: f64, gravity: &Vector3<f64>, st: &PathState) -> Vector6<f64> {
+        let inertia = self.rotated_inertia + self.parallel * mass;
+        let rx = skew(&self.r) * mass;
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * mass));
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-rx));
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&rx);
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
+        let w = st.twist.angular;
+        let f = self.spin * mass;
+        let t = w.cross(&(inertia * w));
+        let velocity = Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z);
+        let g = mass * gravity;
+        let gt = self.r.cross(&g);
+        let weight = Vector6::new(g.x, g.y, g.z, gt.x, gt.y, gt.z);
+        m * st.accel.as_vector() + velocity - weight
+    }
+}
+
+/// A straight muscle of one patient, for the lean path.
+#[derive(Debug)]
+struct LeanMuscle {
+    /// Proximal load point `p`, in B (m).
+    proximal: Vector3<f64>,
+    /// Distal load point `d`, in A (m).
+    distal: Vector3<f64>,
+    /// `L_fixed` (m).
+    fixed_length: f64,
+    law: LeanLaw,
+}
+
+/// A muscle's law on the lean path.
+#[derive(Debug)]
+enum LeanLaw {
+    /// `zajac-passive` with its constants and `h = L0 sin α0` (m).
+    Zajac(MuscleParameters, f64),
+    /// Any other law and its excitation.
+    Other(Box<dyn MuscleLaw>, Excitation),
+}
+
+impl LeanMuscle {
+    fn of(model: &Model) -> impl Iterator<Item = LeanMuscle> + '_ {
+        model.muscles.iter().map(|m| LeanMuscle {
+            proximal: m.proximal_in_b_m.into(),
+            distal: m.distal_in_a_m.into(),
+            fixed_length: m.fixed_path_length_m,
+            law: if m.law.law.name == crate::muscle::zajac::LAW.name {
+                LeanLaw::Zajac(m.parameters, m.parameters.thickness())
+            } else {
+                LeanLaw::Other(build_law(&m.law, m.parameters), m.excitation.clone())
+            },
+        })
+    }
+}
+
 /// Reused per-thread buffers.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct Workspace {
     forces: Vec<f64>,
     /// Band keys of the last patient, time-major (6 legs, then the muscles).
     pub keys: Vec<i32>,
     peaks: Vec<(f64, usize, f64, usize)>,
+    lean: Vec<LeanMuscle>,
 }
 
 /// Receives each sample's index, leg forces (N) and muscle forces (N).
@@ -205,8 +355,16 @@ pub fn evaluate_with(
     sink: &mut Sink<'_>,
 ) -> Result<Outcome, String> {
     let exp = &study.experiment;
-    let muscles: Vec<Muscle> = patient.model.build_muscles();
-    let n_m = muscles.len();
+    // The general path builds the muscles; the lean one keeps their constants in `ws`.
+    let muscles: Vec<Muscle> = if table.straight {
+        ws.lean.clear();
+        ws.lean.extend(LeanMuscle::of(&patient.model));
+        Vec::new()
+    } else {
+        patient.model.build_muscles()
+    };
+    let n_m = patient.model.muscles.len();
+    let nominal_body = patient.body == exp.robot.body;
     let channels = 6 + n_m;
     ws.forces.resize(n_m, 0.0);
     ws.peaks.resize(table.len(), (0.0, 0, 0.0, 0));
@@ -224,33 +382,39 @@ pub fn evaluate_with(
     for (j, (s, st)) in table.plan.iter().zip(&table.states).enumerate() {
         let time = s.time;
         let rotation = &table.rotations[j];
-        let mut wrench = Vector6::<f64>::zeros();
-        for (k, m) in muscles.iter().enumerate() {
-            let path = m
-                .path
-                .evaluate_rotated(&st.pose, rotation, &st.twist)
-                .ok_or_else(|| format!("muscle '{}' has zero length at t = {time:.4} s", m.name))?;
-            let input = MuscleInput {
-                length: path.length,
-                speed: path.speed,
-                excitation: m.excitation.at(time),
-            };
-            let tension = if m.law.states().is_empty() {
-                m.law.tension(&input, &[])
-            } else {
-                let x = m
-                    .law
-                    .initial_states(&input)
-                    .map_err(|e| format!("muscle '{}' at t = {time:.4} s: {e}", m.name))?;
-                m.law.tension(&input, &x)
-            };
-            wrench += path.unit_wrench() * tension;
-            ws.forces[k] = tension;
-        }
-        let base = if table.body_varies {
-            body_term(&patient.body, &table.gravity, st)
+        let wrench = if table.straight {
+            lean_wrench(&ws.lean, &mut ws.forces, st, rotation, time).map_err(|(k, e)| {
+                let name = &patient.model.muscles[k].name;
+                match e {
+                    None => format!("muscle '{name}' has zero length at t = {time:.4} s"),
+                    Some(e) => format!("muscle '{name}' at t = {time:.4} s: {e}"),
+                }
+            })?
         } else {
-            table.body_terms[j]
+            let mut wrench = Vector6::<f64>::zeros();
+            for (k, m) in muscles.iter().enumerate() {
+                let path = m
+                    .path
+                    .evaluate_rotated(&st.pose, rotation, &st.twist)
+                    .ok_or_else(|| {
+                        format!("muscle '{}' has zero length at t = {time:.4} s", m.name)
+                    })?;
+                let input = MuscleInput {
+                    length: path.length,
+                    speed: path.speed,
+                    excitation: m.excitation.at(time),
+                };
+                let tension = law_tension(m.law.as_ref(), &input)
+                    .map_err(|e| format!("muscle '{}' at t = {time:.4} s: {e}", m.name))?;
+                wrench += path.unit_wrench() * tension;
+                ws.forces[k] = tension;
+            }
+            wrench
+        };
+        let base = match (&table.body_points, table.body_varies && !nominal_body) {
+            (_, false) => table.body_terms[j],
+            (Some(points), true) => points[j].term(patient.body.mass, &table.gravity, st),
+            (None, true) => body_term(&patient.body, &table.gravity, st),
         };
         let rhs = base - wrench;
         let leg = &table.legs[j];
@@ -345,6 +509,60 @@ pub fn evaluate_with(
         crossed,
         first_limit,
     })
+}
+
+/// A law's tension at `input`, from its equilibrium states if it has any.
+fn law_tension(law: &dyn MuscleLaw, input: &MuscleInput) -> Result<f64, String> {
+    if law.states().is_empty() {
+        Ok(law.tension(input, &[]))
+    } else {
+        let x = law.initial_states(input).map_err(|e| e.to_string())?;
+        Ok(law.tension(input, &x))
+    }
+}
+
+/// `Σ_k -j_k f_k`, the muscles' wrench on A about A's origin (N, N m), of straight muscles at
+/// one sample, with each tension `f_k` (N) left in `forces`: the operations of
+/// [`MusclePath::evaluate_rotated`] on a straight path (`s = (c + R d) - p`, `L_mt = L_fixed +
+/// |s|`, `e = s/|s|`, `j = 0 + [e; ((c + R d) - c) × e]`) and of the law. On failure, the muscle
+/// and the law's message (`None`: a zero-length muscle).
+#[inline]
+fn lean_wrench(
+    muscles: &[LeanMuscle],
+    forces: &mut [f64],
+    st: &PathState,
+    rotation: &Matrix3<f64>,
+    time: f64,
+) -> Result<Vector6<f64>, (usize, Option<String>)> {
+    let c = st.pose.position;
+    let mut wrench = Vector6::<f64>::zeros();
+    for (k, (m, force)) in muscles.iter().zip(forces.iter_mut()).enumerate() {
+        let x2 = c + rotation * m.distal;
+        let d = x2 - m.proximal;
+        let n = d.norm();
+        if n.is_nan() || n <= 1e-12 {
+            return Err((k, None));
+        }
+        let e = d / n;
+        let arm = x2 - c;
+        let mo = arm.cross(&e);
+        let jacobian = Vector6::zeros() + Vector6::new(e.x, e.y, e.z, mo.x, mo.y, mo.z);
+        let length = m.fixed_length + n;
+        let tension = match &m.law {
+            LeanLaw::Zajac(p, h) => crate::muscle::zajac::tension_with_thickness(p, *h, length),
+            LeanLaw::Other(law, excitation) => {
+                let input = MuscleInput {
+                    length,
+                    speed: jacobian.dot(&st.twist.as_vector()),
+                    excitation: excitation.at(time),
+                };
+                law_tension(law.as_ref(), &input).map_err(|e| (k, Some(e)))?
+            }
+        };
+        wrench += -jacobian * tension;
+        *force = tension;
+    }
+    Ok(wrench)
 }
 
 /// Pass or fail of every declared check, with the rules of `runner::evaluate_checks`

@@ -220,6 +220,10 @@ struct DenseCell {
 impl DenseCell {
     /// The occupied buckets in increasing key order, as the sparse [`Cell`].
     fn to_cell(&self) -> Cell {
+        let occupied = |w: &Window| w.counts.iter().filter(|&&n| n > 0).count();
+        let mut buckets = Vec::with_capacity(
+            occupied(&self.negative) + occupied(&self.positive) + usize::from(self.zero > 0),
+        );
         let negative = self
             .negative
             .occupied()
@@ -227,9 +231,8 @@ impl DenseCell {
             .map(|(m, n)| (-(m as i32), n));
         let zero = (self.zero > 0).then_some((0, self.zero));
         let positive = self.positive.occupied().map(|(m, n)| (m as i32, n));
-        Cell {
-            buckets: negative.chain(zero).chain(positive).collect(),
-        }
+        buckets.extend(negative.chain(zero).chain(positive));
+        Cell { buckets }
     }
 }
 
@@ -306,6 +309,17 @@ impl Accumulator {
         }
         for (block, cells) in self.cells.chunks_mut(CELL_BLOCK).enumerate() {
             let at = block * CELL_BLOCK;
+            // Read the block's windows front to back first: the hardware prefetcher streams
+            // them into the cache, where the counting below would miss on each line in turn.
+            let mut touched = 0u32;
+            for cell in cells.iter() {
+                for w in [&cell.negative, &cell.positive] {
+                    for line in w.counts.iter().step_by(16) {
+                        touched = touched.wrapping_add(*line);
+                    }
+                }
+            }
+            std::hint::black_box(touched);
             for sample in self.pending.chunks_exact(n) {
                 for (cell, &k) in cells.iter_mut().zip(&sample[at..]) {
                     cell.add(k);
