@@ -1,10 +1,11 @@
 //! Monte Carlo studies: zero variance reproduces the nominal run, shards merge bit for bit,
 //! failing samples are recorded, bad study files exit 2 with file and line, Ctrl-C leaves nothing.
 
+use nalgebra::Vector6;
 use reductio::config::experiment::load_experiment;
 use reductio::runner;
-use reductio::variability::engine::{evaluate_with, PathTable, Workspace};
-use reductio::variability::study::load_study;
+use reductio::variability::engine::{evaluate_with, Outcome, PathTable, Workspace};
+use reductio::variability::study::{load_study, Study};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -96,6 +97,96 @@ fn zero_variance_reproduces_the_nominal_run_bit_for_bit() {
             .collect();
         assert_eq!(outcome.checks, checks);
     }
+}
+
+/// Every sample's leg and muscle forces and the outcome of patient `index` of `s` on `table`.
+type Trace = (Result<Outcome, String>, Vec<(Vector6<f64>, Vec<f64>)>);
+fn trace(s: &Study, table: &PathTable, index: u64) -> Trace {
+    let patient = s.patient(&s.draw(index)).unwrap();
+    let mut forces = Vec::new();
+    let outcome = evaluate_with(
+        s,
+        table,
+        &patient,
+        &mut Workspace::default(),
+        true,
+        &mut |_, legs, muscles| forces.push((*legs, muscles.to_vec())),
+    );
+    (outcome, forces)
+}
+
+/// The lean path (straight muscles inline, the law's thickness once per patient, the body's
+/// mass-independent terms tabulated, the unrolled LU solve) gives the general path's forces and
+/// outcome bit for bit, on the paper population (fixation offsets, body mass, per-muscle `L_ts`,
+/// `L0`, `F0`) and on the same population with a speed-dependent law (kelvin-voigt, called
+/// through its trait object with `dL_mt/dt`); a wrapped model takes the general path.
+#[test]
+fn the_lean_path_equals_the_general_path_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = root().join("models").display().to_string();
+    let paper = std::fs::read_to_string(experiment())
+        .unwrap()
+        .replace("../models/", &format!("{models}/"));
+    let model =
+        std::fs::read_to_string(root().join("models/femur-lower-middle-rajagopal-identified.yaml"))
+            .unwrap()
+            .replace(
+                "law: zajac-passive",
+                "law: {kelvin-voigt: {damping_n_s_per_m: 100}}",
+            );
+    std::fs::write(dir.path().join("kv-model.yaml"), model).unwrap();
+    let kv = paper.replace(
+        &format!("model: {models}/femur-lower-middle-rajagopal-identified.yaml"),
+        &format!("model: {}", dir.path().join("kv-model.yaml").display()),
+    );
+    assert_ne!(kv, paper);
+    let population =
+        std::fs::read_to_string(root().join("experiments/studies/paper-table1-population.yaml"))
+            .unwrap();
+    for (name, text) in [("paper", paper), ("kv", kv)] {
+        let exp = dir.path().join(format!("{name}.yaml"));
+        std::fs::write(&exp, text).unwrap();
+        let file = dir.path().join(format!("{name}-population.yaml"));
+        std::fs::write(
+            &file,
+            population.replace(
+                "experiment: ../paper-table1.yaml",
+                &format!("experiment: {}", exp.display()),
+            ),
+        )
+        .unwrap();
+        let s = load_study(&file).unwrap();
+        let lean = PathTable::new(&s);
+        let general = PathTable::general(&s);
+        assert!(lean.is_lean() && !general.is_lean());
+        for index in 0..3 {
+            let values = s.draw(index);
+            let patient = s.patient(&values).unwrap();
+            assert_ne!(
+                patient.body, s.experiment.robot.body,
+                "{name}: the mass varies"
+            );
+            let (a, b) = (trace(&s, &lean, index), trace(&s, &general, index));
+            assert_eq!(a.0.unwrap(), b.0.unwrap(), "{name}, patient {index}");
+            assert_eq!(a.1.len(), lean.len());
+            let bits = |f: &[(Vector6<f64>, Vec<f64>)]| -> Vec<u64> {
+                f.iter()
+                    .flat_map(|(l, m)| l.iter().chain(m).map(|x| x.to_bits()).collect::<Vec<_>>())
+                    .collect()
+            };
+            assert_eq!(bits(&a.1), bits(&b.1), "{name}, patient {index}");
+        }
+    }
+    let wrapped = study(
+        dir.path(),
+        "wrapped.yaml",
+        "  - {name: f0, parameter: max_isometric_force, factor: {log-normal: {median: 1, sigma: 0.2}}}\n",
+    );
+    let text = std::fs::read_to_string(&wrapped)
+        .unwrap()
+        .replace("paper-table1.yaml", "paper-table1-wrapped.yaml");
+    std::fs::write(&wrapped, text).unwrap();
+    assert!(!PathTable::new(&load_study(&wrapped).unwrap()).is_lean());
 }
 
 #[test]

@@ -55,7 +55,69 @@ use super::study::{LimitKind, Patient, Study};
 struct LegPoint {
     lengths: Vector6<f64>,
     efforts: EffortMap,
+    /// The same solve unrolled, on the lean path.
+    solve: Option<LuSolve>,
     condition: f64,
+}
+
+impl LegPoint {
+    /// The leg forces `F` with `Jᵀ F = rhs`, `None` when `Jᵀ` is exactly singular.
+    #[inline]
+    fn efforts(&self, rhs: &Vector6<f64>) -> Option<Vector6<f64>> {
+        match &self.solve {
+            Some(s) => s.solve(rhs),
+            None => self.efforts.apply(rhs),
+        }
+    }
+}
+
+/// `Jᵀ F = W` by the LU factors `P Jᵀ = L U` of `Jᵀ`, with the operations of nalgebra's
+/// `LU::solve` in its order (the row swaps, forward substitution with L's unit diagonal as
+/// `b_r = (-b_i) L_ri + b_r`, back substitution `b_i = b_i / U_ii`, `b_r = (-b_i) U_ri + b_r`),
+/// so bit for bit its result, unrolled for 6 x 6 without its generic views and checks.
+#[derive(Debug, Clone)]
+struct LuSolve {
+    /// Row `i` of `P b` is row `perm[i]` of `b`.
+    perm: [usize; 6],
+    /// L strictly below the diagonal, U on and above it.
+    lu: Matrix6<f64>,
+    /// No zero on U's diagonal.
+    invertible: bool,
+}
+
+impl LuSolve {
+    fn new(lu: &nalgebra::LU<f64, nalgebra::U6, nalgebra::U6>) -> Self {
+        let mut index = Vector6::from_fn(|i, _| i as f64);
+        lu.p().permute_rows(&mut index);
+        let (l, u) = (lu.l(), lu.u());
+        Self {
+            perm: std::array::from_fn(|i| index[i] as usize),
+            lu: Matrix6::from_fn(|r, c| if r > c { l[(r, c)] } else { u[(r, c)] }),
+            invertible: (0..6).all(|i| u[(i, i)] != 0.0),
+        }
+    }
+
+    #[inline]
+    fn solve(&self, w: &Vector6<f64>) -> Option<Vector6<f64>> {
+        if !self.invertible {
+            return None;
+        }
+        let mut b = Vector6::from_fn(|i, _| w[self.perm[i]]);
+        for i in 0..5 {
+            let coeff = b[i];
+            for r in i + 1..6 {
+                b[r] = -coeff * self.lu[(r, i)] + b[r];
+            }
+        }
+        for i in (0..6).rev() {
+            let coeff = b[i] / self.lu[(i, i)];
+            b[i] = coeff;
+            for r in 0..i {
+                b[r] = -coeff * self.lu[(r, i)] + b[r];
+            }
+        }
+        Some(b)
+    }
 }
 
 /// Everything along the path that is the same for every patient.
@@ -105,14 +167,22 @@ impl PathTable {
                 // A study's robot is a Stewart platform (checked at load), whose kinematics
                 // exist at every pose; NaN lengths would fail the stroke limit.
                 match exp.robot.actuation.kinematics(&st.pose) {
-                    Ok(k) => LegPoint {
-                        lengths: k.values,
-                        condition: condition_number(&k.jacobian),
-                        efforts: exp.robot.actuation.effort_map(&k),
-                    },
+                    Ok(k) => {
+                        let efforts = exp.robot.actuation.effort_map(&k);
+                        LegPoint {
+                            lengths: k.values,
+                            condition: condition_number(&k.jacobian),
+                            solve: match &efforts {
+                                EffortMap::SolveTransposed(lu) => Some(LuSolve::new(lu)),
+                                EffortMap::MultiplyTransposed(_) => None,
+                            },
+                            efforts,
+                        }
+                    }
                     Err(_) => LegPoint {
                         lengths: Vector6::from_element(f64::NAN),
                         condition: f64::NAN,
+                        solve: None,
                         efforts: EffortMap::MultiplyTransposed(nalgebra::Matrix6::from_element(
                             f64::NAN,
                         )),
@@ -168,10 +238,14 @@ impl PathTable {
     /// [`MusclePath::evaluate_rotated`] and its boxed law, the body term by
     /// [`MassProperties`]): the reference the lean path is checked against.
     pub fn general(study: &Study) -> Self {
+        let mut table = Self::new(study);
+        for leg in &mut table.legs {
+            leg.solve = None;
+        }
         Self {
             body_points: None,
             straight: false,
-            ..Self::new(study)
+            ..table
         }
     }
 
@@ -419,8 +493,7 @@ pub fn evaluate_with(
         let rhs = base - wrench;
         let leg = &table.legs[j];
         let f = leg
-            .efforts
-            .apply(&rhs)
+            .efforts(&rhs)
             .ok_or_else(|| format!("singular robot pose at t = {time:.4} s"))?;
         if f.iter().chain(&ws.forces).any(|x| !x.is_finite()) {
             return Err(format!("non-finite leg or muscle force at t = {time:.4} s"));

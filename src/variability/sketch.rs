@@ -200,13 +200,6 @@ impl Window {
             *c += n;
         }
     }
-
-    /// The non-zero `(magnitude, count)`, by increasing magnitude.
-    fn occupied(&self) -> impl DoubleEndedIterator<Item = (u32, u32)> + '_ {
-        (self.lo..self.hi())
-            .zip(self.counts.iter().copied())
-            .filter(|&(_, n)| n > 0)
-    }
 }
 
 /// One cell of an [`Accumulator`]: the zero bucket and a window per sign.
@@ -224,14 +217,21 @@ impl DenseCell {
         let mut buckets = Vec::with_capacity(
             occupied(&self.negative) + occupied(&self.positive) + usize::from(self.zero > 0),
         );
-        let negative = self
-            .negative
-            .occupied()
-            .rev()
-            .map(|(m, n)| (-(m as i32), n));
-        let zero = (self.zero > 0).then_some((0, self.zero));
-        let positive = self.positive.occupied().map(|(m, n)| (m as i32, n));
-        buckets.extend(negative.chain(zero).chain(positive));
+        let w = &self.negative;
+        for (i, &n) in w.counts.iter().enumerate().rev() {
+            if n > 0 {
+                buckets.push((-((w.lo + i as u32) as i32), n));
+            }
+        }
+        if self.zero > 0 {
+            buckets.push((0, self.zero));
+        }
+        let w = &self.positive;
+        for (i, &n) in w.counts.iter().enumerate() {
+            if n > 0 {
+                buckets.push(((w.lo + i as u32) as i32, n));
+            }
+        }
         Cell { buckets }
     }
 }
@@ -261,7 +261,9 @@ const CELL_BLOCK: usize = 16;
 /// being fetched from memory for each increment (the windows of all cells, some 170 MB, are far
 /// larger than the caches). A cell's window spans about 90 cache lines, so a batch of 64 samples
 /// still found most lines cold (counting took 10 % of the run at 2000 patients); 256 reuse them
-/// (5 %), for 31 MB of held-back keys per worker.
+/// (5 %), for 31 MB of held-back keys per worker. Before a block is counted its windows are read
+/// once front to back, so that their lines arrive as a prefetched stream rather than one cache
+/// miss per first touch.
 #[derive(Debug, Clone)]
 pub struct Accumulator {
     times: usize,
@@ -352,11 +354,14 @@ impl Accumulator {
     pub fn into_bands(mut self) -> Bands {
         self.count_pending();
         self.pending = Vec::new();
+        // Into a fresh list (an in-place collect would shrink the cells' list by a copy).
+        let mut cells = Vec::with_capacity(self.cells.len());
+        cells.extend(self.cells.into_iter().map(|c| c.to_cell()));
         Bands {
             times: self.times,
             channels: self.channels,
             samples: self.samples,
-            cells: self.cells.into_iter().map(|c| c.to_cell()).collect(),
+            cells,
         }
     }
 }
