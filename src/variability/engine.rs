@@ -73,7 +73,8 @@ impl LegPoint {
 
 /// `Jᵀ F = W` by the LU factors `P Jᵀ = L U` of `Jᵀ`, with the operations of nalgebra's
 /// `LU::solve` in its order (the row swaps, forward substitution with L's unit diagonal as
-/// `b_r = (-b_i) L_ri + b_r`, back substitution `b_i = b_i / U_ii`, `b_r = (-b_i) U_ri + b_r`),
+/// `b_r += (-b_i) L_ri`, back substitution `b_i = b_i / U_ii`, `b_r += (-b_i) U_ri`;
+/// nalgebra computes `(-b_i) L_ri + b_r`, the same sum),
 /// so bit for bit its result, unrolled for 6 x 6 without its generic views and checks.
 #[derive(Debug, Clone)]
 struct LuSolve {
@@ -106,14 +107,14 @@ impl LuSolve {
         for i in 0..5 {
             let coeff = b[i];
             for r in i + 1..6 {
-                b[r] = -coeff * self.lu[(r, i)] + b[r];
+                b[r] += -coeff * self.lu[(r, i)];
             }
         }
         for i in (0..6).rev() {
             let coeff = b[i] / self.lu[(i, i)];
             b[i] = coeff;
             for r in 0..i {
-                b[r] = -coeff * self.lu[(r, i)] + b[r];
+                b[r] += -coeff * self.lu[(r, i)];
             }
         }
         Some(b)
