@@ -31,7 +31,8 @@
 //! and a patient's mass enters with the operations of
 //! [`crate::mechanics::rigid_body::MassProperties`]. Every result is bit for bit the general
 //! path's (tested on a population), so the lean path changes no output. A model with a wrapped
-//! muscle takes the general path.
+//! muscle takes the general path. The leg forces come from an unrolled 6 x 6 LU solve with
+//! nalgebra's operations in its order (`LuSolve`).
 
 use crate::config::experiment::{Check, Experiment};
 use crate::config::model::{build_law, Model};
@@ -55,7 +56,7 @@ use super::study::{LimitKind, Patient, Study};
 struct LegPoint {
     lengths: Vector6<f64>,
     efforts: EffortMap,
-    /// The same solve unrolled, on the lean path.
+    /// The same solve unrolled (every table but [`PathTable::general`]'s).
     solve: Option<LuSolve>,
     condition: f64,
 }
