@@ -15,11 +15,13 @@
 //! is `1e-5 |D| + 1e-10 · peak / h` (the second term for derivatives near zero, whose central
 //! difference is the runs' noise over `2h`).
 
+mod common;
+
 use reductio::dae::Method;
 use reductio::sensitivity::{self, forward, Force, Table};
 use reductio::variability::study::load_sensitivity_study;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -57,6 +59,17 @@ forward:
     path
 }
 
+/// `reductio COMMAND INPUT --out OUT`.
+fn reductio(command: &str, input: &Path, out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .arg(command)
+        .arg(input)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("runs")
+}
+
 /// A study file in `dir` on `experiment` with `parameters` (YAML list entries).
 fn study(dir: &Path, experiment: &Path, parameters: &[&str]) -> PathBuf {
     let path = dir.join("study.yaml");
@@ -82,26 +95,7 @@ const PARAMETERS: [&str; 5] = [
 ];
 
 fn assert_agrees(table: &Table, steps: &[f64]) -> f64 {
-    let mut worst = 0.0_f64;
-    let mut checked = 0;
-    for (q, row) in table.cells.iter().enumerate() {
-        let peak = table.peaks[q].value;
-        for (p, c) in row.iter().enumerate() {
-            let d = c.derivative.expect("no tie on these peaks");
-            let fd = c.central_difference.expect("perturbed runs succeed");
-            let bound = 1e-5 * d.abs() + 1e-10 * peak / steps[p];
-            assert!(
-                (d - fd).abs() <= bound,
-                "{} / {}: exact {d}, central {fd}, bound {bound}",
-                table.peak_names[q],
-                table.parameters[p].0
-            );
-            worst = worst.max(c.relative_difference().unwrap_or(0.0));
-            checked += 1;
-        }
-    }
-    assert!(checked > 0);
-    worst
+    common::assert_table_agrees(table, steps, 1e-5, 1e-10)
 }
 
 /// Load points (offsets in mm): the fixation along y and z (every distal point moves), the
@@ -274,16 +268,9 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
         "femur-lower-middle-8.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
     );
-    let bin = env!("CARGO_BIN_EXE_reductio");
     let out = dir.path().join("out");
     let ok = study(dir.path(), &exp, &PARAMETERS[2..3]);
-    let run = Command::new(bin)
-        .args(["sensitivity"])
-        .arg(&ok)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let run = reductio("sensitivity", &ok, &out);
     assert!(
         run.status.success(),
         "{}",
@@ -312,15 +299,68 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
     let text = std::fs::read_to_string(&exp).expect("experiment");
     std::fs::write(&ida, text.replace("kind: bdf", "kind: ida")).expect("write");
     let bad = study(dir.path(), &ida, &PARAMETERS[..1]);
-    let run = Command::new(bin)
-        .args(["sensitivity"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let run = reductio("sensitivity", &bad, &out);
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{err}");
     assert!(err.to_lowercase().contains("ida"), "{err}");
     assert!(!out.exists());
+}
+
+/// `reductio report` on a forward experiment: its sensitivity table comes from the forward
+/// sensitivity equations, each group's derivative agrees with its central difference, and the
+/// robot-radii group (joints, which the drive is not differentiated by) is refused in its row.
+#[test]
+fn report_of_a_forward_experiment_has_forward_sensitivities() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let exp = experiment(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+    let out = dir.path().join("report");
+    let run = reductio("report", &exp, &out);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("README.md")).expect("report");
+    let section = &md[md
+        .find("## Local sensitivity")
+        .expect("sensitivity section")..];
+    assert!(
+        section.contains("forward sensitivity equations"),
+        "{section}"
+    );
+    let rows: Vec<Vec<&str>> = section
+        .lines()
+        .skip_while(|l| !l.starts_with("|---"))
+        .skip(1)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.split('|').map(str::trim).collect())
+        .collect();
+    let mut group = "";
+    let mut checked = 0;
+    for r in &rows {
+        if !r[1].is_empty() {
+            group = r[1];
+        }
+        if group == "robot radii" {
+            assert!(
+                r[4].contains("refused") && r[4].contains("robot joints"),
+                "{r:?}"
+            );
+            continue;
+        }
+        let exact: f64 = r[5].parse().expect("elasticity");
+        let central: f64 = r[6].parse().expect("central difference");
+        assert!(
+            (exact - central).abs() <= 1e-5 * exact.abs() + 1e-6,
+            "{group} {}: {exact} vs {central}",
+            r[3]
+        );
+        checked += 1;
+    }
+    // F0, L0, L_ts, pennation and load points, each at 2 checkpoints x (rod, muscle).
+    assert_eq!(checked, 5 * 4, "{section}");
 }
