@@ -52,9 +52,9 @@
 //! sensitivity module is not wired up; use a diffsol method).
 
 use super::{
-    body_wrench, dual, dual3, lift_accel, lift_pose, lift_twist, refuse_wrapped_points, refused,
-    straight_path_along, Cell, Direction, Force, Parameter, Peak, PeakSample, SampleDerivative,
-    Table, TIE_DERIVATIVE_TOLERANCE, TIE_TOLERANCE,
+    body_wrench, constant_partials, dual, dual3, lift_accel, lift_pose, lift_twist,
+    refuse_wrapped_points, refused, straight_path_along, Cell, Direction, Force, Parameter, Peak,
+    PeakSample, SampleDerivative, Table, TIE_DERIVATIVE_TOLERANCE, TIE_TOLERANCE,
 };
 use crate::config::experiment::{Analysis, Experiment};
 use crate::config::model::ResolvedMuscle;
@@ -316,17 +316,7 @@ fn initial_sensitivity(
             continue;
         }
         let partials = if moves_constants {
-            Some(muscle.law.constant_partials(input, x).ok_or_else(|| {
-                refused(
-                    label,
-                    format!(
-                        "the law '{}' of '{}' gives no exact partials with respect to its \
-                         constants",
-                        muscle.law.kind(),
-                        muscle.name
-                    ),
-                )
-            })?)
+            Some(constant_partials(muscle, input, x, label)?)
         } else {
             None
         };
@@ -512,15 +502,7 @@ fn sample_derivative(
                 speed: path.speed.re,
                 excitation: mu.excitation.at(time),
             };
-            let p = mu
-                .law
-                .constant_partials(&input, &x[offset..offset + n])
-                .ok_or_else(|| {
-                    refused(
-                        label,
-                        format!("the law of '{}' gives no constant partials", mu.name),
-                    )
-                })?;
+            let p = constant_partials(mu, &input, &x[offset..offset + n], label)?;
             df += p
                 .tension
                 .iter()

@@ -247,6 +247,26 @@ fn refuse_wrapped_points(
     Ok(())
 }
 
+/// `muscle`'s constant partials at `(input, states)`, or the refusal of `parameter` when its law
+/// gives none.
+fn constant_partials(
+    muscle: &crate::mechanics::inverse::Muscle,
+    input: &MuscleInput,
+    states: &[f64],
+    parameter: &str,
+) -> Result<crate::muscle::ConstantPartials, Error> {
+    muscle.law.constant_partials(input, states).ok_or_else(|| {
+        refused(
+            parameter,
+            format!(
+                "the law '{}' of '{}' gives no exact partials with respect to its constants",
+                muscle.law.kind(),
+                muscle.name
+            ),
+        )
+    })
+}
+
 fn refused(parameter: &str, reason: String) -> Error {
     Error::Usage(format!(
         "no exact local sensitivity for parameter '{parameter}': {reason}"
@@ -341,17 +361,7 @@ pub fn sample_derivative(
         let out = muscle.law.evaluate(&input, x);
         let moves_constants = d.constants != [0.0; 4];
         let partials = if moves_constants {
-            Some(muscle.law.constant_partials(&input, x).ok_or_else(|| {
-                refused(
-                    parameter,
-                    format!(
-                        "the law '{}' of '{}' gives no exact partials with respect to its \
-                         constants",
-                        muscle.law.kind(),
-                        muscle.name
-                    ),
-                )
-            })?)
+            Some(constant_partials(muscle, &input, x, parameter)?)
         } else {
             None
         };
