@@ -112,7 +112,7 @@ const POINT_PARAMETERS: [&str; 4] = [
 fn checked_table(dir: &Path, model: &str, drive: &str, parameters: &[&str]) -> Table {
     let exp = experiment(dir, model, drive);
     let study = load_sensitivity_study(&study(dir, &exp, parameters)).expect("study loads");
-    let params = sensitivity::study_parameters(&study);
+    let params = sensitivity::study_parameters(&study).unwrap();
     assert_eq!(params.len(), parameters.len());
     let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
     let table = forward::table(&study.experiment, &params, true).expect("forward table");
@@ -287,7 +287,7 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
     let st = load_sensitivity_study(&ok).expect("study");
     let mut e = st.experiment.clone();
     e.forward.as_mut().expect("forward").solver.method = Method::Ida;
-    let params = sensitivity::study_parameters(&st);
+    let params = sensitivity::study_parameters(&st).unwrap();
     let err = forward::table(&e, &params, false).expect_err("refused");
     assert_eq!(err.exit_code(), 2, "{err}");
     assert!(err.to_string().contains("IDA"), "{err}");
@@ -363,4 +363,39 @@ fn report_of_a_forward_experiment_has_forward_sensitivities() {
     }
     // F0, L0, L_ts, pennation and load points, each at 2 checkpoints x (rod, muscle).
     assert_eq!(checked, 5 * 4, "{section}");
+}
+
+/// On a forward experiment `reductio sensitivity` refuses, with exit 2 naming the parameter and
+/// writing nothing, a robot joint (the drive's inverse kinematics are not differentiated by it)
+/// and a law parameter (`fibre_damping` of the damped tendon: the laws give partials by their
+/// constants only).
+#[test]
+fn forward_sensitivity_refuses_robot_joints_and_law_parameters() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let exp = experiment(
+        dir.path(),
+        "femur-lower-middle-8-elastic-tendon-damped.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+    for (i, (parameter, message)) in [
+        (
+            "{name: base-y, parameter: base_joint_y, joints: [3], offset: {uniform: {min: -1, max: 1}}}",
+            "parameter 'base-y': it moves robot joints",
+        ),
+        (
+            "{name: beta, parameter: law.fibre_damping, factor: {uniform: {min: 0.5, max: 2}}}",
+            "parameter 'beta': it varies the law parameter 'law.fibre_damping'",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let file = study(dir.path(), &exp, &[parameter]);
+        let out = dir.path().join(format!("out{i}"));
+        let run = reductio("sensitivity", &file, &out);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{err}");
+        assert!(err.contains(message), "{err}");
+        assert!(!out.exists());
+    }
 }

@@ -33,7 +33,7 @@ fn study_derivatives_match_central_differences_on_the_paper_experiment() {
         "experiments/studies/paper-table1-population.yaml",
     ))
     .expect("study loads");
-    let params = sensitivity::study_parameters(&study);
+    let params = sensitivity::study_parameters(&study).unwrap();
     assert_eq!(params.len(), 27);
     let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
     let table = sensitivity::table(&study.experiment, &params, false).expect("table");
@@ -61,6 +61,7 @@ fn study_derivatives_match_central_differences_on_the_paper_experiment() {
     }
     // Per-action peaks (a full run per perturbation): L_ts of the short head, fixation y.
     let some: Vec<Parameter> = sensitivity::study_parameters(&study)
+        .unwrap()
         .into_iter()
         .filter(|p| p.label == "lts[bfsh_r]" || p.label == "fixation-y")
         .collect();
@@ -322,4 +323,107 @@ fn law_constant_partials_match_central_differences() {
     let zajac = reductio::muscle::zajac::ZajacPassive { params };
     let f64_tension = zajac.tension_and_slope(input.length).0;
     assert!((tension - f64_tension).abs() <= 1e-14 * f64_tension);
+}
+
+/// Robot joints of a study (a base joint per leg, a platform joint shared, both radii as
+/// factors): the exact derivatives through the dual-number joints of Eq. 9 against central
+/// differences of whole runs with the joints moved through the study's `patient`, at both
+/// checkpoints; the muscle peaks do not depend on the robot: exactly zero.
+#[test]
+fn robot_joint_derivatives_match_central_differences() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("joints.yaml");
+    std::fs::write(
+        &file,
+        format!(
+            "experiment: {}\nseed: 1\nparameters:\n\
+             \x20 - {{name: by, parameter: base_joint_y, joints: [1, 4], draw: per-joint, offset: {{normal: {{mean: 0, sd: 1}}}}}}\n\
+             \x20 - {{name: px, parameter: platform_joint_x, offset: {{normal: {{mean: 0, sd: 1}}}}}}\n\
+             \x20 - {{name: br, parameter: base_radius, factor: {{uniform: {{min: 0.9, max: 1.1}}}}}}\n\
+             \x20 - {{name: pr, parameter: platform_radius, joints: [2], factor: {{uniform: {{min: 0.9, max: 1.1}}}}}}\n",
+            std::fs::canonicalize("experiments/paper-table1.yaml")
+                .expect("paper")
+                .display()
+        ),
+    )
+    .expect("write study");
+    let study = load_study(&file).expect("study loads");
+    let params = sensitivity::study_parameters(&study).unwrap();
+    assert_eq!(params.len(), 5);
+    assert_eq!(params[1].label, "by[leg4]");
+    let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
+    let table = sensitivity::table(&study.experiment, &params, false).expect("table");
+    assert_agrees(&table, &steps);
+    for (q, peak) in table.peaks.iter().enumerate() {
+        for (p, c) in table.cells[q].iter().enumerate() {
+            let d = c.derivative.expect("derivative");
+            if peak.force == Force::Muscle {
+                assert_eq!(d, 0.0, "{}", table.parameters[p].0);
+            } else {
+                assert!(d.abs() > 1e-6 * peak.value, "{}", table.parameters[p].0);
+            }
+        }
+    }
+}
+
+/// A law parameter has no exact derivative (the laws give partials by `F0, L0, L_ts, α0` only):
+/// refused with exit 2, naming the parameter, and nothing is written.
+#[test]
+fn law_parameters_are_refused_with_their_name() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let paper = std::fs::read_to_string("experiments/paper-table1.yaml").expect("paper");
+    let models = std::fs::canonicalize("models").expect("models");
+    let model =
+        std::fs::read_to_string(models.join("femur-lower-middle-rajagopal-identified.yaml"))
+            .expect("model")
+            .replace(
+                "law: zajac-passive",
+                "law: {kelvin-voigt: {damping_n_s_per_m: 100}}",
+            );
+    std::fs::write(dir.path().join("kv-model.yaml"), model).expect("write");
+    let exp = dir.path().join("kv.yaml");
+    std::fs::write(
+        &exp,
+        paper
+            .replace("../models/", &format!("{}/", models.display()))
+            .replace(
+                &format!(
+                    "{}/femur-lower-middle-rajagopal-identified.yaml",
+                    models.display()
+                ),
+                &dir.path().join("kv-model.yaml").display().to_string(),
+            ),
+    )
+    .expect("write");
+    let file = dir.path().join("law.yaml");
+    std::fs::write(
+        &file,
+        format!(
+            "experiment: {}\nseed: 1\nparameters:\n  - {{name: damping, parameter: law.damping_n_s_per_m, factor: {{uniform: {{min: 0.5, max: 2}}}}}}\n",
+            exp.display()
+        ),
+    )
+    .expect("write study");
+    let study = load_study(&file).expect("study loads");
+    let err = sensitivity::study_parameters(&study)
+        .err()
+        .expect("refused");
+    assert_eq!(err.exit_code(), 2);
+    let text = err.to_string();
+    assert!(
+        text.contains("parameter 'damping'") && text.contains("law.damping_n_s_per_m"),
+        "{text}"
+    );
+    let out = dir.path().join("out");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_reductio"))
+        .arg("sensitivity")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("law.damping_n_s_per_m"), "{stderr}");
+    assert!(!out.exists());
 }

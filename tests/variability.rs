@@ -509,3 +509,338 @@ fn load_point_parameters_on_a_wrapped_muscle_are_refused() {
         assert!(!dir.path().join(format!("out{i}")).exists());
     }
 }
+
+/// The paper experiment in `dir` with every muscle on the kelvin-voigt law (damping 100 N s/m),
+/// written as `kv.yaml`; returns its path.
+fn kelvin_voigt_experiment(dir: &Path, damping: f64) -> PathBuf {
+    let models = root().join("models").display().to_string();
+    let paper = std::fs::read_to_string(experiment())
+        .unwrap()
+        .replace("../models/", &format!("{models}/"));
+    let model =
+        std::fs::read_to_string(root().join("models/femur-lower-middle-rajagopal-identified.yaml"))
+            .unwrap()
+            .replace(
+                "law: zajac-passive",
+                &format!("law: {{kelvin-voigt: {{damping_n_s_per_m: {damping}}}}}"),
+            );
+    let name = format!("kv-model-{damping}.yaml");
+    std::fs::write(dir.join(&name), model).unwrap();
+    let kv = paper.replace(
+        &format!("model: {models}/femur-lower-middle-rajagopal-identified.yaml"),
+        &format!("model: {}", dir.join(&name).display()),
+    );
+    assert_ne!(kv, paper);
+    let path = dir.join(format!("kv-{damping}.yaml"));
+    std::fs::write(&path, kv).unwrap();
+    path
+}
+
+/// A study file in `dir` on `experiment` with `body` as its `parameters:` items (line 4).
+fn study_on(dir: &Path, name: &str, experiment: &Path, body: &str) -> PathBuf {
+    let text = format!(
+        "experiment: {}\nseed: 7\nparameters:\n{body}",
+        experiment.display()
+    );
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Every sample's leg and muscle forces of `patient` on `table`, as bits.
+fn force_bits(
+    s: &Study,
+    table: &PathTable,
+    patient: &reductio::variability::study::Patient,
+) -> Vec<u64> {
+    let mut bits = Vec::new();
+    evaluate_with(
+        s,
+        table,
+        patient,
+        &mut Workspace::default(),
+        false,
+        &mut |_, legs, muscles| bits.extend(legs.iter().chain(muscles).map(|x| x.to_bits())),
+    )
+    .unwrap();
+    bits
+}
+
+/// `reductio run`'s leg and muscle forces of `exp`, as bits.
+fn run_bits(exp: &reductio::config::experiment::Experiment) -> Vec<u64> {
+    let run = runner::run_inverse(exp, |_, _| {}).unwrap();
+    run.samples
+        .iter()
+        .flat_map(|r| {
+            r.leg_forces
+                .iter()
+                .chain(&r.muscle_forces)
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// A law parameter (kelvin-voigt's damping, per muscle): zero variance reproduces the nominal
+/// run bit for bit; a drawn patient's forces are those of `reductio run` on a model file that
+/// declares the drawn damping (the same problem two ways), on the lean and the general path.
+#[test]
+fn law_parameters_are_drawn_into_the_patients_law() {
+    let dir = tempfile::tempdir().unwrap();
+    let kv = kelvin_voigt_experiment(dir.path(), 100.0);
+    let zero = load_study(&study_on(
+        dir.path(),
+        "zero.yaml",
+        &kv,
+        "  - {name: c, parameter: law.damping_n_s_per_m, draw: per-muscle, factor: {normal: {mean: 1, sd: 0}}}\n",
+    ))
+    .unwrap();
+    let nominal = load_experiment(&kv).unwrap();
+    let patient = zero.patient(&zero.draw(3)).unwrap();
+    assert_eq!(patient.model, nominal.model);
+    assert_eq!(
+        force_bits(&zero, &PathTable::new(&zero), &patient),
+        run_bits(&nominal)
+    );
+
+    // One shared draw on every muscle's damping, offset in N s/m.
+    let s = load_study(&study_on(
+        dir.path(),
+        "spread.yaml",
+        &kv,
+        "  - {name: c, parameter: law.damping_n_s_per_m, offset: {uniform: {min: 200, max: 400}}}\n",
+    ))
+    .unwrap();
+    let values = s.draw(5);
+    let damping = 100.0 + values[0];
+    assert!((300.0..=500.0).contains(&damping), "{damping}");
+    let patient = s.patient(&values).unwrap();
+    assert!(patient
+        .model
+        .muscles
+        .iter()
+        .all(|m| m.law.values == [damping]));
+    let drawn = load_experiment(&kelvin_voigt_experiment(dir.path(), damping)).unwrap();
+    assert_eq!(patient.model.muscles, drawn.model.muscles);
+    let expected = run_bits(&drawn);
+    assert_ne!(
+        expected,
+        run_bits(&nominal),
+        "the damping changes the forces"
+    );
+    let lean = PathTable::new(&s);
+    assert!(lean.is_lean());
+    assert_eq!(force_bits(&s, &lean, &patient), expected);
+    assert_eq!(force_bits(&s, &PathTable::general(&s), &patient), expected);
+    assert_eq!(
+        s.parameters[0].target.catalogue_name(),
+        "law.damping_n_s_per_m"
+    );
+}
+
+/// Robot joints: zero variance reproduces the nominal run bit for bit (each patient's leg
+/// kinematics computed per sample); a drawn patient's forces are those of `reductio run` with
+/// the drawn joints, on the lean (per-patient legs, unrolled solve) and the general path; a
+/// study without joint parameters keeps its patients on the tabulated kinematics.
+#[test]
+fn robot_joint_parameters_move_each_patients_joints() {
+    let dir = tempfile::tempdir().unwrap();
+    let zero = load_study(&study(
+        dir.path(),
+        "zero.yaml",
+        "  - {name: by, parameter: base_joint_y, draw: per-joint, offset: {normal: {mean: 0, sd: 0}}}\n  - {name: pr, parameter: platform_radius, factor: {uniform: {min: 1, max: 1}}}\n",
+    ))
+    .unwrap();
+    let nominal = load_experiment(Path::new(&experiment())).unwrap();
+    let patient = zero.patient(&zero.draw(1)).unwrap();
+    assert_eq!(
+        patient.robot.as_ref(),
+        nominal.robot.stewart().map(|p| &p.geometry)
+    );
+    assert_eq!(
+        force_bits(&zero, &PathTable::new(&zero), &patient),
+        run_bits(&nominal)
+    );
+    assert_eq!(zero.scalars.len(), 7, "six legs, then the radius");
+    assert_eq!(zero.scalars[2].label, "by[leg3]");
+
+    let s = load_study(&study(
+        dir.path(),
+        "spread.yaml",
+        "  - {name: by, parameter: base_joint_y, joints: [2, 5], draw: per-joint, offset: {normal: {mean: 0, sd: 2}}}\n  - {name: pz, parameter: platform_joint_z, offset: {uniform: {min: -3, max: 3}}}\n  - {name: br, parameter: base_radius, factor: {uniform: {min: 0.95, max: 1.05}}}\n",
+    ))
+    .unwrap();
+    let values = s.draw(2);
+    let patient = s.patient(&values).unwrap();
+    let g0 = &nominal.robot.stewart().unwrap().geometry;
+    let g = patient.robot.clone().unwrap();
+    let (r, z) = (values[3], values[2] * 1e-3);
+    for i in 0..6 {
+        let dy = [0.0, values[0], 0.0, 0.0, values[1], 0.0][i] * 1e-3;
+        assert_eq!(g.base[i].x, g0.base[i].x);
+        assert_eq!(g.base[i].y, (g0.base[i].y + dy) * r);
+        assert_eq!(g.base[i].z, g0.base[i].z * r);
+        assert_eq!(g.platform[i].z, g0.platform[i].z + z);
+        assert_eq!(g.platform[i].y, g0.platform[i].y);
+    }
+    let mut drawn = nominal.clone();
+    drawn.robot.stewart_mut().unwrap().geometry = g;
+    let expected = run_bits(&drawn);
+    assert_ne!(
+        expected,
+        run_bits(&nominal),
+        "the joints change the leg forces"
+    );
+    assert_eq!(force_bits(&s, &PathTable::new(&s), &patient), expected);
+    assert_eq!(force_bits(&s, &PathTable::general(&s), &patient), expected);
+
+    // Without joint parameters a patient carries no robot of its own.
+    let plain = load_study(&study(dir.path(), "plain.yaml", ZERO_VARIANCE)).unwrap();
+    assert!(plain.patient(&plain.draw(0)).unwrap().robot.is_none());
+
+    // A Monte Carlo run of the joint study goes through the command.
+    let file = dir.path().join("spread.yaml");
+    let out = reductio()
+        .args([
+            "montecarlo",
+            file.to_str().unwrap(),
+            "--samples",
+            "4",
+            "--out",
+        ])
+        .arg(dir.path().join("mc"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let samples = std::fs::read_to_string(dir.path().join("mc/samples.csv")).unwrap();
+    assert!(
+        samples.lines().next().unwrap().contains("by[leg5]"),
+        "{samples}"
+    );
+    assert_eq!(samples.lines().count(), 5);
+    assert!(!samples.contains("failed"), "{samples}");
+}
+
+/// Law and robot-joint parameters that cannot be drawn exit 2 with file and line: a key no law
+/// has, a key the muscles' law does not have (the message lists the keys it has), a distribution
+/// that can leave the law's bounds, a radius offset, a leg out of range, a per-joint draw of a
+/// muscle parameter, a joint on a serial arm; and the damped-tendon study of `fibre_damping`
+/// loads for `reductio sensitivity` but is forward, which `montecarlo` refuses.
+#[test]
+fn bad_law_and_joint_parameters_exit_2_with_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let kv = kelvin_voigt_experiment(dir.path(), 100.0);
+    let paper = PathBuf::from(experiment());
+    let serial = root().join("experiments/serial-arm-table1.yaml");
+    let damped = root().join("experiments/muscle-laws-elastic-tendon-damped.yaml");
+    // (experiment, parameters, message, line); every case through `montecarlo` but the damped
+    // tendon's bounds, which `sensitivity` checks (a forward experiment).
+    let cases: [(&Path, &str, &str, usize); 11] = [
+        (
+            &kv,
+            "  - {name: a, parameter: law.damping, factor: {uniform: {min: 0.9, max: 1.1}}}\n",
+            "no law parameter 'damping': law 'kelvin-voigt' (8 muscles) has law.damping_n_s_per_m",
+            4,
+        ),
+        (
+            &paper,
+            "  - {name: a, parameter: law.fibre_damping, factor: {uniform: {min: 0.9, max: 1.1}}}\n",
+            "has no law parameter 'fibre_damping': law 'zajac-passive' (1 muscle) has no parameters",
+            4,
+        ),
+        (
+            &kv,
+            "  - {name: a, parameter: law.damping_n_s_per_m, factor: {normal: {mean: 1, sd: 0.1}}}\n",
+            "range over (-inf, inf), outside the law's bounds [0, 100000]",
+            4,
+        ),
+        (
+            &kv,
+            "  - {name: a, parameter: law.damping_n_s_per_m, offset: {uniform: {min: -200, max: 0}}}\n",
+            "range over [-100, 100], outside the law's bounds [0, 100000]",
+            4,
+        ),
+        (
+            &kv,
+            "  - {name: a, parameter: law.damping_n_s_per_m, factor: {log-normal: {median: 1, sigma: 0.1}}}\n",
+            "range over (0, inf)",
+            4,
+        ),
+        (
+            &damped,
+            "  - {name: a, parameter: law.fibre_damping, factor: {uniform: {min: 0, max: 2}}}\n",
+            "range over [0, 0.2], outside the law's bounds (0, 10]",
+            4,
+        ),
+        (
+            &paper,
+            "  - {name: a, parameter: base_radius, offset: {uniform: {min: 0, max: 1}}}\n",
+            "give a `factor`",
+            4,
+        ),
+        (
+            &paper,
+            "  - {name: a, parameter: base_joint_x, joints: [0, 7], offset: {uniform: {min: 0, max: 1}}}\n",
+            "expected legs 1..6, got 0",
+            4,
+        ),
+        (
+            &paper,
+            "  - {name: a, parameter: tendon_slack_length, draw: per-joint, factor: {uniform: {min: 0.9, max: 1}}}\n",
+            "per-joint draws apply to robot joint parameters only",
+            4,
+        ),
+        (
+            &serial,
+            "  - {name: a, parameter: base_joint_x, offset: {uniform: {min: 0, max: 1}}}\n",
+            "is a serial arm",
+            1,
+        ),
+        (
+            &damped,
+            "  - {name: a, parameter: law.fibre_damping, factor: {uniform: {min: 0.5, max: 2}}}\n",
+            "must have `analysis: inverse`",
+            1,
+        ),
+    ];
+    for (i, (exp, body, message, line)) in cases.iter().enumerate() {
+        let file = study_on(dir.path(), &format!("bad{i}.yaml"), exp, body);
+        let command = if *exp == damped.as_path() && *line == 4 {
+            vec!["sensitivity", file.to_str().unwrap(), "--out"]
+        } else {
+            vec![
+                "montecarlo",
+                file.to_str().unwrap(),
+                "--samples",
+                "3",
+                "--out",
+            ]
+        };
+        let out = reductio()
+            .args(command)
+            .arg(dir.path().join(format!("out{i}")))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{i}: {err}");
+        assert!(err.contains(message), "{i}: {err}");
+        assert!(
+            err.contains(&format!("bad{i}.yaml:{line}:")),
+            "{i}: no file:line in {err}"
+        );
+        assert!(!dir.path().join(format!("out{i}")).exists());
+    }
+    // The damped-tendon study of `fibre_damping` itself is valid (for `reductio sensitivity`).
+    let s = reductio::variability::study::load_sensitivity_study(&dir.path().join("bad10.yaml"))
+        .unwrap();
+    assert_eq!(
+        s.parameters[0].target,
+        reductio::variability::study::Target::Law("fibre_damping")
+    );
+    let patient = s.patient(&[2.0]).unwrap();
+    assert!(patient.model.muscles.iter().all(|m| m.law.values[1] == 0.2));
+}

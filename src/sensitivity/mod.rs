@@ -864,7 +864,12 @@ impl Cell {
 /// writes them in (a factor: `1`; an offset: N, mm, deg or kg). The finite-difference column
 /// perturbs them through [`Study::patient`], as a Monte Carlo draw would, independently of the
 /// direction built here.
-pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
+///
+/// # Errors
+/// [`Error::Usage`] (exit 2), naming the parameter, for a law parameter (`law.KEY`): the laws
+/// give exact partials with respect to the muscle constants `F0, L0, L_ts, α0`
+/// ([`crate::muscle::MuscleLaw::constant_partials`]), not to their own parameters.
+pub fn study_parameters(study: &Study) -> Result<Vec<Parameter<'_>>, Error> {
     let exp = &study.experiment;
     let forward = exp.analysis == Analysis::Forward;
     let nominal = study.nominal_values();
@@ -874,6 +879,17 @@ pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
         .enumerate()
         .map(|(index, scalar)| {
             let p = &study.parameters[scalar.parameter];
+            if let Target::Law(_) = p.target {
+                return Err(refused(
+                    &scalar.label,
+                    format!(
+                        "it varies the law parameter '{}', and the muscle laws give exact \
+                         partials with respect to the muscle constants (F0, L0, L_ts, α0) only, \
+                         not to their own parameters",
+                        p.target.catalogue_name()
+                    ),
+                ));
+            }
             let factor = p.mode == Mode::Factor;
             // d(constant)/d(value): the nominal constant for a factor, the unit for an offset.
             let scale = p.target.offset_scale();
@@ -885,6 +901,26 @@ pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
                 Target::Fixation(a) => {
                     for (m, d) in exp.model.muscles.iter().zip(&mut dir.muscles) {
                         d.distal[a] = slope(m.distal_in_a_m[a]);
+                    }
+                }
+                t if t.is_joint() => {
+                    // A study's robot is a Stewart platform (checked at load).
+                    if let Some(g) = exp.robot.stewart().map(|p| &p.geometry) {
+                        for &i in &scalar.joints {
+                            match t {
+                                Target::BaseJoint(a) => dir.base[i][a] = slope(g.base[i][a]),
+                                Target::PlatformJoint(a) => {
+                                    dir.platform[i][a] = slope(g.platform[i][a])
+                                }
+                                Target::BaseRadius => {
+                                    dir.base[i] = Vector3::new(0.0, g.base[i].y, g.base[i].z)
+                                }
+                                _ => {
+                                    dir.platform[i] =
+                                        Vector3::new(0.0, g.platform[i].y, g.platform[i].z)
+                                }
+                            }
+                        }
                     }
                 }
                 t => {
@@ -908,7 +944,7 @@ pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
                             }
                             Target::Proximal(a) => d.proximal[a] = slope(m.proximal_in_b_m[a]),
                             Target::Distal(a) => d.distal[a] = slope(m.distal_in_a_m[a]),
-                            Target::Fixation(_) | Target::BodyMass | Target::BodyCom(_) => {}
+                            _ => {}
                         }
                     }
                 }
@@ -921,7 +957,7 @@ pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
                 (false, _) => "mm",
             };
             let nominal_values = nominal.clone();
-            Parameter {
+            Ok(Parameter {
                 label: scalar.label.clone(),
                 what: format!(
                     "{} {}",
@@ -945,9 +981,12 @@ pub fn study_parameters(study: &Study) -> Vec<Parameter<'_>> {
                     let mut e = study.experiment.clone();
                     e.model = patient.model;
                     e.robot.body = patient.body;
+                    if let (Some(g), Some(p)) = (patient.robot, e.robot.stewart_mut()) {
+                        p.geometry = g;
+                    }
                     Ok(e)
                 }),
-            }
+            })
         })
         .collect()
 }
@@ -1032,7 +1071,7 @@ pub fn run_study(
     let mut inputs = study.experiment.input_files();
     inputs.push(&study.file);
     crate::output::refuse_overwrite(&outputs, &inputs)?;
-    let parameters = study_parameters(&study);
+    let parameters = study_parameters(&study)?;
     let table = match study.experiment.analysis {
         Analysis::Forward => forward::table(&study.experiment, &parameters, true)?,
         Analysis::Inverse => table(&study.experiment, &parameters, true)?,

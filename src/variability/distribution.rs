@@ -177,6 +177,33 @@ impl Distribution {
         })
     }
 
+    /// The ends of the values [`quantile`](Self::quantile) can give, each with whether it is
+    /// attained: a truncation bound or a uniform's end is, a normal's infinite tails and a
+    /// log-normal's 0 are only approached; a point mass is its value.
+    pub fn range(&self) -> [(f64, bool); 2] {
+        if self.marginal.is_point() {
+            let c = self.marginal.centre();
+            return [(c, true), (c, true)];
+        }
+        let (lo, hi) = match self.marginal {
+            Marginal::Normal { .. } => ((f64::NEG_INFINITY, false), (f64::INFINITY, false)),
+            Marginal::LogNormal { .. } => ((0.0, false), (f64::INFINITY, false)),
+            Marginal::Uniform { min, max } => ((min, true), (max, true)),
+        };
+        [
+            if self.lower > lo.0 {
+                (self.lower, true)
+            } else {
+                lo
+            },
+            if self.upper < hi.0 {
+                (self.upper, true)
+            } else {
+                hi
+            },
+        ]
+    }
+
     /// The draw for a uniform `u` in (0, 1): `F⁻¹(F(a) + u (F(b) - F(a)))`, clamped into the
     /// truncation interval (against rounding at its ends); a point mass gives its value.
     pub fn quantile(&self, u: f64) -> f64 {

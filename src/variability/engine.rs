@@ -2,9 +2,10 @@
 //! path, with peaks, checks and limits accumulated online.
 //!
 //! What does not depend on the patient is computed once per study ([`PathTable`]): the path's
-//! poses, twists and accelerations, the leg kinematics and the LU factors of `Jᵀ` (the robot
-//! is not varied), and, unless the moving body is varied, the rigid-body term
-//! `M du/dt + C u - G`. Per patient and sample only the muscles are evaluated (Eqs. 10-14 and
+//! poses, twists and accelerations, the leg kinematics and the LU factors of `Jᵀ` (unless the
+//! study varies the robot's joints: then each patient's kinematics (Eq. 9) and factors are
+//! computed per sample from its own joints, [`Patient::robot`]), and, unless the moving body is
+//! varied, the rigid-body term `M du/dt + C u - G`. Per patient and sample only the muscles are evaluated (Eqs. 10-14 and
 //! the law), then
 //!
 //! ```text
@@ -36,7 +37,7 @@
 
 use crate::config::experiment::{Check, Experiment};
 use crate::config::model::{build_law, Model};
-use crate::mechanics::actuator::{Actuators, EffortMap};
+use crate::mechanics::actuator::{Actuation, Actuators, EffortMap};
 use crate::mechanics::inverse::Muscle;
 use crate::mechanics::muscle_path::MusclePath;
 use crate::mechanics::rigid_body::MassProperties;
@@ -142,6 +143,8 @@ pub struct PathTable {
     body_points: Option<Vec<BodyPoint>>,
     /// Whether every muscle is a straight line (the lean path, module docs).
     straight: bool,
+    /// Whether the leg forces come from the unrolled LU solve (all but [`Self::general`]).
+    unrolled: bool,
     gravity: Vector3<f64>,
     /// `(first, last)` sample of each action.
     action_ranges: Vec<(usize, usize)>,
@@ -165,32 +168,7 @@ impl PathTable {
         let gravity = Vector3::from(exp.gravity_m_s2);
         let legs = states
             .iter()
-            .map(|st| {
-                // A study's robot is a Stewart platform (checked at load), whose kinematics
-                // exist at every pose; NaN lengths would fail the stroke limit.
-                match exp.robot.actuation.kinematics(&st.pose) {
-                    Ok(k) => {
-                        let efforts = exp.robot.actuation.effort_map(&k);
-                        LegPoint {
-                            lengths: k.values,
-                            condition: condition_number(&k.jacobian),
-                            solve: match &efforts {
-                                EffortMap::SolveTransposed(lu) => Some(LuSolve::new(lu)),
-                                EffortMap::MultiplyTransposed(_) => None,
-                            },
-                            efforts,
-                        }
-                    }
-                    Err(_) => LegPoint {
-                        lengths: Vector6::from_element(f64::NAN),
-                        condition: f64::NAN,
-                        solve: None,
-                        efforts: EffortMap::MultiplyTransposed(nalgebra::Matrix6::from_element(
-                            f64::NAN,
-                        )),
-                    },
-                }
-            })
+            .map(|st| leg_point(&exp.robot.actuation, st, true))
             .collect();
         let body = &exp.robot.body;
         let body_terms = states
@@ -198,7 +176,10 @@ impl PathTable {
             .map(|st| body_term(body, &gravity, st))
             .collect();
         let body_varies = study.parameters.iter().any(|p| {
-            !p.target.is_muscle() && !matches!(p.target, super::study::Target::Fixation(_))
+            matches!(
+                p.target,
+                super::study::Target::BodyMass | super::study::Target::BodyCom(_)
+            )
         });
         let com_varies = study
             .parameters
@@ -230,6 +211,7 @@ impl PathTable {
             body_varies,
             body_points,
             straight,
+            unrolled: true,
             gravity,
             action_ranges,
             action_durations,
@@ -247,6 +229,7 @@ impl PathTable {
         Self {
             body_points: None,
             straight: false,
+            unrolled: false,
             ..table
         }
     }
@@ -264,6 +247,33 @@ impl PathTable {
     /// Whether the path has no samples.
     pub fn is_empty(&self) -> bool {
         self.plan.is_empty()
+    }
+}
+
+/// The leg kinematics of `actuation` at `st`'s pose: lengths, `Jᵀ`'s factors (also
+/// `unrolled` into a [`LuSolve`]) and the condition number. A study's robot is a Stewart
+/// platform (checked at load), whose kinematics exist at every pose; where they do not, NaN
+/// lengths fail the stroke limit and NaN forces the sample.
+fn leg_point(actuation: &Actuation, st: &PathState, unrolled: bool) -> LegPoint {
+    match actuation.kinematics(&st.pose) {
+        Ok(k) => {
+            let efforts = actuation.effort_map(&k);
+            LegPoint {
+                lengths: k.values,
+                condition: condition_number(&k.jacobian),
+                solve: match &efforts {
+                    EffortMap::SolveTransposed(lu) if unrolled => Some(LuSolve::new(lu)),
+                    _ => None,
+                },
+                efforts,
+            }
+        }
+        Err(_) => LegPoint {
+            lengths: Vector6::from_element(f64::NAN),
+            condition: f64::NAN,
+            solve: None,
+            efforts: EffortMap::MultiplyTransposed(nalgebra::Matrix6::from_element(f64::NAN)),
+        },
     }
 }
 
@@ -441,6 +451,15 @@ pub fn evaluate_with(
     };
     let n_m = patient.model.muscles.len();
     let nominal_body = patient.body == exp.robot.body;
+    // A patient with its own robot joints: its leg kinematics, per sample (the general path).
+    let robot = patient.robot.as_ref().map(|g| {
+        let mut actuation = exp.robot.actuation.clone();
+        if let Actuation::Stewart(p) = &mut actuation {
+            p.geometry = g.clone();
+        }
+        actuation
+    });
+    let mut own_leg;
     let channels = 6 + n_m;
     ws.forces.resize(n_m, 0.0);
     ws.peaks.resize(table.len(), (0.0, 0, 0.0, 0));
@@ -493,7 +512,13 @@ pub fn evaluate_with(
             (None, true) => body_term(&patient.body, &table.gravity, st),
         };
         let rhs = base - wrench;
-        let leg = &table.legs[j];
+        let leg = match &robot {
+            None => &table.legs[j],
+            Some(actuation) => {
+                own_leg = leg_point(actuation, st, table.unrolled);
+                &own_leg
+            }
+        };
         let f = leg
             .efforts(&rhs)
             .ok_or_else(|| format!("singular robot pose at t = {time:.4} s"))?;

@@ -77,23 +77,6 @@ pub struct Factor {
     pub rest_length: bool,
 }
 
-/// The catalogue name of a target (see [`super::study`]).
-fn catalogue_name(t: Target) -> String {
-    const AXES: [&str; 3] = ["x", "y", "z"];
-    match t {
-        Target::MaxIsometricForce => "max_isometric_force".into(),
-        Target::OptimalFibreLength => "optimal_fibre_length".into(),
-        Target::TendonSlackLength => "tendon_slack_length".into(),
-        Target::PennationAngle => "pennation_angle".into(),
-        Target::FixedPathLength => "fixed_path_length".into(),
-        Target::Proximal(a) => format!("proximal_{}", AXES[a]),
-        Target::Distal(a) => format!("distal_{}", AXES[a]),
-        Target::Fixation(a) => format!("fixation_{}", AXES[a]),
-        Target::BodyMass => "body_mass".into(),
-        Target::BodyCom(a) => format!("body_com_{}", AXES[a]),
-    }
-}
-
 /// The factors of `study` under `grouping`, in stream order of their first scalar.
 pub fn factors(study: &Study, grouping: Grouping) -> Vec<Factor> {
     let k = study.scalars.len();
@@ -146,7 +129,7 @@ pub fn factors(study: &Study, grouping: Grouping) -> Vec<Factor> {
                     super::study::Mode::Factor => "factor",
                     super::study::Mode::Offset => "offset",
                 };
-                let change = format!("{} {mode}", catalogue_name(p.target));
+                let change = format!("{} {mode}", p.target.catalogue_name());
                 if !changes.contains(&change) {
                     changes.push(change);
                 }

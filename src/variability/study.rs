@@ -13,6 +13,14 @@
 //!   - name: fixation-y
 //!     parameter: fixation_y
 //!     offset: {uniform: {min: -5, max: 5}}  # adds, in the parameter's unit (mm here)
+//!   - name: tendon-strain
+//!     parameter: law.tendon_strain_at_f0  # a parameter of the muscles' law (its registry key)
+//!     factor: {normal: {mean: 1, sd: 0.1, min: 0.5, max: 1.5}}  # must stay in the law's bounds
+//!   - name: base-y
+//!     parameter: base_joint_y
+//!     joints: [1, 2]                     # 1-based legs (robot joint parameters only; default all)
+//!     draw: per-joint                    # one draw per listed leg, or `shared` (default)
+//!     offset: {normal: {mean: 0, sd: 0.5}}  # mm
 //! correlations:                          # optional Gaussian copulas
 //!   - {parameters: [lts, l0], matrix: [[1, 0.5], [0.5, 1]]}
 //! limits:                                # besides the robot's own limits
@@ -35,18 +43,37 @@
 //! | `fixation_x`, `_y`, `_z` | where the fragment is fixed on the platform: every distal point moves by it, in A | mm | no |
 //! | `body_mass` | moving-body mass | kg | yes |
 //! | `body_com_x`, `_y`, `_z` | moving-body centre of mass, in A | mm | no |
+//! | `base_joint_x`, `_y`, `_z` | base joints `b_i` of the listed legs, in B (Eq. 9) | mm | no |
+//! | `platform_joint_x`, `_y`, `_z` | platform joints `a_i` of the listed legs, in A (Eq. 9) | mm | no |
+//! | `base_radius`, `platform_radius` | the radial (Y, Z) coordinates of the listed legs' base or platform joints (X is the bone axis; the report's "robot radii") | - | only |
+//! | `law.KEY` | the parameter `KEY` of the listed muscles' law ([`crate::muscle::registry`], e.g. `law.fibre_damping`, `law.tendon_strain_at_f0`, `law.damping_n_s_per_m`) | the key's unit (SI) | yes |
 //!
 //! The load-point and fixation parameters apply to straight-line muscles only: on a wrapped
 //! muscle they are refused at load, since its path is its whole point list and surface.
 //!
-//! Several parameters on the same quantity apply in declaration order. Robot joint positions
-//! are not in the catalogue (the leg kinematics are precomputed once per study).
+//! A law parameter must be a parameter of every listed muscle's law (else exit 2, listing the
+//! keys the laws have), and its distribution must keep every draw inside the key's bounds: the
+//! ends of the draws' range (the truncation bounds, a uniform's ends, a normal's infinite
+//! tails, a log-normal's 0), applied to each listed muscle's nominal value, are checked against
+//! the registry's bounds at load, and a distribution that can leave them is refused (exit 2:
+//! truncate it with `min`/`max`), not clamped. Several parameters on one quantity are checked
+//! one by one; their combined draw is checked per patient, and a patient outside the bounds is
+//! a failed sample (recorded, not run).
+//!
+//! Robot joint parameters need a Stewart platform (every study does). A study that varies them
+//! gives each patient its own joints ([`Patient::robot`]), and the Monte Carlo engine computes
+//! each patient's leg kinematics per sample (the general path, [`super::engine`]); a study
+//! without them keeps the kinematics tabulated once per study. Their local sensitivities are
+//! exact for inverse runs; forward runs refuse them ([`crate::sensitivity::forward`]).
+//!
+//! Several parameters on the same quantity apply in declaration order.
 
 use crate::config::experiment::{load_experiment, Analysis, Check, Experiment};
 use crate::config::model::Model;
 use crate::config::{read_yaml, relative_to, Checker};
 use crate::error::InputError;
 use crate::mechanics::rigid_body::MassProperties;
+use crate::mechanics::stewart::StewartGeometry;
 use serde::{Deserialize, Serialize};
 use serde_saphyr::Spanned;
 use std::path::{Path, PathBuf};
@@ -88,7 +115,10 @@ pub struct ParameterSpec {
     /// `all` or a list of muscle names.
     #[serde(default)]
     pub muscles: Option<Spanned<MusclesSpec>>,
-    /// `shared` or `per-muscle`.
+    /// `all` or a list of 1-based legs (robot joint parameters only; default all).
+    #[serde(default)]
+    pub joints: Option<Spanned<JointsSpec>>,
+    /// `shared`, `per-muscle` or `per-joint`.
     #[serde(default)]
     pub draw: Option<Spanned<DrawMode>>,
     /// A multiplicative factor's distribution (dimensionless).
@@ -109,7 +139,17 @@ pub enum MusclesSpec {
     List(Vec<String>),
 }
 
-/// Whether the listed muscles share one draw.
+/// `all` or 1-based legs.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum JointsSpec {
+    /// `all`.
+    Word(String),
+    /// Legs, 1-based.
+    List(Vec<i64>),
+}
+
+/// Whether the listed muscles (or joints) share one draw.
 #[derive(Debug, Deserialize, Serialize, Clone, Copy, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum DrawMode {
@@ -118,6 +158,8 @@ pub enum DrawMode {
     Shared,
     /// An independent draw per listed muscle.
     PerMuscle,
+    /// An independent draw per listed robot joint (leg).
+    PerJoint,
 }
 
 /// A distribution as written.
@@ -231,13 +273,35 @@ pub enum Target {
     BodyMass,
     /// Moving-body centre of mass (m), axis 0..3.
     BodyCom(usize),
+    /// Base joints `b_i` (m, in B), axis 0..3.
+    BaseJoint(usize),
+    /// Platform joints `a_i` (m, in A), axis 0..3.
+    PlatformJoint(usize),
+    /// Radial (Y, Z) coordinates of the base joints (a factor).
+    BaseRadius,
+    /// Radial (Y, Z) coordinates of the platform joints (a factor).
+    PlatformRadius,
+    /// A parameter of the muscle's law, by its registry key ([`crate::muscle::ParameterInfo`]),
+    /// in its SI unit (`law.fibre_damping`).
+    Law(&'static str),
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// The catalogue prefix of a law parameter (`law.fibre_damping`).
+const LAW_PREFIX: &str = "law.";
+
 impl Target {
-    /// From the catalogue name.
+    /// From the catalogue name; `law.KEY` for any key a registered law declares (whether the
+    /// muscles' own laws have it is checked by the caller).
     fn parse(name: &str) -> Option<Self> {
+        if let Some(key) = name.strip_prefix(LAW_PREFIX) {
+            return crate::muscle::registry::LAWS
+                .iter()
+                .flat_map(|l| l.parameters)
+                .find(|p| p.key == key)
+                .map(|p| Target::Law(p.key));
+        }
         let axis = |prefix: &str| {
             name.strip_prefix(prefix)
                 .and_then(|a| AXES.iter().position(|x| *x == a))
@@ -249,6 +313,8 @@ impl Target {
             "pennation_angle" => Target::PennationAngle,
             "fixed_path_length" => Target::FixedPathLength,
             "body_mass" => Target::BodyMass,
+            "base_radius" => Target::BaseRadius,
+            "platform_radius" => Target::PlatformRadius,
             _ => {
                 if let Some(a) = axis("proximal_") {
                     Target::Proximal(a)
@@ -258,6 +324,10 @@ impl Target {
                     Target::Fixation(a)
                 } else if let Some(a) = axis("body_com_") {
                     Target::BodyCom(a)
+                } else if let Some(a) = axis("base_joint_") {
+                    Target::BaseJoint(a)
+                } else if let Some(a) = axis("platform_joint_") {
+                    Target::PlatformJoint(a)
                 } else {
                     return None;
                 }
@@ -269,7 +339,8 @@ impl Target {
     fn catalogue() -> &'static str {
         "max_isometric_force, optimal_fibre_length, tendon_slack_length, pennation_angle, \
          fixed_path_length, proximal_x/_y/_z, distal_x/_y/_z, fixation_x/_y/_z, body_mass, \
-         body_com_x/_y/_z"
+         body_com_x/_y/_z, base_joint_x/_y/_z, platform_joint_x/_y/_z, base_radius, \
+         platform_radius, law.KEY (a parameter of the muscles' law)"
     }
 
     /// Whether it is a per-muscle quantity.
@@ -277,6 +348,17 @@ impl Target {
         !matches!(
             self,
             Target::Fixation(_) | Target::BodyMass | Target::BodyCom(_)
+        ) && !self.is_joint()
+    }
+
+    /// Whether it moves robot joints (per leg).
+    pub fn is_joint(self) -> bool {
+        matches!(
+            self,
+            Target::BaseJoint(_)
+                | Target::PlatformJoint(_)
+                | Target::BaseRadius
+                | Target::PlatformRadius
         )
     }
 
@@ -284,8 +366,18 @@ impl Target {
     fn takes_factor(self) -> bool {
         !matches!(
             self,
-            Target::Proximal(_) | Target::Distal(_) | Target::Fixation(_) | Target::BodyCom(_)
+            Target::Proximal(_)
+                | Target::Distal(_)
+                | Target::Fixation(_)
+                | Target::BodyCom(_)
+                | Target::BaseJoint(_)
+                | Target::PlatformJoint(_)
         )
+    }
+
+    /// Whether an offset makes sense (a radius is scaled, not moved).
+    fn takes_offset(self) -> bool {
+        !matches!(self, Target::BaseRadius | Target::PlatformRadius)
     }
 
     /// The catalogue name (`tendon_slack_length`, `fixation_y`).
@@ -301,12 +393,18 @@ impl Target {
             Target::Distal(a) => format!("distal_{}", AXES[a]),
             Target::Fixation(a) => format!("fixation_{}", AXES[a]),
             Target::BodyCom(a) => format!("body_com_{}", AXES[a]),
+            Target::BaseJoint(a) => format!("base_joint_{}", AXES[a]),
+            Target::PlatformJoint(a) => format!("platform_joint_{}", AXES[a]),
+            Target::BaseRadius => "base_radius".into(),
+            Target::PlatformRadius => "platform_radius".into(),
+            Target::Law(key) => format!("{LAW_PREFIX}{key}"),
         }
     }
-    /// SI per unit of a written offset.
+
+    /// SI per unit of a written offset (a law parameter's offset is in its registry unit, SI).
     pub fn offset_scale(self) -> f64 {
         match self {
-            Target::MaxIsometricForce | Target::BodyMass => 1.0,
+            Target::MaxIsometricForce | Target::BodyMass | Target::Law(_) => 1.0,
             Target::PennationAngle => 1f64.to_radians(),
             _ => 1e-3,
         }
@@ -334,6 +432,10 @@ pub struct Parameter {
     pub mode: Mode,
     /// Muscles (indices into the model) it applies to; empty for robot and fixation targets.
     pub muscles: Vec<usize>,
+    /// Robot legs (0-based) whose joints it moves; empty unless a joint target (and then not
+    /// written, so outputs of studies without joints are as before).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joints: Vec<usize>,
     /// Shared or per muscle.
     pub draw: DrawMode,
     /// Distribution of the factor or offset.
@@ -349,6 +451,9 @@ pub struct Scalar {
     pub parameter: usize,
     /// Muscles this draw applies to.
     pub muscles: Vec<usize>,
+    /// Robot legs (0-based) this draw applies to (not written when empty).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joints: Vec<usize>,
 }
 
 /// A correlated set of scalars and the Cholesky factor of their correlation.
@@ -487,14 +592,18 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
             ));
         }
         let target = Target::parse(&p.parameter.value).ok_or_else(|| {
+            let all: Vec<usize> = (0..model.muscles.len()).collect();
             c.error_at(
                 &f("parameter"),
                 &p.parameter,
-                format!(
-                    "no parameter named '{}' (expected one of: {})",
-                    p.parameter.value,
-                    Target::catalogue()
-                ),
+                match p.parameter.value.strip_prefix(LAW_PREFIX) {
+                    Some(key) => format!("no law parameter '{key}': {}", law_keys(model, &all)),
+                    None => format!(
+                        "no parameter named '{}' (expected one of: {})",
+                        p.parameter.value,
+                        Target::catalogue()
+                    ),
+                },
             )
         })?;
         let muscles = match (&p.muscles, target.is_muscle()) {
@@ -542,6 +651,74 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
                 }
             },
         };
+        let legs = platform.geometry.leg_count();
+        let joints: Vec<usize> = match (&p.joints, target.is_joint()) {
+            (None, true) => (0..legs).collect(),
+            (None, false) => Vec::new(),
+            (Some(j), false) => {
+                return Err(c.error_at(
+                    &f("joints"),
+                    j,
+                    format!("'{}' is not a robot joint parameter", p.parameter.value),
+                ))
+            }
+            (Some(j), true) => match &j.value {
+                JointsSpec::Word(w) if w == "all" => (0..legs).collect(),
+                JointsSpec::Word(w) => {
+                    return Err(c.error_at(
+                        &f("joints"),
+                        j,
+                        format!("expected `all` or a list of legs 1..{legs}, got '{w}'"),
+                    ))
+                }
+                JointsSpec::List(list) => {
+                    if list.is_empty() {
+                        return Err(c.error_at(&f("joints"), j, "expected at least one leg"));
+                    }
+                    let mut out: Vec<usize> = Vec::new();
+                    for &n in list {
+                        if n < 1 || n > legs as i64 {
+                            return Err(c.error_at(
+                                &f("joints"),
+                                j,
+                                format!("expected legs 1..{legs}, got {n}"),
+                            ));
+                        }
+                        let i = (n - 1) as usize;
+                        if out.contains(&i) {
+                            return Err(c.error_at(
+                                &f("joints"),
+                                j,
+                                format!("leg {n} listed twice"),
+                            ));
+                        }
+                        out.push(i);
+                    }
+                    out
+                }
+            },
+        };
+        if let Target::Law(key) = target {
+            if let Some(&k) = muscles
+                .iter()
+                .find(|&&k| law_parameter(&model.muscles[k], key).is_none())
+            {
+                return Err(c.error_at(
+                    &f("parameter"),
+                    &p.parameter,
+                    format!(
+                        "muscle '{}' has no law parameter '{key}': {}{}",
+                        model.muscles[k].name,
+                        law_keys(model, &[k]),
+                        if p.muscles.is_none() {
+                            "; list under `muscles` only muscles whose law has it"
+                        } else {
+                            ""
+                        }
+                    ),
+                ));
+            }
+        }
         // A wrapped muscle's path is its whole point list and surface; its load points only
         // report that path's spanning segment, so moving them would change nothing.
         let moves_points = matches!(
@@ -582,6 +759,13 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
                     "per-muscle draws apply to muscle parameters only",
                 ))
             }
+            Some(d) if d.value == DrawMode::PerJoint && !target.is_joint() => {
+                return Err(c.error_at(
+                    &f("draw"),
+                    d,
+                    "per-joint draws apply to robot joint parameters only",
+                ))
+            }
             Some(d) => d.value,
         };
         let (mode, spec, key) = match (&p.factor, &p.offset) {
@@ -612,12 +796,60 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
                 ),
             ));
         }
+        if mode == Mode::Offset && !target.takes_offset() {
+            return Err(c.error_at(
+                &f("offset"),
+                spec,
+                format!(
+                    "'{}' scales the joints' radial (Y, Z) coordinates: give a `factor`",
+                    p.parameter.value
+                ),
+            ));
+        }
         let distribution = resolve_distribution(&c, &f(key), spec)?;
+        if let Target::Law(law_key) = target {
+            for &k in &muscles {
+                let m = &model.muscles[k];
+                let (info, nominal) = law_parameter(m, law_key).expect("checked above");
+                let ends = distribution.range().map(|(x, attained)| {
+                    let v = match mode {
+                        Mode::Factor if nominal == 0.0 => 0.0,
+                        Mode::Factor => nominal * x,
+                        Mode::Offset => nominal + x,
+                    };
+                    (v, attained || (mode == Mode::Factor && nominal == 0.0))
+                });
+                if !admits_range(info, ends) {
+                    let [(lo, a), (hi, b)] = ends;
+                    return Err(c.error_at(
+                        &f(key),
+                        spec,
+                        format!(
+                            "the draws of {}{law_key} of muscle '{}' (law '{}', nominal \
+                             {nominal}{}) range over {}{lo}, {hi}{}, outside the law's bounds {}: truncate \
+                             the distribution (`min`, `max`) so that every draw stays inside",
+                            LAW_PREFIX,
+                            m.name,
+                            m.law.law.name,
+                            if info.unit == "1" {
+                                String::new()
+                            } else {
+                                format!(" {}", info.unit)
+                            },
+                            if a { '[' } else { '(' },
+                            if b { ']' } else { ')' },
+                            info.bounds()
+                        ),
+                    ));
+                }
+            }
+        }
         parameters.push(Parameter {
             name: p.name.value.clone(),
             target,
             mode,
             muscles,
+            joints,
             draw,
             distribution,
         });
@@ -631,6 +863,7 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
                 label: p.name.clone(),
                 parameter: i,
                 muscles: p.muscles.clone(),
+                joints: p.joints.clone(),
             }),
             DrawMode::PerMuscle => {
                 for &k in &p.muscles {
@@ -638,6 +871,17 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
                         label: format!("{}[{}]", p.name, model.muscles[k].name),
                         parameter: i,
                         muscles: vec![k],
+                        joints: Vec::new(),
+                    })
+                }
+            }
+            DrawMode::PerJoint => {
+                for &j in &p.joints {
+                    scalars.push(Scalar {
+                        label: format!("{}[leg{}]", p.name, j + 1),
+                        parameter: i,
+                        muscles: Vec::new(),
+                        joints: vec![j],
                     })
                 }
             }
@@ -681,12 +925,13 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
         if members.iter().any(|&i| {
             parameters[i].draw != first.draw
                 || (first.draw == DrawMode::PerMuscle && parameters[i].muscles != first.muscles)
+                || (first.draw == DrawMode::PerJoint && parameters[i].joints != first.joints)
         }) {
             return Err(c.error_at(
                 &f("parameters"),
                 &spec.parameters,
-                "a correlated group's parameters must all be shared draws, or all per-muscle \
-                 draws over the same muscles",
+                "a correlated group's parameters must all be shared draws, all per-muscle \
+                 draws over the same muscles, or all per-joint draws over the same legs",
             ));
         }
         let n = members.len();
@@ -717,10 +962,10 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
             .collect();
         grouped.extend(&members);
         // One copula per muscle for per-muscle groups, else one.
-        let instances = if first.draw == DrawMode::PerMuscle {
-            first.muscles.len()
-        } else {
-            1
+        let instances = match first.draw {
+            DrawMode::PerMuscle => first.muscles.len(),
+            DrawMode::PerJoint => first.joints.len(),
+            DrawMode::Shared => 1,
         };
         for j in 0..instances {
             let members = members
@@ -866,6 +1111,62 @@ fn resolve_distribution(
     Distribution::new(marginal, lower, upper).map_err(|_| empty(spec))
 }
 
+/// The registry entry and nominal value of `muscle`'s law parameter `key`, if its law has it.
+fn law_parameter(
+    muscle: &crate::config::model::ResolvedMuscle,
+    key: &str,
+) -> Option<(&'static crate::muscle::ParameterInfo, f64)> {
+    let law = &muscle.law;
+    let i = law.law.parameters.iter().position(|p| p.key == key)?;
+    Some((&law.law.parameters[i], law.values[i]))
+}
+
+/// The law parameters of `muscles` of `model`, per law, for messages:
+/// `law 'elastic-tendon' (8 muscles) has: tendon_strain_at_f0`.
+fn law_keys(model: &Model, muscles: &[usize]) -> String {
+    let mut laws: Vec<(&'static crate::muscle::registry::LawEntry, usize)> = Vec::new();
+    for &k in muscles {
+        let law = model.muscles[k].law.law;
+        match laws.iter_mut().find(|(l, _)| l.name == law.name) {
+            Some((_, n)) => *n += 1,
+            None => laws.push((law, 1)),
+        }
+    }
+    laws.iter()
+        .map(|(l, n)| {
+            let keys: Vec<&str> = l.parameters.iter().map(|p| p.key).collect();
+            format!(
+                "law '{}' ({n} muscle{}) has {}",
+                l.name,
+                if *n == 1 { "" } else { "s" },
+                if keys.is_empty() {
+                    "no parameters".to_string()
+                } else {
+                    format!("{LAW_PREFIX}{}", keys.join(&format!(", {LAW_PREFIX}")))
+                }
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Whether a range with ends `(value, attained)` lies within `info`'s bounds: an attained end
+/// must be admitted, an end only approached (an untruncated log-normal's 0, an infinite end)
+/// must not lie beyond the bound.
+fn admits_range(info: &crate::muscle::ParameterInfo, [lo, hi]: [(f64, bool); 2]) -> bool {
+    let low = if lo.1 {
+        info.admits(lo.0)
+    } else {
+        lo.0 >= info.min
+    };
+    let high = if hi.1 {
+        info.admits(hi.0)
+    } else {
+        hi.0 <= info.max
+    };
+    low && high
+}
+
 /// One virtual patient: the model and moving body a draw gives.
 #[derive(Debug, Clone)]
 pub struct Patient {
@@ -873,6 +1174,9 @@ pub struct Patient {
     pub model: Model,
     /// The moving body.
     pub body: MassProperties,
+    /// The robot's joints, when the study varies them (`None`: the experiment's, whose leg
+    /// kinematics are tabulated once per study).
+    pub robot: Option<StewartGeometry>,
 }
 
 impl Study {
@@ -916,6 +1220,12 @@ impl Study {
     pub fn patient(&self, values: &[f64]) -> Result<Patient, String> {
         let mut model = self.experiment.model.clone();
         let mut body = self.experiment.robot.body.clone();
+        let mut robot = self
+            .parameters
+            .iter()
+            .any(|p| p.target.is_joint())
+            .then(|| self.experiment.robot.stewart().map(|p| p.geometry.clone()))
+            .flatten();
         for (s, &v) in self.scalars.iter().zip(values) {
             let p = &self.parameters[s.parameter];
             let apply = |x: &mut f64, scale: f64| match p.mode {
@@ -931,6 +1241,25 @@ impl Study {
                         apply(&mut m.distal_in_a_m[a], scale);
                     }
                 }
+                t if t.is_joint() => {
+                    let g = robot
+                        .as_mut()
+                        .expect("a study's robot is a Stewart platform");
+                    for &i in &s.joints {
+                        match t {
+                            Target::BaseJoint(a) => apply(&mut g.base[i][a], scale),
+                            Target::PlatformJoint(a) => apply(&mut g.platform[i][a], scale),
+                            Target::BaseRadius => {
+                                apply(&mut g.base[i][1], scale);
+                                apply(&mut g.base[i][2], scale);
+                            }
+                            _ => {
+                                apply(&mut g.platform[i][1], scale);
+                                apply(&mut g.platform[i][2], scale);
+                            }
+                        }
+                    }
+                }
                 t => {
                     for &k in &s.muscles {
                         if let Some(x) = muscle_field(&mut model.muscles[k], t) {
@@ -943,7 +1272,32 @@ impl Study {
         if body.mass.is_nan() || body.mass <= 0.0 || body.com.iter().any(|x| !x.is_finite()) {
             return Err(format!("invalid moving body: mass {} kg", body.mass));
         }
+        if let Some(g) = &robot {
+            if g.base
+                .iter()
+                .chain(&g.platform)
+                .any(|j| !j.iter().all(|x| x.is_finite()))
+            {
+                return Err("invalid robot joints: a coordinate is not finite".into());
+            }
+        }
         for m in &model.muscles {
+            if let Some((info, v)) = m
+                .law
+                .law
+                .parameters
+                .iter()
+                .zip(&m.law.values)
+                .find(|(info, v)| !info.admits(**v))
+            {
+                return Err(format!(
+                    "invalid law parameter of {}: {LAW_PREFIX}{} = {v} {}, outside {}",
+                    m.name,
+                    info.key,
+                    info.unit,
+                    info.bounds()
+                ));
+            }
             let p = &m.parameters;
             let ok = p.max_isometric_force_n > 0.0
                 && p.optimal_fibre_length_m > 0.0
@@ -966,7 +1320,7 @@ impl Study {
                 ));
             }
         }
-        Ok(Patient { model, body })
+        Ok(Patient { model, body, robot })
     }
 
     /// The experiment's value checks and other checks, in order, with their names.
@@ -996,6 +1350,16 @@ fn muscle_field(m: &mut crate::config::model::ResolvedMuscle, t: Target) -> Opti
         Target::FixedPathLength => &mut m.fixed_path_length_m,
         Target::Proximal(a) => &mut m.proximal_in_b_m[a],
         Target::Distal(a) => &mut m.distal_in_a_m[a],
-        Target::Fixation(_) | Target::BodyMass | Target::BodyCom(_) => return None,
+        Target::Law(key) => {
+            let i = m.law.law.parameters.iter().position(|p| p.key == key)?;
+            &mut m.law.values[i]
+        }
+        Target::Fixation(_)
+        | Target::BodyMass
+        | Target::BodyCom(_)
+        | Target::BaseJoint(_)
+        | Target::PlatformJoint(_)
+        | Target::BaseRadius
+        | Target::PlatformRadius => return None,
     })
 }
