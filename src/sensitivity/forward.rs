@@ -49,7 +49,8 @@
 //! points of a wrapped muscle (its path is the point list and the surface, which the study does
 //! not move) or robot joints (the drive's inverse kinematics is not differentiated), a law without exact
 //! constant partials, a law whose differential states do not start in equilibrium, IDA (its
-//! sensitivity module is not wired up; use a diffsol method).
+//! sensitivity module is not wired up; use a diffsol method); and, before any run, a study's law
+//! parameter (`law.KEY`, [`super::study_parameters`]).
 
 use super::{
     body_wrench, constant_partials, dual, dual3, lift_accel, lift_pose, lift_twist,

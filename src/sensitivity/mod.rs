@@ -30,6 +30,11 @@
 //! [`TIE_TOLERANCE`] of the maximum the peak is not differentiable (its one-sided derivatives may
 //! differ): it is reported as a tie, with no derivative.
 //!
+//! A study's robot-joint parameters (`base_joint_*`, `platform_joint_*`, the radii) are
+//! directions in `b_i`, `a_i` ([`study_parameters`]); its law parameters (`law.KEY`) are
+//! refused there, for inverse and forward runs alike (an [`Error::Usage`], exit 2, naming the
+//! parameter): the laws give exact partials with respect to `c` only, not their own parameters.
+//!
 //! Refused for an inverse run (an [`Error::Usage`], exit 2, naming the parameter): a law without
 //! exact constant partials, or a direction that moves the load points of a wrapped muscle (the
 //! study and report perturb the straight-line load points; a wrapped path's own points are not

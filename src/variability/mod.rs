@@ -1,7 +1,8 @@
 //! Patient variability: declared parameter uncertainty, Monte Carlo populations with quantile
 //! bands along the path, sharding and exact merging for clusters.
 //!
-//! - [`study`]: the study file (which experiment, which parameters vary, how, which limits).
+//! - [`study`]: the study file (which experiment, which parameters vary, how, which limits):
+//!   muscle constants and load points, fixation, moving body, robot joints, law parameters.
 //! - [`distribution`]: normal, log-normal and uniform laws, truncation, Gaussian copulas, and
 //!   the seeded per-sample ChaCha8 streams.
 //! - [`engine`]: the lean per-patient inverse dynamics along the path.
