@@ -694,6 +694,24 @@ fn robot_joint_parameters_move_each_patients_joints() {
     assert_eq!(force_bits(&s, &PathTable::new(&s), &patient), expected);
     assert_eq!(force_bits(&s, &PathTable::general(&s), &patient), expected);
 
+    // Per-joint draws correlate leg by leg (one copula per leg), over the same legs only.
+    let pair = "  - {name: a, parameter: base_joint_x, joints: [1, 2], draw: per-joint, offset: {normal: {mean: 0, sd: 1}}}\n  - {name: b, parameter: platform_joint_x, joints: [1, 2], draw: per-joint, offset: {normal: {mean: 0, sd: 1}}}\ncorrelations:\n  - {parameters: [a, b], matrix: [[1, 0.5], [0.5, 1]]}\n";
+    let c = load_study(&study(dir.path(), "pair.yaml", pair)).unwrap();
+    assert_eq!(c.copulas.len(), 2);
+    assert_eq!(
+        c.copulas[1].members,
+        vec![1, 3],
+        "leg 2 of a with leg 2 of b"
+    );
+    let err = load_study(&study(
+        dir.path(),
+        "mismatch.yaml",
+        &pair.replacen("joints: [1, 2]", "joints: [1, 3]", 1),
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("per-joint draws over the same legs"), "{err}");
+
     // Without joint parameters a patient carries no robot of its own.
     let plain = load_study(&study(dir.path(), "plain.yaml", ZERO_VARIANCE)).unwrap();
     assert!(plain.patient(&plain.draw(0)).unwrap().robot.is_none());

@@ -1242,9 +1242,11 @@ impl Study {
                     }
                 }
                 t if t.is_joint() => {
-                    let g = robot
-                        .as_mut()
-                        .expect("a study's robot is a Stewart platform");
+                    let Some(g) = robot.as_mut() else {
+                        return Err(
+                            "robot joints vary, but the robot is not a Stewart platform".into()
+                        );
+                    };
                     for &i in &s.joints {
                         match t {
                             Target::BaseJoint(a) => apply(&mut g.base[i][a], scale),
