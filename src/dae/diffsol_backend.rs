@@ -74,6 +74,16 @@ impl<'p, P: DaeProblem + ?Sized> Evaluator<'p, P> {
         }
     }
 
+    /// Starts the segment from `t0` to `end` (`t0` itself if `None`): its own piece of the
+    /// problem, and no Jacobian from the previous segment.
+    fn begin_segment(&self, t0: f64, end: Option<(f64, bool)>) {
+        self.segment.set(Segment {
+            start: t0,
+            end: end.map_or(t0, |(t_end, _)| t_end),
+        });
+        self.cache.borrow_mut().valid = false;
+    }
+
     fn rhs(&self, t: f64, y: &[f64], f: &mut [f64]) {
         self.rhs_evals.set(self.rhs_evals.get() + 1);
         self.problem.rhs_on(self.segment.get(), t, y, f);
@@ -165,6 +175,67 @@ impl Output<'_> {
     }
 }
 
+/// `f = M v + beta f` for the diagonal mass matrix `mass`; with `beta == 0` the old `f` (maybe
+/// uninitialised) is ignored.
+fn mass_product(mass: &[f64], v: &[f64], beta: f64, f: &mut [f64]) {
+    for ((fi, &vi), &mi) in f.iter_mut().zip(v).zip(mass) {
+        *fi = if beta == 0.0 {
+            mi * vi
+        } else {
+            mi * vi + beta * *fi
+        };
+    }
+}
+
+/// A fresh solver state with `h0`, if given, as its first step.
+fn with_first_step<S: OdeSolverState<NalgebraVec<f64>>>(mut state: S, h0: Option<f64>) -> S {
+    if let Some(h) = h0 {
+        *state.as_mut().h = h;
+    }
+    state
+}
+
+/// Creates `method`'s diffsol state and solver from `problem` (first step `h0`) and drives it
+/// with `seg.drive(solver, args...)`: one body for the plain and the sensitivity segments, whose
+/// diffsol constructors differ in name and type. The five names are, in order, BDF's state and
+/// solver, the Runge-Kutta state, and the TR-BDF2 and ESDIRK34 solvers.
+macro_rules! solve_with_method {
+    ($method:expr, $problem:ident, $h0:expr, $ic_error:ident, $seg:ident.$drive:ident($($arg:expr),*),
+     [$bdf_state:ident, $bdf:ident, $rk_state:ident, $tr_bdf2:ident, $esdirk34:ident $(,)?]) => {
+        match $method {
+            Method::Bdf => {
+                let state = with_first_step($problem.$bdf_state::<Lu>().map_err($ic_error)?, $h0);
+                let solver = $problem.$bdf::<Lu>(state).map_err($ic_error)?;
+                $seg.$drive(solver, $($arg),*)?
+            }
+            Method::TrBdf2 => {
+                let state = $problem
+                    .$rk_state::<Lu>(&Tableau::<f64>::tr_bdf2())
+                    .map_err($ic_error)?;
+                let solver = $problem
+                    .$tr_bdf2::<Lu>(with_first_step(state, $h0))
+                    .map_err($ic_error)?;
+                $seg.$drive(solver, $($arg),*)?
+            }
+            Method::Esdirk34 => {
+                let state = $problem
+                    .$rk_state::<Lu>(&Tableau::<f64>::esdirk34())
+                    .map_err($ic_error)?;
+                let solver = $problem
+                    .$esdirk34::<Lu>(with_first_step(state, $h0))
+                    .map_err($ic_error)?;
+                $seg.$drive(solver, $($arg),*)?
+            }
+            Method::Ida => {
+                return Err(SolverError::Unavailable {
+                    method: $method,
+                    reason: "IDA is not a diffsol method".to_string(),
+                })
+            }
+        }
+    };
+}
+
 /// Integrates from `(t0, y)` to `t_end` (or only makes `y` consistent, if `end` is `None`),
 /// leaving the end state in `y`. `end = Some((t_end, last))`; outputs at t0 itself get the
 /// consistent initial state, outputs in `(t0, t_end)` are interpolated, and an output at
@@ -180,12 +251,7 @@ fn run_segment<P: DaeProblem + ?Sized>(
 ) -> Result<(), SolverError> {
     let method = plan.options.method;
     let n = y.len();
-    // A new segment: its own piece of the problem, and no Jacobian from the previous one.
-    ev.segment.set(Segment {
-        start: t0,
-        end: end.map_or(t0, |(t_end, _)| t_end),
-    });
-    ev.cache.borrow_mut().valid = false;
+    ev.begin_segment(t0, end);
     let start: &[f64] = y;
     let mass = &plan.mass;
     let ic_error = |e: DiffsolError| SolverError::InitialConditions {
@@ -202,14 +268,7 @@ fn run_segment<P: DaeProblem + ?Sized>(
             |x: &[f64], _p: &[f64], t: f64, v: &[f64], f: &mut [f64]| ev.jac_mul(t, x, v, f),
         )
         .mass(|v: &[f64], _p: &[f64], _t: f64, beta: f64, f: &mut [f64]| {
-            // f = M v + beta f; with beta == 0 the old f (maybe uninitialised) is ignored.
-            for ((fi, &vi), &mi) in f.iter_mut().zip(v).zip(mass) {
-                *fi = if beta == 0.0 {
-                    mi * vi
-                } else {
-                    mi * vi + beta * *fi
-                };
-            }
+            mass_product(mass, v, beta, f)
         })
         .init(
             |_p: &[f64], _t: f64, y0: &mut [f64]| y0.copy_from_slice(start),
@@ -221,51 +280,21 @@ fn run_segment<P: DaeProblem + ?Sized>(
         })?;
     problem.ode_options.max_number_timesteps = plan.max_steps.saturating_sub(stats.steps);
     let h0 = plan.options.initial_step;
-    ev.non_finite.set(None);
-    let seg = SegmentRun {
+    let seg = SegmentRun::new(ev, plan, t0, end);
+    let end = solve_with_method!(
         method,
-        max_steps: plan.max_steps,
-        end,
-        ev_non_finite: &ev.non_finite,
-        problem: ev.problem,
-        first: t0 == plan.t0,
-    };
-    let end = match method {
-        Method::Bdf => {
-            let mut state = problem.bdf_state::<Lu>().map_err(ic_error)?;
-            if let Some(h) = h0 {
-                *state.as_mut().h = h;
-            }
-            let solver = problem.bdf_solver::<Lu>(state).map_err(ic_error)?;
-            seg.drive(solver, out, stats)?
-        }
-        Method::TrBdf2 => {
-            let mut state = problem
-                .rk_state_and_consistent::<Lu>(&Tableau::<f64>::tr_bdf2())
-                .map_err(ic_error)?;
-            if let Some(h) = h0 {
-                *state.as_mut().h = h;
-            }
-            let solver = problem.tr_bdf2_solver::<Lu>(state).map_err(ic_error)?;
-            seg.drive(solver, out, stats)?
-        }
-        Method::Esdirk34 => {
-            let mut state = problem
-                .rk_state_and_consistent::<Lu>(&Tableau::<f64>::esdirk34())
-                .map_err(ic_error)?;
-            if let Some(h) = h0 {
-                *state.as_mut().h = h;
-            }
-            let solver = problem.esdirk34_solver::<Lu>(state).map_err(ic_error)?;
-            seg.drive(solver, out, stats)?
-        }
-        Method::Ida => {
-            return Err(SolverError::Unavailable {
-                method,
-                reason: "IDA is not a diffsol method".to_string(),
-            })
-        }
-    };
+        problem,
+        h0,
+        ic_error,
+        seg.drive(out, stats),
+        [
+            bdf_state,
+            bdf_solver,
+            rk_state_and_consistent,
+            tr_bdf2_solver,
+            esdirk34_solver
+        ]
+    );
     *y = end;
     Ok(())
 }
@@ -281,6 +310,22 @@ struct SegmentRun<'a, P: ?Sized> {
     problem: &'a P,
     /// Whether this segment starts at t0 (events already past at the start are recorded).
     first: bool,
+}
+
+impl<'a, P: DaeProblem + ?Sized> SegmentRun<'a, P> {
+    /// The settings of the segment from `t0` to `end` of `plan`, with `ev`'s non-finite flag
+    /// cleared.
+    fn new(ev: &'a Evaluator<'_, P>, plan: &Plan<'_>, t0: f64, end: Option<(f64, bool)>) -> Self {
+        ev.non_finite.set(None);
+        SegmentRun {
+            method: plan.options.method,
+            max_steps: plan.max_steps,
+            end,
+            ev_non_finite: &ev.non_finite,
+            problem: ev.problem,
+            first: t0 == plan.t0,
+        }
+    }
 }
 
 impl<P: DaeProblem + ?Sized> SegmentRun<'_, P> {
@@ -600,11 +645,7 @@ fn run_sens_segment<P: DaeSensitivities + ?Sized>(
     let method = plan.options.method;
     let n = y.len();
     let np = s.len();
-    ev.segment.set(Segment {
-        start: t0,
-        end: end.map_or(t0, |(t_end, _)| t_end),
-    });
-    ev.cache.borrow_mut().valid = false;
+    ev.begin_segment(t0, end);
     sev.params.borrow_mut().valid = false;
     let start: &[f64] = y;
     let start_sens: &[Vec<f64>] = s;
@@ -627,13 +668,7 @@ fn run_sens_segment<P: DaeSensitivities + ?Sized>(
             |x: &[f64], _p: &[f64], t: f64, v: &[f64], f: &mut [f64]| sev.fp_mul(t, x, v, f),
         )
         .mass(|v: &[f64], _p: &[f64], _t: f64, beta: f64, f: &mut [f64]| {
-            for ((fi, &vi), &mi) in f.iter_mut().zip(v).zip(mass) {
-                *fi = if beta == 0.0 {
-                    mi * vi
-                } else {
-                    mi * vi + beta * *fi
-                };
-            }
+            mass_product(mass, v, beta, f)
         })
         .init_sens(
             |_p: &[f64], _t: f64, y0: &mut [f64]| y0.copy_from_slice(start),
@@ -655,53 +690,21 @@ fn run_sens_segment<P: DaeSensitivities + ?Sized>(
         })?;
     problem.ode_options.max_number_timesteps = plan.max_steps.saturating_sub(stats.steps);
     let h0 = plan.options.initial_step;
-    ev.non_finite.set(None);
-    let seg = SegmentRun {
+    let seg = SegmentRun::new(ev, plan, t0, end);
+    let (y_end, s_end) = solve_with_method!(
         method,
-        max_steps: plan.max_steps,
-        end,
-        ev_non_finite: &ev.non_finite,
-        problem: ev.problem,
-        first: t0 == plan.t0,
-    };
-    let (y_end, s_end) = match method {
-        Method::Bdf => {
-            let mut state = problem.bdf_state_sens::<Lu>().map_err(ic_error)?;
-            if let Some(h) = h0 {
-                *state.as_mut().h = h;
-            }
-            let solver = problem.bdf_solver_sens::<Lu>(state).map_err(ic_error)?;
-            seg.drive_sens(solver, out, stats)?
-        }
-        Method::TrBdf2 => {
-            let mut state = problem
-                .rk_state_sens_and_consistent::<Lu>(&Tableau::<f64>::tr_bdf2())
-                .map_err(ic_error)?;
-            if let Some(h) = h0 {
-                *state.as_mut().h = h;
-            }
-            let solver = problem.tr_bdf2_solver_sens::<Lu>(state).map_err(ic_error)?;
-            seg.drive_sens(solver, out, stats)?
-        }
-        Method::Esdirk34 => {
-            let mut state = problem
-                .rk_state_sens_and_consistent::<Lu>(&Tableau::<f64>::esdirk34())
-                .map_err(ic_error)?;
-            if let Some(h) = h0 {
-                *state.as_mut().h = h;
-            }
-            let solver = problem
-                .esdirk34_solver_sens::<Lu>(state)
-                .map_err(ic_error)?;
-            seg.drive_sens(solver, out, stats)?
-        }
-        Method::Ida => {
-            return Err(SolverError::Unavailable {
-                method,
-                reason: "IDA is not a diffsol method".to_string(),
-            })
-        }
-    };
+        problem,
+        h0,
+        ic_error,
+        seg.drive_sens(out, stats),
+        [
+            bdf_state_sens,
+            bdf_solver_sens,
+            rk_state_sens_and_consistent,
+            tr_bdf2_solver_sens,
+            esdirk34_solver_sens
+        ]
+    );
     debug_assert_eq!(y_end.len(), n);
     *y = y_end;
     *s = s_end;
