@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::chart::{remove_quietly, temp_sibling, with_suffix};
+use super::chart::{write_figure, DrawResult, Figure};
 use super::fonts::{self, FAMILY};
 use super::PlotError;
 
@@ -52,8 +52,6 @@ const COLOURS: [RGBColor; 3] = [
     RGBColor(0x2c, 0xa0, 0x2c),
 ];
 
-type DrawResult = Result<(), String>;
-
 /// Draw `spec` into `out_stem.svg` and `out_stem.png` (written whole, via temporary files);
 /// returns both paths, SVG first.
 pub fn bar_chart(spec: &BarChartSpec, out_stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
@@ -83,45 +81,20 @@ pub fn bar_chart(spec: &BarChartSpec, out_stem: &Path) -> Result<Vec<PathBuf>, P
         .unwrap_or(1);
     let panel_h = 90 + categories as u32 * 14 * spec.panels[0].groups.len().max(1) as u32 + 40;
     let size = (520 * cols as u32, 60 + rows as u32 * panel_h + 40);
-    let svg_path = with_suffix(out_stem, "svg");
-    let png_path = with_suffix(out_stem, "png");
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw(&root, spec, cols, rows)
-            .and_then(|()| root.present().map_err(|e| e.to_string()))
-            .map_err(|message| PlotError::Draw {
-                path: svg_path.clone(),
-                message,
-            })?;
+    write_figure(&BarFigure { spec, cols, rows }, size, out_stem)
+}
+
+/// A bar chart laid out in `cols` x `rows` panels.
+struct BarFigure<'a> {
+    spec: &'a BarChartSpec,
+    cols: usize,
+    rows: usize,
+}
+
+impl Figure for BarFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        draw(root, self.spec, self.cols, self.rows)
     }
-    let png_tmp = temp_sibling(&png_path);
-    let drawn = {
-        let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
-        draw(&root, spec, cols, rows).and_then(|()| root.present().map_err(|e| e.to_string()))
-    };
-    if let Err(message) = drawn {
-        remove_quietly(&png_tmp);
-        return Err(PlotError::Draw {
-            path: png_path,
-            message,
-        });
-    }
-    let svg_tmp = temp_sibling(&svg_path);
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| PlotError::Io { path, source }
-    };
-    let finished = std::fs::write(&svg_tmp, svg.as_bytes())
-        .map_err(io(&svg_path))
-        .and_then(|()| std::fs::rename(&svg_tmp, &svg_path).map_err(io(&svg_path)))
-        .and_then(|()| std::fs::rename(&png_tmp, &png_path).map_err(io(&png_path)));
-    if let Err(e) = finished {
-        remove_quietly(&svg_tmp);
-        remove_quietly(&png_tmp);
-        return Err(e);
-    }
-    Ok(vec![svg_path, png_path])
 }
 
 fn draw<DB: DrawingBackend>(

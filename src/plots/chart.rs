@@ -158,20 +158,54 @@ pub fn line_chart(spec: &ChartSpec, out_stem: &Path) -> Result<Vec<PathBuf>, Plo
     validate(spec)?;
     fonts::ensure_registered()?;
     let styles = assign_styles(spec);
-    let svg_path = with_suffix(out_stem, "svg");
-    let png_path = with_suffix(out_stem, "png");
     if let Some(parent) = out_stem.parent().filter(|p| !p.as_os_str().is_empty()) {
         fs::create_dir_all(parent).map_err(|source| PlotError::Io {
             path: parent.to_path_buf(),
             source,
         })?;
     }
-    let size = (spec.width, spec.height);
+    write_figure(
+        &LineFigure {
+            spec,
+            styles: &styles,
+        },
+        (spec.width, spec.height),
+        out_stem,
+    )
+}
 
+/// A figure drawn the same way on every plotters backend.
+pub(crate) trait Figure {
+    /// Draws the whole figure on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
+}
+
+/// A line chart with its series styles.
+struct LineFigure<'a> {
+    spec: &'a ChartSpec,
+    styles: &'a [(String, Style)],
+}
+
+impl Figure for LineFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        draw_figure(root, self.spec, self.styles)
+    }
+}
+
+/// Draws `figure` at `size` (pixels) into `out_stem.svg` and `out_stem.png`, both or neither:
+/// each is drawn to a hidden temporary file first, and renamed only when both are drawn.
+pub(crate) fn write_figure(
+    figure: &impl Figure,
+    size: (u32, u32),
+    out_stem: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let svg_path = with_suffix(out_stem, "svg");
+    let png_path = with_suffix(out_stem, "png");
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw_figure(&root, spec, &styles)
+        figure
+            .draw(&root)
             .and_then(|()| root.present().map_err(|e| e.to_string()))
             .map_err(|message| PlotError::Draw {
                 path: svg_path.clone(),
@@ -182,7 +216,9 @@ pub fn line_chart(spec: &ChartSpec, out_stem: &Path) -> Result<Vec<PathBuf>, Plo
     let png_tmp = temp_sibling(&png_path);
     let drawn = {
         let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
-        draw_figure(&root, spec, &styles).and_then(|()| root.present().map_err(|e| e.to_string()))
+        figure
+            .draw(&root)
+            .and_then(|()| root.present().map_err(|e| e.to_string()))
     };
     if let Err(message) = drawn {
         remove_quietly(&png_tmp);
@@ -585,7 +621,8 @@ const LEGEND_PX: u32 = 24;
 const LEGEND_SAMPLE: i32 = 60;
 const LEGEND_ROW: i32 = 38;
 
-type DrawResult = Result<(), String>;
+/// A drawing's outcome: the backend's error as text.
+pub(crate) type DrawResult = Result<(), String>;
 
 fn draw_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
