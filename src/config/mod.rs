@@ -160,15 +160,7 @@ impl<'a> Checker<'a> {
         value: &Spanned<f64>,
         scale: f64,
     ) -> Result<f64, InputError> {
-        if value.value > 0.0 {
-            Ok(value.value * scale)
-        } else {
-            Err(self.error_at(
-                field,
-                value,
-                format!("expected a number > 0, got {}", num(value.value)),
-            ))
-        }
+        self.scaled_if(field, value, scale, value.value > 0.0, "> 0")
     }
 
     /// `value >= 0`, times `scale`.
@@ -178,13 +170,25 @@ impl<'a> Checker<'a> {
         value: &Spanned<f64>,
         scale: f64,
     ) -> Result<f64, InputError> {
-        if value.value >= 0.0 {
+        self.scaled_if(field, value, scale, value.value >= 0.0, ">= 0")
+    }
+
+    /// `value` times `scale` if `admitted`, else "expected a number `what`".
+    fn scaled_if(
+        &self,
+        field: &str,
+        value: &Spanned<f64>,
+        scale: f64,
+        admitted: bool,
+        what: &str,
+    ) -> Result<f64, InputError> {
+        if admitted {
             Ok(value.value * scale)
         } else {
             Err(self.error_at(
                 field,
                 value,
-                format!("expected a number >= 0, got {}", num(value.value)),
+                format!("expected a number {what}, got {}", num(value.value)),
             ))
         }
     }
