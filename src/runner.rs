@@ -9,7 +9,7 @@ use crate::mechanics::actuator::{ActuatorKinematics, Actuators, JointKind};
 use crate::mechanics::inverse::{Mechanism, PoseFault};
 use crate::mechanics::pose::Pose;
 use crate::mechanics::stewart::condition_number;
-use crate::path::{Motion, Sample};
+use crate::path::{Motion, PathState, Sample};
 use crate::safety::{LimitInputs, LimitKind, SafetyEvent, SafetyLimits};
 use nalgebra::{Vector3, Vector6};
 use serde::Serialize;
@@ -468,7 +468,7 @@ pub fn solve_sample_with_states(
     let legs = kinematics_at(mech, s.time, &state.pose)?;
     let condition = condition_number(&legs.jacobian);
     check_robot_limits(exp, s.time, &legs.values, condition)?;
-    inverse_sample(exp, mech, s, states)
+    inverse_at(exp, mech, s, &state, condition, states)
 }
 
 /// Inverse dynamics at one sample of the planned path without the robot-limit checks (the
@@ -481,7 +481,26 @@ pub fn inverse_sample(
 ) -> Result<SampleRecord, NumericalError> {
     let state = exp.path.state(s.action, s.time);
     let legs = kinematics_at(mech, s.time, &state.pose)?;
-    let condition = condition_number(&legs.jacobian);
+    inverse_at(
+        exp,
+        mech,
+        s,
+        &state,
+        condition_number(&legs.jacobian),
+        states,
+    )
+}
+
+/// [`inverse_sample`] at the planned `state` of sample `s`, whose Jacobian condition number
+/// (computed once by the caller) is `condition`.
+fn inverse_at(
+    exp: &Experiment,
+    mech: &Mechanism,
+    s: &Sample,
+    state: &PathState,
+    condition: f64,
+    states: Option<&[f64]>,
+) -> Result<SampleRecord, NumericalError> {
     let x = match states {
         Some(x) => x.to_vec(),
         None => mech
