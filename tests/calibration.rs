@@ -77,22 +77,33 @@ fn value_check_indices(exp: &Experiment, at: &str) -> Vec<usize> {
         .collect()
 }
 
+/// The fit of `parameters` to the `targets` of a [`synthetic`] experiment, from its base model.
+fn fit_synthetic(
+    exp: &Experiment,
+    parameters: &[Parameter],
+    targets: &[usize],
+    tolerance: f64,
+    max_iterations: u64,
+) -> reductio::calibration::FitReport {
+    let cal = exp.calibration.as_ref().expect("calibration");
+    fit(&FitProblem {
+        experiment: exp,
+        base_model: &cal.base_model,
+        base_robot: None,
+        parameters,
+        targets,
+        tolerance,
+        max_iterations,
+    })
+    .expect("fit runs")
+}
+
 #[test]
 fn the_fit_recovers_a_contracture_factor_from_its_own_forces() {
     let params = [contracture(0.7, 1.1)];
     let targets = value_check_indices(&paper(), "stretch-20mm")[1..].to_vec(); // muscle peak
     let exp = synthetic(&params, &[0.93], &targets);
-    let cal = exp.calibration.clone().expect("calibration");
-    let report = fit(&FitProblem {
-        experiment: &exp,
-        base_model: &cal.base_model,
-        base_robot: None,
-        parameters: &params,
-        targets: &targets,
-        tolerance: 1e-4,
-        max_iterations: 400,
-    })
-    .expect("fit runs");
+    let report = fit_synthetic(&exp, &params, &targets, 1e-4, 400);
     assert!(report.reached, "{}", report.text());
     assert!(
         (report.parameters[0].value - 0.93).abs() < 1e-3,
@@ -118,17 +129,7 @@ fn two_factors_are_recovered_from_two_targets() {
     let targets = value_check_indices(&paper(), "stretch-20mm");
     assert_eq!(targets.len(), 2);
     let exp = synthetic(&params, &[0.95, 1.7], &targets);
-    let cal = exp.calibration.clone().expect("calibration");
-    let report = fit(&FitProblem {
-        experiment: &exp,
-        base_model: &cal.base_model,
-        base_robot: None,
-        parameters: &params,
-        targets: &targets,
-        tolerance: 1e-4,
-        max_iterations: 1000,
-    })
-    .expect("fit runs");
+    let report = fit_synthetic(&exp, &params, &targets, 1e-4, 1000);
     assert!(report.reached, "{}", report.text());
     assert!(
         (report.parameters[0].value - 0.95).abs() < 2e-3,
@@ -147,18 +148,8 @@ fn bounds_hold_when_the_truth_lies_outside_them() {
     let params = [contracture(0.7, 1.1)];
     let targets = value_check_indices(&paper(), "stretch-20mm")[1..].to_vec();
     let exp = synthetic(&params, &[0.93], &targets);
-    let cal = exp.calibration.clone().expect("calibration");
     let bounded = [contracture(0.96, 1.1)];
-    let report = fit(&FitProblem {
-        experiment: &exp,
-        base_model: &cal.base_model,
-        base_robot: None,
-        parameters: &bounded,
-        targets: &targets,
-        tolerance: 1e-3,
-        max_iterations: 200,
-    })
-    .expect("fit runs");
+    let report = fit_synthetic(&exp, &bounded, &targets, 1e-3, 200);
     let v = report.parameters[0].value;
     assert!((0.96..=1.1).contains(&v), "{v}");
     assert!(

@@ -1,11 +1,13 @@
 //! Forward dynamics of the assembled Kane DAE: consistency with inverse dynamics, agreement of
 //! the back-ends, servo convergence and saturation, energy conservation, exact Jacobian.
 
+mod common;
+
 use nalgebra::Vector6;
 use reductio::config::experiment::{load_experiment, Experiment, ResolvedDrive};
 use reductio::dae::{jacobian_fd_error, solve, DaeProblem, Method, SolverOptions};
 use reductio::runner::{mechanism, run_forward, run_inverse};
-use reductio::system::{Drive, ForwardSystem, LegForceTable};
+use reductio::system::{Drive, LegForceTable};
 use std::path::Path;
 
 fn experiment(name: &str) -> Experiment {
@@ -137,17 +139,8 @@ fn energy_drift_of_free_motion_shrinks_with_the_tolerance() {
         times: vec![0.0, 1.0],
         forces: vec![vec![0.0; 6]; 2],
     };
-    let system = ForwardSystem {
-        mechanism: &mech,
-        legs: &mech
-            .actuation
-            .stewart()
-            .expect("a Stewart platform")
-            .geometry,
-        path: &exp.path,
-        drive: Drive::LegForces(table),
-        initial_leg_forces: Vector6::zeros(),
-    };
+    let system =
+        common::forward_system(&mech, &exp.path, Drive::LegForces(table), Vector6::zeros());
     let times: Vec<f64> = (0..=30).map(|i| i as f64 * 0.01).collect();
     let mut drifts = Vec::new();
     for rtol in [1e-5, 1e-7, 1e-9] {
@@ -185,17 +178,7 @@ fn the_forward_jacobian_is_exact() {
             max_force: 1500.0,
         },
     ] {
-        let system = ForwardSystem {
-            mechanism: &mech,
-            legs: &mech
-                .actuation
-                .stewart()
-                .expect("a Stewart platform")
-                .geometry,
-            path: &exp.path,
-            drive,
-            initial_leg_forces: inverse.samples[0].leg_forces,
-        };
+        let system = common::forward_system(&mech, &exp.path, drive, inverse.samples[0].leg_forces);
         // States along the path, including a rotating one, with a little perturbation.
         for (k, t) in [(0usize, 2.0), (2, 15.0), (3, 19.0)] {
             let s = exp.path.state(k, t);

@@ -1,10 +1,12 @@
 //! Muscle-law states in the forward-dynamics DAE: exact Jacobian with differential and algebraic
 //! muscle states, the stiff-tendon limit against the rigid-tendon law, and back-end agreement.
 
+mod common;
+
 use reductio::config::experiment::{load_experiment, Experiment};
 use reductio::dae::{jacobian_fd_error, DaeProblem};
 use reductio::runner::{self, SampleSeries};
-use reductio::system::{encode_with_states, Drive, ForwardSystem, MUSCLE_STATE};
+use reductio::system::{encode_with_states, MUSCLE_STATE};
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
@@ -102,19 +104,12 @@ fn forward_jacobian_is_exact_with_muscle_states() {
     for (j, v) in x.iter_mut().enumerate() {
         *v *= 1.0 + 0.01 * (j as f64 + 1.0) / 8.0;
     }
-    let system = ForwardSystem {
-        mechanism: &mech,
-        legs: &mech
-            .actuation
-            .stewart()
-            .expect("a Stewart platform")
-            .geometry,
-        path: &exp.path,
-        drive: Drive::PrescribedLegs {
-            baumgarte_rate: 50.0,
-        },
-        initial_leg_forces: nalgebra::Vector6::zeros(),
-    };
+    let system = common::forward_system(
+        &mech,
+        &exp.path,
+        common::PRESCRIBED_LEGS,
+        nalgebra::Vector6::zeros(),
+    );
     assert_eq!(system.size(), MUSCLE_STATE + 8);
     let diff = system.is_differential();
     // Activation and damped fibres: all differential.
@@ -136,19 +131,12 @@ fn forward_jacobian_is_exact_with_muscle_states() {
     let x = mech
         .initial_muscle_states(t, &s.pose, &s.twist)
         .expect("equilibrium");
-    let system = ForwardSystem {
-        mechanism: &mech,
-        legs: &mech
-            .actuation
-            .stewart()
-            .expect("a Stewart platform")
-            .geometry,
-        path: &exp.path,
-        drive: Drive::PrescribedLegs {
-            baumgarte_rate: 50.0,
-        },
-        initial_leg_forces: nalgebra::Vector6::zeros(),
-    };
+    let system = common::forward_system(
+        &mech,
+        &exp.path,
+        common::PRESCRIBED_LEGS,
+        nalgebra::Vector6::zeros(),
+    );
     assert!(system.is_differential()[MUSCLE_STATE..].iter().all(|&d| !d));
     let x: Vec<f64> = x.iter().map(|v| v * 1.001).collect();
     let y = encode_with_states(
@@ -184,19 +172,12 @@ fn forward_jacobian_is_exact_with_every_registered_law() {
             .iter()
             .map(|v| v * 1.001)
             .collect();
-        let system = ForwardSystem {
-            mechanism: &mech,
-            legs: &mech
-                .actuation
-                .stewart()
-                .expect("a Stewart platform")
-                .geometry,
-            path: &exp.path,
-            drive: Drive::PrescribedLegs {
-                baumgarte_rate: 50.0,
-            },
-            initial_leg_forces: nalgebra::Vector6::zeros(),
-        };
+        let system = common::forward_system(
+            &mech,
+            &exp.path,
+            common::PRESCRIBED_LEGS,
+            nalgebra::Vector6::zeros(),
+        );
         let y = encode_with_states(
             &s.pose,
             &s.twist,
@@ -282,19 +263,12 @@ fn muscle_state_tolerance_scale_and_breakpoints() {
     );
     let exp = experiment(dir.path(), &model, BDF);
     let mech = runner::mechanism(&exp);
-    let system = ForwardSystem {
-        mechanism: &mech,
-        legs: &mech
-            .actuation
-            .stewart()
-            .expect("a Stewart platform")
-            .geometry,
-        path: &exp.path,
-        drive: Drive::PrescribedLegs {
-            baumgarte_rate: 50.0,
-        },
-        initial_leg_forces: nalgebra::Vector6::zeros(),
-    };
+    let system = common::forward_system(
+        &mech,
+        &exp.path,
+        common::PRESCRIBED_LEGS,
+        nalgebra::Vector6::zeros(),
+    );
     let scale = system.abs_tolerance_scale();
     assert_eq!(scale.len(), MUSCLE_STATE + 1);
     assert_eq!(&scale[MUSCLE_STATE..], &[1.0]);

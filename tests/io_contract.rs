@@ -599,105 +599,75 @@ fn arrays_of_the_wrong_length_name_the_field_line_and_expected_length() {
     }
 }
 
-#[test]
-fn a_robot_with_both_generator_and_joints_says_choose_one_of() {
+/// A fresh fixture with `from` replaced by `to` in `rel`: `validate` exits 2 with an error that
+/// contains `want` and no internals.
+fn assert_refused_with(rel: &str, from: &str, to: &str, want: &str) {
     let f = Fixture::new();
-    let text = validate_edited(
-        &f,
-        "models/hexapod-default.yaml",
-        "  generator:\n",
-        "  joints: {base_mm: [], platform_mm: []}\n  generator:\n",
-    );
-    assert!(
-        text.contains(": geometry: choose one of `joints` or `generator`"),
-        "{text}"
-    );
+    let text = validate_edited(&f, rel, from, to);
+    assert!(text.contains(want), "want {want:?} in {text}");
     assert_no_internals(&text);
 }
 
 #[test]
+fn a_robot_with_both_generator_and_joints_says_choose_one_of() {
+    assert_refused_with(
+        "models/hexapod-default.yaml",
+        "  generator:\n",
+        "  joints: {base_mm: [], platform_mm: []}\n  generator:\n",
+        ": geometry: choose one of `joints` or `generator`",
+    );
+}
+
+#[test]
 fn nan_inside_a_list_names_the_field_and_index() {
-    let f = Fixture::new();
-    let text = validate_edited(
-        &f,
+    assert_refused_with(
         "models/femur-lower-middle-8.yaml",
         "proximal_mm: [213.5300, -14.0600, -52.4179]",
         "proximal_mm: [213.5300, .nan, -52.4179]",
+        "femur-lower-middle-8.yaml:15:29: muscles[0].proximal_mm[1]: expected a finite number, got `.nan`",
     );
-    assert!(
-        text.contains(
-            "femur-lower-middle-8.yaml:15:29: muscles[0].proximal_mm[1]: expected a finite number, got `.nan`"
-        ),
-        "{text}"
-    );
-    let f = Fixture::new();
-    let text = validate_edited(
-        &f,
+    assert_refused_with(
         "models/hexapod-default.yaml",
         "    - [0.030, 0.0, 0.0]",
         "    - [0.030, .inf, 0.0]",
-    );
-    assert!(
-        text.contains("moving_body.inertia_kg_m2[0][1]: expected a finite number"),
-        "{text}"
+        "moving_body.inertia_kg_m2[0][1]: expected a finite number",
     );
 }
 
 #[test]
 fn parser_internals_do_not_reach_the_messages() {
-    // A key given twice: serde-saphyr says "set DuplicateKeyPolicy in Options".
-    let f = Fixture::new();
-    let text = validate_edited(
-        &f,
-        "models/femur-lower-middle-8.yaml",
-        "  - name: \"bifemsh_r\"\n",
-        "  - name: \"bifemsh_r\"\n    name: \"x\"\n",
-    );
-    assert!(
-        text.contains("muscles[1].name: key `name` is given twice"),
-        "{text}"
-    );
-    assert_no_internals(&text);
-    // An excitation of the wrong shape: serde says "untagged enum ExcitationSpec".
-    let f = Fixture::new();
-    let text = validate_edited(
-        &f,
-        "models/femur-lower-middle-8.yaml",
-        "default_law: zajac-passive",
-        "default_law: {thelen2003-active: {excitation: {level: 1}}}",
-    );
-    assert!(
-        text.contains(
-            "default_law.thelen2003-active.excitation: expected a number (an excitation: a number"
+    let cases = [
+        // A key given twice: serde-saphyr says "set DuplicateKeyPolicy in Options".
+        (
+            "models/femur-lower-middle-8.yaml",
+            "  - name: \"bifemsh_r\"\n",
+            "  - name: \"bifemsh_r\"\n    name: \"x\"\n",
+            "muscles[1].name: key `name` is given twice",
         ),
-        "{text}"
-    );
-    assert_no_internals(&text);
-    // A list where a number belongs, a mapping where a list belongs.
-    let f = Fixture::new();
-    let text = validate_edited(
-        &f,
-        "models/hexapod-default.yaml",
-        "mass_kg: 5.0",
-        "mass_kg: [5.0]",
-    );
-    assert!(
-        text.contains("moving_body.mass_kg: expected a single value"),
-        "{text}"
-    );
-    assert_no_internals(&text);
-    let f = Fixture::new();
-    let text = validate_edited(
-        &f,
-        "experiments/paper-table1.yaml",
-        "sample_rate_hz: 100",
-        "sample_rate_hz: fast",
-    );
-    assert!(
-        text.contains("sample_rate_hz: expected a number, got `fast`"),
-        "{text}"
-    );
-    assert_no_internals(&text);
+        // An excitation of the wrong shape: serde says "untagged enum ExcitationSpec".
+        (
+            "models/femur-lower-middle-8.yaml",
+            "default_law: zajac-passive",
+            "default_law: {thelen2003-active: {excitation: {level: 1}}}",
+            "default_law.thelen2003-active.excitation: expected a number (an excitation: a number",
+        ),
+        // A list where a number belongs, a mapping where a list belongs.
+        (
+            "models/hexapod-default.yaml",
+            "mass_kg: 5.0",
+            "mass_kg: [5.0]",
+            "moving_body.mass_kg: expected a single value",
+        ),
+        (
+            "experiments/paper-table1.yaml",
+            "sample_rate_hz: 100",
+            "sample_rate_hz: fast",
+            "sample_rate_hz: expected a number, got `fast`",
+        ),
+    ];
+    for (rel, from, to, want) in cases {
+        assert_refused_with(rel, from, to, want);
+    }
 }
 
 #[test]

@@ -109,43 +109,7 @@ fn static_equilibrium_holds_about_an_independent_point() {
     let m = mechanism(Vector3::new(0.0, 0.0, -9.81));
     let mut rng = Rng(5);
     for _ in 0..20 {
-        let pose = rng.pose();
-        let id = m
-            .inverse_dynamics(0.0, &pose, &Twist::zero(), &Twist::zero(), &[])
-            .expect("regular pose");
-        let mut force = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        let mut scale = 0.0f64;
-        for i in 0..6 {
-            let g = &hexapod();
-            let at = pose.transform_point(&g.platform[i]);
-            let f = id.leg_forces[i] * (at - g.base[i]).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        for (k, muscle) in m.muscles.iter().enumerate() {
-            let at = pose.transform_point(&muscle.path.points()[1].location);
-            let f = -id.muscles.outputs[k].tension
-                * (at - muscle.path.points()[0].location).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        let weight = m.body.mass * m.gravity;
-        force += weight;
-        moment += pose.transform_point(&m.body.com).cross(&weight);
-        assert!(scale > 10.0, "the case must load the legs");
-        assert!(
-            force.norm() < 1e-9 * scale,
-            "force residual {:e}",
-            force.norm()
-        );
-        assert!(
-            moment.norm() < 1e-9 * scale * 0.3,
-            "moment residual {:e}",
-            moment.norm()
-        );
+        common::assert_static_equilibrium_about_b_origin(&m, &hexapod(), &rng.pose(), 0.3);
     }
 }
 

@@ -214,13 +214,9 @@ fn read_timeseries(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     (header, rows)
 }
 
-#[test]
-fn gait2392_export_reimports_and_plays_the_run() {
-    let dir = temp_dir("gait2392");
-    let run = dir.join("run");
-    std::fs::create_dir_all(&run).unwrap();
-    let exp = gait2392_run(&run);
-    let out = dir.join("osim");
+/// `export-osim` of the calibrated 8-muscle gait2392 model with the run in `run`, into `out`;
+/// it must succeed. Returns its standard output.
+fn export_gait2392_run(run: &Path, out: &Path) -> String {
     let model = root().join("models/femur-lower-middle-8b-calibrated.yaml");
     let (code, stdout, stderr) = reductio(&[
         "export-osim",
@@ -228,11 +224,22 @@ fn gait2392_export_reimports_and_plays_the_run() {
         "--osim",
         s(&gait2392()),
         "--run",
-        s(&run),
+        s(run),
         "--out",
-        s(&out),
+        s(out),
     ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
+    stdout
+}
+
+#[test]
+fn gait2392_export_reimports_and_plays_the_run() {
+    let dir = temp_dir("gait2392");
+    let run = dir.join("run");
+    std::fs::create_dir_all(&run).unwrap();
+    let exp = gait2392_run(&run);
+    let out = dir.join("osim");
+    let stdout = export_gait2392_run(&run, &out);
     assert!(stdout.contains("joints knee_r re-parented"), "{stdout}");
 
     // The model: parses, and imports back to the same lengths.
@@ -382,6 +389,7 @@ fn gait2392_export_reimports_and_plays_the_run() {
     }
 
     // Exporting the exported model again is refused (it is already fractured); nothing written.
+    let model = root().join("models/femur-lower-middle-8b-calibrated.yaml");
     let again_out = dir.join("again");
     let (code, _, stderr) = reductio(&[
         "export-osim",
@@ -420,18 +428,7 @@ fn a_serial_arm_run_exports_its_joint_torques() {
     let csv = reductio::output::timeseries::render(&exp, &results.series).unwrap();
     std::fs::write(run.join("timeseries.csv"), csv).unwrap();
     let out = dir.join("osim");
-    let model = root().join("models/femur-lower-middle-8b-calibrated.yaml");
-    let (code, stdout, stderr) = reductio(&[
-        "export-osim",
-        s(&model),
-        "--osim",
-        s(&gait2392()),
-        "--run",
-        s(&run),
-        "--out",
-        s(&out),
-    ]);
-    assert_eq!(code, 0, "{stdout}{stderr}");
+    export_gait2392_run(&run, &out);
     let sto = read_storage(&out.join("forces.sto"));
     let muscles: Vec<String> = exp.model.muscles.iter().map(|m| m.name.clone()).collect();
     let mut expected_labels = vec!["time".to_string()];

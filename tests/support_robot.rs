@@ -103,45 +103,7 @@ fn support_robot_static_equilibrium_about_b_origin() {
     m.body = r.body.clone();
     let mut rng = Rng(23);
     for _ in 0..20 {
-        let pose = rng.pose();
-        let id = m
-            .inverse_dynamics(0.0, &pose, &Twist::zero(), &Twist::zero(), &[])
-            .expect("regular pose");
-        let mut force = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        let mut scale = 0.0f64;
-        for i in 0..6 {
-            let at = pose.transform_point(&placed(&r).platform[i]);
-            let f = id.leg_forces[i] * (at - placed(&r).base[i]).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        for (k, muscle) in m.muscles.iter().enumerate() {
-            // The test mechanism's muscles are straight: proximal point in B, distal in A.
-            let [proximal, distal] = muscle.path.points() else {
-                panic!("a straight path has two points");
-            };
-            let at = pose.transform_point(&distal.location);
-            let f = -id.muscles.outputs[k].tension * (at - proximal.location).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        let weight = m.body.mass * m.gravity;
-        force += weight;
-        moment += pose.transform_point(&m.body.com).cross(&weight);
-        assert!(scale > 10.0, "the case must load the legs");
-        assert!(
-            force.norm() < 1e-9 * scale,
-            "force residual {:e}",
-            force.norm()
-        );
-        assert!(
-            moment.norm() < 1e-9 * scale * 0.5,
-            "moment residual {:e}",
-            moment.norm()
-        );
+        common::assert_static_equilibrium_about_b_origin(&m, placed(&r), &rng.pose(), 0.5);
     }
 }
 

@@ -13,7 +13,6 @@ use reductio::mechanics::muscle_path::{MusclePath, PathPoint};
 use reductio::mechanics::pose::{Pose, Twist};
 use reductio::mechanics::wrap::{Fragment, Quadrant, WrapCylinder};
 use reductio::runner::{mechanism, run_inverse};
-use reductio::system::{Drive, ForwardSystem};
 use std::path::Path;
 
 fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
@@ -148,19 +147,12 @@ fn rajagopal_forward_jacobian_is_exact_while_wrapping() {
     let exp = rajagopal_experiment();
     let mech = mechanism(&exp);
     let inverse = run_inverse(&exp, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
-    let system = ForwardSystem {
-        mechanism: &mech,
-        legs: &mech
-            .actuation
-            .stewart()
-            .expect("a Stewart platform")
-            .geometry,
-        path: &exp.path,
-        drive: Drive::PrescribedLegs {
-            baumgarte_rate: 50.0,
-        },
-        initial_leg_forces: inverse.samples[0].leg_forces,
-    };
+    let system = common::forward_system(
+        &mech,
+        &exp.path,
+        common::PRESCRIBED_LEGS,
+        inverse.samples[0].leg_forces,
+    );
     let mut wrapped = 0;
     for (k, t) in [(0usize, 2.0), (2, 15.0), (3, 19.0)] {
         let s = exp.path.state(k, t);

@@ -164,3 +164,79 @@ pub fn assert_table_agrees(
     assert!(checked > 0);
     worst
 }
+
+/// The forward system of `mech` along `path` with `drive`, starting from the leg forces
+/// `initial_leg_forces` (N); `mech` must be a Stewart platform.
+pub fn forward_system<'a>(
+    mech: &'a Mechanism,
+    path: &'a reductio::path::PlannedPath,
+    drive: reductio::system::Drive,
+    initial_leg_forces: nalgebra::Vector6<f64>,
+) -> reductio::system::ForwardSystem<'a> {
+    reductio::system::ForwardSystem {
+        mechanism: mech,
+        legs: &mech
+            .actuation
+            .stewart()
+            .expect("a Stewart platform")
+            .geometry,
+        path,
+        drive,
+        initial_leg_forces,
+    }
+}
+
+/// Prescribed leg lengths with a Baumgarte rate of 50 1/s, the drive of the Jacobian checks.
+pub const PRESCRIBED_LEGS: reductio::system::Drive = reductio::system::Drive::PrescribedLegs {
+    baumgarte_rate: 50.0,
+};
+
+/// Static equilibrium `J^T F_a + G + F_m = 0` of `m` at rest at `pose`, checked with forces and
+/// moments rebuilt from the world points about B's origin (the solver works about A's): the
+/// residual force below 1e-9 of the largest force, the moment below that times `lever_m`, the
+/// largest lever of the case (m). `legs` are the joints the legs act between; every muscle of
+/// `m` must be straight.
+pub fn assert_static_equilibrium_about_b_origin(
+    m: &Mechanism,
+    legs: &StewartGeometry,
+    pose: &Pose,
+    lever_m: f64,
+) {
+    let id = m
+        .inverse_dynamics(0.0, pose, &Twist::zero(), &Twist::zero(), &[])
+        .expect("regular pose");
+    let mut force = Vector3::zeros();
+    let mut moment = Vector3::zeros();
+    let mut scale = 0.0f64;
+    for i in 0..6 {
+        let at = pose.transform_point(&legs.platform[i]);
+        let f = id.leg_forces[i] * (at - legs.base[i]).normalize();
+        force += f;
+        moment += at.cross(&f);
+        scale = scale.max(f.norm());
+    }
+    for (k, muscle) in m.muscles.iter().enumerate() {
+        let [proximal, distal] = muscle.path.points() else {
+            panic!("a straight path has two points");
+        };
+        let at = pose.transform_point(&distal.location);
+        let f = -id.muscles.outputs[k].tension * (at - proximal.location).normalize();
+        force += f;
+        moment += at.cross(&f);
+        scale = scale.max(f.norm());
+    }
+    let weight = m.body.mass * m.gravity;
+    force += weight;
+    moment += pose.transform_point(&m.body.com).cross(&weight);
+    assert!(scale > 10.0, "the case must load the legs");
+    assert!(
+        force.norm() < 1e-9 * scale,
+        "force residual {:e}",
+        force.norm()
+    );
+    assert!(
+        moment.norm() < 1e-9 * scale * lever_m,
+        "moment residual {:e}",
+        moment.norm()
+    );
+}
