@@ -139,14 +139,9 @@ fn calibration_writes_through_a_symlink_to_the_robot_is_refused() {
     assert!(text.contains("calibration.writes"), "{text}");
 }
 
-#[cfg(unix)]
-#[test]
-fn a_run_output_that_is_an_input_is_refused() {
-    let f = Fixture::new();
-    let out = f.path("out");
-    std::fs::create_dir_all(&out).expect("mkdir");
-    // out/summary.json is a symlink to the experiment file itself.
-    std::os::unix::fs::symlink(f.experiment(), out.join("summary.json")).expect("symlink");
+/// `run` of the fixture's experiment into `out` exits 2, refusing to write over an input, and
+/// leaves the experiment as it was.
+fn assert_run_refused_over_the_experiment(f: &Fixture, out: &Path) {
     let before = std::fs::read(f.experiment()).expect("read");
     let (code, text) = reductio(
         f.dir.path(),
@@ -160,6 +155,17 @@ fn a_run_output_that_is_an_input_is_refused() {
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("refusing to write over an input"), "{text}");
     assert_eq!(std::fs::read(f.experiment()).expect("read"), before);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_output_that_is_an_input_is_refused() {
+    let f = Fixture::new();
+    let out = f.path("out");
+    std::fs::create_dir_all(&out).expect("mkdir");
+    // out/summary.json is a symlink to the experiment file itself.
+    std::os::unix::fs::symlink(f.experiment(), out.join("summary.json")).expect("symlink");
+    assert_run_refused_over_the_experiment(&f, &out);
     assert!(!out.join("timeseries.csv").exists());
 }
 
@@ -192,19 +198,7 @@ fn a_failed_run_does_not_write_over_an_input_either() {
     let out = f.path("out2");
     std::fs::create_dir_all(&out).expect("mkdir");
     std::os::unix::fs::symlink(f.experiment(), out.join("summary.json")).expect("symlink");
-    let before = std::fs::read(f.experiment()).expect("read");
-    let (code, text) = reductio(
-        f.dir.path(),
-        &[
-            os("run"),
-            f.experiment().as_os_str(),
-            os("--out"),
-            out.as_os_str(),
-        ],
-    );
-    assert_eq!(code, 2, "{text}");
-    assert!(text.contains("refusing to write over an input"), "{text}");
-    assert_eq!(std::fs::read(f.experiment()).expect("read"), before);
+    assert_run_refused_over_the_experiment(&f, &out);
     assert_eq!(files_under(&out), vec![out.join("summary.json")]);
 }
 

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{hexapod, mechanism, params, unlimited, Rng};
+use common::{advance, hexapod, mechanism, params, unlimited, Rng};
 use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 use reductio::mechanics::inverse::{Mechanism, Muscle};
 use reductio::mechanics::muscle_path::MusclePath;
@@ -13,30 +13,10 @@ use reductio::mechanics::skew;
 use reductio::muscle::zajac::ZajacPassive;
 use reductio::path::{Action, Motion, PlannedPath, Profile};
 
-/// Advance a pose by a constant twist for `h` seconds (exact for constant ω).
-fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
-    Pose {
-        position: pose.position + twist.linear * h,
-        rotation: UnitQuaternion::from_scaled_axis(twist.angular * h) * pose.rotation,
-    }
-}
-
 #[test]
 fn leg_jacobian_matches_finite_differences_of_leg_lengths() {
     let g = hexapod();
-    let mut rng = Rng(7);
-    for _ in 0..50 {
-        let pose = rng.pose();
-        let twist = rng.twist();
-        let k = g.kinematics(&pose);
-        let h = 1e-6;
-        let fd = (g.leg_lengths(&advance(&pose, &twist, h))
-            - g.leg_lengths(&advance(&pose, &twist, -h)))
-            / (2.0 * h);
-        let exact = k.jacobian * twist.as_vector();
-        let err = (fd - exact).amax();
-        assert!(err < 1e-8 * (1.0 + exact.amax()), "dL/dt mismatch {err:e}");
-    }
+    common::assert_leg_jacobian_matches_finite_differences(&g, 7);
 }
 
 #[test]

@@ -7,7 +7,7 @@ use common::{mechanism, Rng};
 use nalgebra::{UnitQuaternion, Vector3};
 use reductio::config::robot::load_robot;
 use reductio::feasibility::{evaluate, MuscleStretch, Targets};
-use reductio::mechanics::pose::{Pose, Twist};
+use reductio::mechanics::pose::Pose;
 use reductio::path::{Action, Motion, PlannedPath, Profile, Sequence};
 use std::path::Path;
 
@@ -23,13 +23,6 @@ fn placed(r: &reductio::config::robot::Robot) -> &reductio::mechanics::stewart::
 /// The joints in the robot frame S (before the fixing support).
 fn frame(r: &reductio::config::robot::Robot) -> &reductio::mechanics::stewart::StewartGeometry {
     r.robot_frame_geometry.as_ref().expect("a Stewart platform")
-}
-
-fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
-    Pose {
-        position: pose.position + twist.linear * h,
-        rotation: UnitQuaternion::from_scaled_axis(twist.angular * h) * pose.rotation,
-    }
 }
 
 #[test]
@@ -78,19 +71,7 @@ fn a_rotated_support_keeps_leg_lengths_at_the_reduced_pose_and_rotates_the_joint
 #[test]
 fn support_robot_jacobian_matches_finite_differences() {
     let g = placed(&support_robot()).clone();
-    let mut rng = Rng(17);
-    for _ in 0..50 {
-        let pose = rng.pose();
-        let twist = rng.twist();
-        let k = g.kinematics(&pose);
-        let h = 1e-6;
-        let fd = (g.leg_lengths(&advance(&pose, &twist, h))
-            - g.leg_lengths(&advance(&pose, &twist, -h)))
-            / (2.0 * h);
-        let exact = k.jacobian * twist.as_vector();
-        let err = (fd - exact).amax();
-        assert!(err < 1e-8 * (1.0 + exact.amax()), "dL/dt mismatch {err:e}");
-    }
+    common::assert_leg_jacobian_matches_finite_differences(&g, 17);
 }
 
 #[test]

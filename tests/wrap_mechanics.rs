@@ -4,23 +4,16 @@
 
 mod common;
 
-use common::Rng;
+use common::{advance, Rng};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use reductio::config::experiment::{load_experiment, Experiment};
 use reductio::config::model::load_model;
 use reductio::dae::jacobian_fd_error;
 use reductio::mechanics::muscle_path::{MusclePath, PathPoint};
-use reductio::mechanics::pose::{Pose, Twist};
+use reductio::mechanics::pose::Pose;
 use reductio::mechanics::wrap::{Fragment, Quadrant, WrapCylinder};
 use reductio::runner::{mechanism, run_inverse};
 use std::path::Path;
-
-fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
-    Pose {
-        position: pose.position + twist.linear * h,
-        rotation: UnitQuaternion::from_scaled_axis(twist.angular * h) * pose.rotation,
-    }
-}
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -187,6 +187,17 @@ fn mass_product(mass: &[f64], v: &[f64], beta: f64, f: &mut [f64]) {
     }
 }
 
+/// Adds a diffsol solver's step and failure counters to `stats`.
+fn add_counters(stats: &mut SolverStats, s: &diffsol::ode_solver::OdeSolverStatistics) {
+    stats.accumulate(&SolverStats {
+        steps: s.number_of_steps,
+        lu_factorizations: s.number_of_linear_solver_setups,
+        error_test_failures: s.number_of_error_test_failures,
+        nonlinear_failures: s.number_of_nonlinear_solver_fails,
+        ..SolverStats::default()
+    });
+}
+
 /// A fresh solver state with `h0`, if given, as its first step.
 fn with_first_step<S: OdeSolverState<NalgebraVec<f64>>>(mut state: S, h0: Option<f64>) -> S {
     if let Some(h) = h0 {
@@ -366,14 +377,7 @@ impl<P: DaeProblem + ?Sized> SegmentRun<'_, P> {
         S: OdeSolverMethod<'a, Eqn>,
     {
         let result = self.step_to_end(&mut solver, out);
-        let s = solver.get_statistics();
-        stats.accumulate(&SolverStats {
-            steps: s.number_of_steps,
-            lu_factorizations: s.number_of_linear_solver_setups,
-            error_test_failures: s.number_of_error_test_failures,
-            nonlinear_failures: s.number_of_nonlinear_solver_fails,
-            ..SolverStats::default()
-        });
+        add_counters(stats, solver.get_statistics());
         result?;
         Ok(solver.state().y.inner().as_slice().to_vec())
     }
@@ -726,14 +730,7 @@ impl<P: DaeProblem + ?Sized> SegmentRun<'_, P> {
         S: OdeSolverMethod<'a, Eqn>,
     {
         let result = self.step_sens_to_end(&mut solver, out);
-        let s = solver.get_statistics();
-        stats.accumulate(&SolverStats {
-            steps: s.number_of_steps,
-            lu_factorizations: s.number_of_linear_solver_setups,
-            error_test_failures: s.number_of_error_test_failures,
-            nonlinear_failures: s.number_of_nonlinear_solver_fails,
-            ..SolverStats::default()
-        });
+        add_counters(stats, solver.get_statistics());
         result?;
         let state = solver.state();
         Ok((state.y.inner().as_slice().to_vec(), lanes(state.s)))

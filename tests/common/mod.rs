@@ -240,3 +240,29 @@ pub fn assert_static_equilibrium_about_b_origin(
         moment.norm()
     );
 }
+
+/// Advance a pose by a constant twist for `h` seconds (exact for constant ω).
+pub fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
+    Pose {
+        position: pose.position + twist.linear * h,
+        rotation: UnitQuaternion::from_scaled_axis(twist.angular * h) * pose.rotation,
+    }
+}
+
+/// The leg Jacobian of `g` (Eq. 9) against central differences of the leg lengths, at 50 random
+/// poses and twists drawn from `seed`.
+pub fn assert_leg_jacobian_matches_finite_differences(g: &StewartGeometry, seed: u64) {
+    let mut rng = Rng(seed);
+    for _ in 0..50 {
+        let pose = rng.pose();
+        let twist = rng.twist();
+        let k = g.kinematics(&pose);
+        let h = 1e-6;
+        let fd = (g.leg_lengths(&advance(&pose, &twist, h))
+            - g.leg_lengths(&advance(&pose, &twist, -h)))
+            / (2.0 * h);
+        let exact = k.jacobian * twist.as_vector();
+        let err = (fd - exact).amax();
+        assert!(err < 1e-8 * (1.0 + exact.amax()), "dL/dt mismatch {err:e}");
+    }
+}
