@@ -21,7 +21,8 @@ pub enum StudyCommand {
     /// Exit code 0: written; 2: invalid input; 3: the nominal run fails; 130: stopped by Ctrl-C
     /// (nothing written).
     Montecarlo {
-        /// The study YAML file (see docs/variability.md).
+        /// The study YAML file (its format and parameter catalogue: the README, "Patient
+        /// variability"; examples in experiments/studies/).
         study: PathBuf,
         /// Number of virtual patients of the whole study.
         #[arg(long)]
