@@ -110,6 +110,81 @@ impl EffortMap {
     }
 }
 
+/// The leg forces `F` (N) with `Jᵀ F = W` for the Stewart Jacobian `jacobian` and the wrench
+/// `wrench` (N, N m about A's origin), by LU factorisation with partial pivoting of `Jᵀ`,
+///
+/// ```text
+///   P Jᵀ = L U,   L y = P W  (unit diagonal),   U F = y
+/// ```
+///
+/// `None` when `Jᵀ` is exactly singular (a zero pivot). The operations of nalgebra's
+/// `Jᵀ.lu().solve(W)` ([`EffortMap::SolveTransposed`]) in their order, so bit for bit its
+/// result (tested): the pivot is the first largest `|a_ri|` of the column; `L`'s column is
+/// scaled by `1/pivot`; the updates are `a_rc += (-u_ic) l_ri`, forward substitution
+/// `b_r += (-b_i) L_ri`, back substitution `b_i = b_i / U_ii`, `b_r += (-b_i) U_ri`. Unrolled
+/// for 6 x 6 on the stack (rows of `Jᵀ`, so a row swap is one move), reading `Jᵀ` from `J`
+/// without forming it, and permuting `W` as the rows are swapped.
+pub fn solve_transposed(jacobian: &Matrix6<f64>, wrench: &Vector6<f64>) -> Option<Vector6<f64>> {
+    // a[r] = row r of Jᵀ = column r of J.
+    let mut a: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| jacobian[(c, r)]));
+    let mut b: [f64; 6] = std::array::from_fn(|r| wrench[r]);
+    let regular = eliminate::<0>(&mut a, &mut b)
+        && eliminate::<1>(&mut a, &mut b)
+        && eliminate::<2>(&mut a, &mut b)
+        && eliminate::<3>(&mut a, &mut b)
+        && eliminate::<4>(&mut a, &mut b)
+        && eliminate::<5>(&mut a, &mut b);
+    if !regular {
+        return None;
+    }
+    for i in 0..5 {
+        let coeff = b[i];
+        for (x, row) in b[i + 1..].iter_mut().zip(&a[i + 1..]) {
+            *x += -coeff * row[i];
+        }
+    }
+    for i in (0..6).rev() {
+        let coeff = b[i] / a[i][i];
+        b[i] = coeff;
+        for (x, row) in b[..i].iter_mut().zip(&a[..i]) {
+            *x += -coeff * row[i];
+        }
+    }
+    Some(Vector6::from(b))
+}
+
+/// Step `I` of [`solve_transposed`]'s elimination on the rows `a` of `Jᵀ` and the right-hand
+/// side `b` (swapped with them); `false` at a zero pivot (then `U_II` stays zero and nalgebra's
+/// solve refuses too). `I` a constant, so the loops unroll.
+#[inline(always)]
+fn eliminate<const I: usize>(a: &mut [[f64; 6]; 6], b: &mut [f64; 6]) -> bool {
+    let mut piv = I;
+    let mut largest = a[I][I].abs();
+    for (r, row) in a.iter().enumerate().skip(I + 1) {
+        let v = row[I].abs();
+        if v > largest {
+            largest = v;
+            piv = r;
+        }
+    }
+    let diag = a[piv][I];
+    if diag == 0.0 {
+        return false;
+    }
+    a.swap(I, piv);
+    b.swap(I, piv);
+    let inv_diag = 1.0 / diag;
+    let pivot = a[I];
+    for row in &mut a[I + 1..] {
+        let l = row[I] * inv_diag;
+        row[I] = l;
+        for (x, u) in row[I + 1..].iter_mut().zip(&pivot[I + 1..]) {
+            *x += -u * l;
+        }
+    }
+    true
+}
+
 /// Limits of the actuators, in SI (m or rad, N or N m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ActuatorLimits {
@@ -180,6 +255,15 @@ impl Actuators for StewartPlatform {
 
     fn effort_map(&self, kinematics: &ActuatorKinematics) -> EffortMap {
         EffortMap::SolveTransposed(kinematics.jacobian.transpose().lu())
+    }
+
+    /// [`solve_transposed`]: the effort map's result bit for bit, without building it.
+    fn efforts(
+        &self,
+        kinematics: &ActuatorKinematics,
+        wrench: &Vector6<f64>,
+    ) -> Option<Vector6<f64>> {
+        solve_transposed(&kinematics.jacobian, wrench)
     }
 
     fn limits(&self) -> ActuatorLimits {
@@ -270,7 +354,111 @@ impl Actuators for Actuation {
         self.inner().effort_map(kinematics)
     }
 
+    fn efforts(
+        &self,
+        kinematics: &ActuatorKinematics,
+        wrench: &Vector6<f64>,
+    ) -> Option<Vector6<f64>> {
+        self.inner().efforts(kinematics, wrench)
+    }
+
     fn limits(&self) -> ActuatorLimits {
         self.inner().limits()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// xorshift64*: reproducible draws in [-1, 1).
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            let u = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+            2.0 * u - 1.0
+        }
+    }
+
+    /// nalgebra's LU solve of `Jᵀ F = W`, the reference.
+    fn by_nalgebra(j: &Matrix6<f64>, w: &Vector6<f64>) -> Option<Vector6<f64>> {
+        j.transpose().lu().solve(w)
+    }
+
+    fn same_bits(a: Option<Vector6<f64>>, b: Option<Vector6<f64>>) -> bool {
+        match (a, b) {
+            (Some(a), Some(b)) => a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+            (None, None) => true,
+            _ => false,
+        }
+    }
+
+    /// The unrolled solve is nalgebra's bit for bit: on random matrices (every pivot order), on
+    /// Stewart Jacobians of the generator platform at random poses, and on exactly singular
+    /// matrices (a zero row, a row twice another, a pivot that cancels exactly), where both
+    /// refuse; and its forces satisfy `Jᵀ F = W`.
+    #[test]
+    fn unrolled_solve_is_nalgebras_bit_for_bit() {
+        let mut rng = Rng(9);
+        let mut pivoted = 0;
+        for _ in 0..2000 {
+            let j = Matrix6::from_fn(|_, _| rng.next());
+            let w = Vector6::from_fn(|_, _| 1e3 * rng.next());
+            let lu = j.transpose().lu();
+            let mut order = Vector6::from_fn(|i, _| i as f64);
+            lu.p().permute_rows(&mut order);
+            pivoted += usize::from(order != Vector6::from_fn(|i, _| i as f64));
+            let f = solve_transposed(&j, &w);
+            assert!(same_bits(f, by_nalgebra(&j, &w)), "{j} {w}");
+            let f = f.expect("a random matrix is regular");
+            let residual = (j.transpose() * f - w).norm();
+            assert!(residual <= 1e-9 * w.norm() * crate::mechanics::stewart::condition_number(&j));
+        }
+        assert!(pivoted > 1900, "{pivoted} of 2000 pivoted");
+        let platform = StewartGeometry::from_generator(0.2, 0.12, 0.2, 0.3, 0.0, 0.25);
+        for _ in 0..500 {
+            let pose = Pose::from_fixed_xyz(
+                nalgebra::Vector3::new(
+                    0.3 + 0.05 * rng.next(),
+                    0.05 * rng.next(),
+                    0.05 * rng.next(),
+                ),
+                [0.3 * rng.next(), 0.3 * rng.next(), 0.3 * rng.next()],
+            );
+            let j = platform.kinematics(&pose).jacobian;
+            let w = Vector6::from_fn(|_, _| 1e3 * rng.next());
+            assert!(same_bits(solve_transposed(&j, &w), by_nalgebra(&j, &w)));
+        }
+        let w = Vector6::from_fn(|i, _| i as f64 + 1.0);
+        // Strictly diagonally dominant: regular.
+        let regular = Matrix6::from_fn(|r, c| {
+            if r == c {
+                30.0
+            } else {
+                ((r * 7 + c * 3) % 11) as f64 - 5.0
+            }
+        });
+        let mut zero_row = regular;
+        zero_row.row_mut(2).fill(0.0);
+        // Jᵀ upper triangular with a zero on the diagonal: the elimination is exact (no
+        // multiplier), so the zero pivot comes at the fourth step, not the first.
+        let late = Matrix6::from_fn(|r, c| match r.cmp(&c) {
+            std::cmp::Ordering::Less => 0.0,
+            std::cmp::Ordering::Equal => [1.0, 2.0, 3.0, 0.0, 5.0, 6.0][r],
+            std::cmp::Ordering::Greater => ((r + 2 * c) % 5) as f64 - 2.0,
+        });
+        for m in [zero_row, late] {
+            assert_eq!(solve_transposed(&m, &w), None);
+            assert_eq!(by_nalgebra(&m, &w), None);
+        }
+        assert!(same_bits(
+            solve_transposed(&regular, &w),
+            by_nalgebra(&regular, &w)
+        ));
+        assert!(solve_transposed(&regular, &w).is_some());
     }
 }
