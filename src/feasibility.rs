@@ -95,11 +95,9 @@ fn params(f0: f64, l0: f64, alpha0: f64, lts: f64) -> MuscleParameters {
 
 /// Eq. 2 with a rigid tendon at musculotendon length `length` (m), N.
 pub fn force(f0: f64, l0: f64, alpha0: f64, lts: f64, length: f64) -> f64 {
-    ZajacPassive {
-        params: params(f0, l0, alpha0, lts),
-    }
-    .tension_and_slope(length)
-    .0
+    ZajacPassive::new(params(f0, l0, alpha0, lts))
+        .tension_and_slope(length)
+        .0
 }
 
 struct Residual {

@@ -166,7 +166,7 @@ fn one_muscle_along_the_axis_loads_every_leg_equally() {
         muscles: vec![Muscle {
             name: "axial".into(),
             path: MusclePath::straight(Vector3::new(0.3, 0.0, 0.0), Vector3::zeros(), 0.0),
-            law: Box::new(ZajacPassive { params: prm }),
+            law: Box::new(ZajacPassive::new(prm)),
             excitation: Default::default(),
         }],
     };

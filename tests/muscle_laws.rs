@@ -468,7 +468,7 @@ fn thelen2003_passive_reproduces_the_published_curve() {
 #[test]
 fn passive_limits_reproduce_zajac_exactly() {
     for p in muscles() {
-        let zajac = ZajacPassive { params: p };
+        let zajac = ZajacPassive::new(p);
         let kv = ZajacKelvinVoigt::new(p, KelvinVoigtParameters::default());
         let active = Thelen2003Active::new(p, Thelen2003Parameters::default());
         for l in grid(
@@ -679,7 +679,7 @@ fn dissipation_is_non_negative_for_passive_laws() {
 #[test]
 fn very_stiff_tendon_converges_to_the_rigid_tendon() {
     for p in muscles() {
-        let zajac = ZajacPassive { params: p };
+        let zajac = ZajacPassive::new(p);
         let mut last = f64::INFINITY;
         for e0 in [0.04, 4e-3, 4e-4, 4e-5, 4e-6] {
             let law = ElasticTendon::new(

@@ -276,7 +276,7 @@ fn law_constant_partials_match_central_differences() {
     };
     let build = |p: MuscleParameters| -> Vec<Box<dyn MuscleLaw>> {
         vec![
-            Box::new(reductio::muscle::zajac::ZajacPassive { params: p }),
+            Box::new(reductio::muscle::zajac::ZajacPassive::new(p)),
             Box::new(ZajacKelvinVoigt::new(p, KelvinVoigtParameters::default())),
         ]
     };
@@ -319,7 +319,7 @@ fn law_constant_partials_match_central_differences() {
         ],
         input.length,
     );
-    let zajac = reductio::muscle::zajac::ZajacPassive { params };
+    let zajac = reductio::muscle::zajac::ZajacPassive::new(params);
     let f64_tension = zajac.tension_and_slope(input.length).0;
     assert!((tension - f64_tension).abs() <= 1e-14 * f64_tension);
 }

@@ -13,9 +13,7 @@ fn eq2(f0: f64, l0: f64, alpha0: f64, lm: f64) -> f64 {
 #[test]
 fn matches_equation_2_at_known_points() {
     // bifemsh_r (gait2392): F0 804 N, L0 0.173 m, Lts 0.089 m, alpha0 23 deg.
-    let law = ZajacPassive {
-        params: params(804.0, 0.173, 0.089, 23.0),
-    };
+    let law = ZajacPassive::new(params(804.0, 0.173, 0.089, 23.0));
     for lm_over_l0 in [0.5, 0.9, 1.0, 1.1, 1.2, 1.4, 1.6] {
         let l0 = 0.173;
         let lm = lm_over_l0 * l0;
@@ -30,9 +28,7 @@ fn matches_equation_2_at_known_points() {
         );
     }
     // Unpennated: at L_m = L0 the tension is 1.3 F0 atan(0.1 * 0.78^10) = 0.0108363 F0.
-    let law = ZajacPassive {
-        params: params(1000.0, 0.1, 0.2, 0.0),
-    };
+    let law = ZajacPassive::new(params(1000.0, 0.1, 0.2, 0.0));
     let f = law.evaluate(&MuscleInput::passive(0.3, 0.0), &[]).tension;
     assert!((f - 10.8363).abs() < 1e-3, "{f}");
     // At 1.5 L0: 1.3 atan(0.1 * 1.28^10) F0 = 1.12844 F0 (hand-computed).
@@ -43,9 +39,7 @@ fn matches_equation_2_at_known_points() {
 
 #[test]
 fn is_zero_when_slack_and_below_the_clamp() {
-    let law = ZajacPassive {
-        params: params(800.0, 0.1, 0.2, 0.0),
-    };
+    let law = ZajacPassive::new(params(800.0, 0.1, 0.2, 0.0));
     // Slack: L_mt <= L_ts.
     assert_eq!(
         law.evaluate(&MuscleInput::passive(0.15, 0.0), &[]).tension,
@@ -78,7 +72,7 @@ fn derivative_matches_finite_differences() {
         params(410.0, 0.201, 0.2555, 5.0),
         params(233.0, 0.095, 0.425, 3.0),
     ] {
-        let law = ZajacPassive { params: prm };
+        let law = ZajacPassive::new(prm);
         let start = prm.tendon_slack_length_m + 0.3 * prm.optimal_fibre_length_m;
         for i in 0..40 {
             let l = start + i as f64 * 0.03 * prm.optimal_fibre_length_m;
@@ -99,9 +93,7 @@ fn derivative_matches_finite_differences() {
 
 #[test]
 fn elastic_energy_is_the_integral_of_tension() {
-    let law = ZajacPassive {
-        params: params(804.0, 0.173, 0.089, 23.0),
-    };
+    let law = ZajacPassive::new(params(804.0, 0.173, 0.089, 23.0));
     let mut rng = common::Rng(19);
     for _ in 0..20 {
         let l = 0.089 + rng.range(0.05, 0.3);

@@ -76,7 +76,7 @@ impl ZajacKelvinVoigt {
     /// The law for a muscle's constants and damper parameters.
     pub fn new(params: MuscleParameters, law: KelvinVoigtParameters) -> Self {
         Self {
-            spring: ZajacPassive { params },
+            spring: ZajacPassive::new(params),
             law,
         }
     }
@@ -125,7 +125,7 @@ impl MuscleLaw for ZajacKelvinVoigt {
     fn constant_partials(&self, input: &MuscleInput, _states: &[f64]) -> Option<ConstantPartials> {
         let c = self.law.damping_n_s_per_m;
         let tension = std::array::from_fn(|j| {
-            let constants = seeded_constants(&self.spring.params, j);
+            let constants = seeded_constants(self.spring.params(), j);
             let (spring, cos_a) = tension_in(&constants, Dual64::from_re(input.length));
             let raw = spring + cos_a * cos_a * (c * input.speed);
             if cos_a.re > 0.0 && raw.re > 0.0 {
@@ -158,7 +158,7 @@ impl super::generic::GenericLaw for ZajacKelvinVoigt {
     }
 
     fn parameters(&self) -> &MuscleParameters {
-        &self.spring.params
+        self.spring.params()
     }
 
     /// `max(0, f_zajac + c cos²α dL_mt/dt)` while taut, else 0.

@@ -125,7 +125,7 @@ impl Thelen2003Active {
     /// The law for a muscle's constants and parameters.
     pub fn new(params: MuscleParameters, law: Thelen2003Parameters) -> Self {
         Self {
-            passive: ZajacPassive { params },
+            passive: ZajacPassive::new(params),
             law,
         }
     }
@@ -153,7 +153,7 @@ impl MuscleLaw for Thelen2003Active {
     }
 
     fn evaluate(&self, input: &MuscleInput, states: &[f64]) -> MuscleOutput {
-        let p = &self.passive.params;
+        let p = self.passive.params();
         let (f0, l0) = (p.max_isometric_force_n, p.optimal_fibre_length_m);
         let (_, _, fibre) = self.passive.tension_and_slope(input.length);
         let a = states[0];
@@ -251,7 +251,7 @@ impl super::generic::GenericLaw for Thelen2003Active {
     }
 
     fn parameters(&self) -> &MuscleParameters {
-        &self.passive.params
+        self.passive.params()
     }
 
     fn states(&self) -> &[StateInfo] {

@@ -39,8 +39,8 @@ pub const LAW: LawEntry = LawEntry {
     parameters: &[],
     takes_excitation: false,
     elastic_tendon: false,
-    build: |_, params| Box::new(ZajacPassive { params }),
-    by_duals: Some(|_, params| Box::new(ByDuals(ZajacPassive { params }))),
+    build: |_, params| Box::new(ZajacPassive::new(params)),
+    by_duals: Some(|_, params| Box::new(ByDuals(ZajacPassive::new(params)))),
 };
 
 /// Fibre kinematics of a rigid tendon with constant-thickness pennation at one `L_mt`.
@@ -61,7 +61,15 @@ pub struct RigidTendonFibre {
 impl RigidTendonFibre {
     /// The fibre of `params` at musculotendon length `length` (m).
     pub fn new(params: &MuscleParameters, length: f64) -> Self {
-        let h = params.thickness();
+        Self::with_thickness(params, params.thickness(), length)
+    }
+
+    /// [`new`](Self::new) with the thickness `h = L0 sin α0` (m) given (computed once per
+    /// muscle by [`ZajacPassive::new`]); with `h = params.thickness()` the same result bit for
+    /// bit.
+    #[inline]
+    pub fn with_thickness(params: &MuscleParameters, thickness: f64, length: f64) -> Self {
+        let h = thickness;
         let w = length - params.tendon_slack_length_m;
         if w <= 0.0 {
             return Self {
@@ -183,20 +191,41 @@ pub fn tension_with_thickness(params: &MuscleParameters, thickness: f64, length:
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZajacPassive {
     /// The muscle's constants.
-    pub params: MuscleParameters,
+    params: MuscleParameters,
+    /// The fibre thickness `h = L0 sin α0` (m) of Eq. 1, which does not depend on the pose:
+    /// computed once here rather than a `sin` per evaluation.
+    thickness_m: f64,
 }
 
 impl ZajacPassive {
+    /// The law of a muscle with constants `params`.
+    pub fn new(params: MuscleParameters) -> Self {
+        Self {
+            params,
+            thickness_m: params.thickness(),
+        }
+    }
+
+    /// The muscle's constants.
+    pub fn params(&self) -> &MuscleParameters {
+        &self.params
+    }
+
     /// Fibre length `L_m` (m) at musculotendon length `length` (m); `L0 sin α0` when slack.
     pub fn fibre_length(&self, length: f64) -> f64 {
-        RigidTendonFibre::new(&self.params, length).length
+        self.fibre(length).length
+    }
+
+    /// The fibre at musculotendon length `length` (m), with the thickness computed once.
+    fn fibre(&self, length: f64) -> RigidTendonFibre {
+        RigidTendonFibre::with_thickness(&self.params, self.thickness_m, length)
     }
 
     /// Tension (N), `∂f/∂L_mt` (N/m) and the fibre at `length` (m).
     pub fn tension_and_slope(&self, length: f64) -> (f64, f64, RigidTendonFibre) {
         let p = &self.params;
         let l0 = p.optimal_fibre_length_m;
-        let fibre = RigidTendonFibre::new(p, length);
+        let fibre = self.fibre(length);
         if !fibre.taut {
             return (0.0, 0.0, fibre);
         }
@@ -220,7 +249,7 @@ impl MuscleLaw for ZajacPassive {
     /// The tension of [`tension_and_slope`](ZajacPassive::tension_and_slope), with the same
     /// operations, without the slope.
     fn tension(&self, input: &MuscleInput, _states: &[f64]) -> f64 {
-        tension_with_thickness(&self.params, self.params.thickness(), input.length)
+        tension_with_thickness(&self.params, self.thickness_m, input.length)
     }
 
     fn evaluate(&self, input: &MuscleInput, _states: &[f64]) -> MuscleOutput {
@@ -244,7 +273,7 @@ impl MuscleLaw for ZajacPassive {
     /// `F0 L0 ∫ f̃_pe dl̃` over the fibre's stretch past the clamp (equal to `∫ f_mt dL_mt` from
     /// slack, since `dL_m = cos α dL_mt`).
     fn elastic_energy(&self, input: &MuscleInput, _states: &[f64]) -> f64 {
-        let fibre = RigidTendonFibre::new(&self.params, input.length);
+        let fibre = self.fibre(input.length);
         if !fibre.taut {
             return 0.0;
         }

@@ -94,7 +94,7 @@ pub fn mechanism(gravity: Vector3<f64>) -> Mechanism {
     let muscle = |name: &str, p: [f64; 3], d: [f64; 3], fixed: f64, prm: MuscleParameters| Muscle {
         name: name.into(),
         path: MusclePath::straight(p.into(), d.into(), fixed),
-        law: Box::new(ZajacPassive { params: prm }),
+        law: Box::new(ZajacPassive::new(prm)),
         excitation: Default::default(),
     };
     Mechanism {
