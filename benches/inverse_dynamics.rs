@@ -1,4 +1,5 @@
-//! Inverse dynamics of one pose for the 8-muscle model (target: <= 1 µs, release build), the
+//! Inverse dynamics of one pose for the 8-muscle model (target: <= 1 µs, release build; also
+//! into a reused workspace, aim 0.5 µs), the
 //! same pose with the 13-muscle Rajagopal 2016 model (10 muscles over wrap cylinders; target
 //! <= 2 µs), and a whole `paper-table1` run without writing files.
 
@@ -24,6 +25,20 @@ fn benches(c: &mut Criterion) {
                 black_box(&state.twist),
                 black_box(&state.accel),
                 &[],
+            )
+        })
+    });
+    // The same pose into a workspace kept across poses: no allocation per pose.
+    let mut workspace = reductio::mechanics::inverse::InverseDynamics::workspace(&mech);
+    c.bench_function("inverse_dynamics_one_pose_8_muscles_workspace", |b| {
+        b.iter(|| {
+            mech.inverse_dynamics_into(
+                3.0,
+                black_box(&state.pose),
+                black_box(&state.twist),
+                black_box(&state.accel),
+                &[],
+                &mut workspace,
             )
         })
     });

@@ -46,6 +46,18 @@ pub struct Muscle {
     pub excitation: Excitation,
 }
 
+impl Muscle {
+    /// The law's input at `time` (s) on the path `state`: its length and speed (real parts) and
+    /// the excitation.
+    fn law_input<T: Scalar>(&self, time: f64, state: &MusclePathState<T>) -> MuscleInput {
+        MuscleInput {
+            length: state.length.re(),
+            speed: state.speed.re(),
+            excitation: self.excitation.at(time),
+        }
+    }
+}
+
 /// Why a pose cannot be evaluated.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PoseFault {
@@ -125,11 +137,7 @@ impl Mechanism {
             .path
             .evaluate_rotated(pose, rotation, twist)
             .ok_or(PoseFault::DegenerateMuscle(k))?;
-        let input = MuscleInput {
-            length: state.length.re(),
-            speed: state.speed.re(),
-            excitation: muscle.excitation.at(time),
-        };
+        let input = muscle.law_input(time, &state);
         Ok((state, input))
     }
 
@@ -164,35 +172,70 @@ impl Mechanism {
         twist: &Twist<T>,
         states: &[T],
     ) -> Result<MuscleLoads<T>, PoseFault> {
-        let expected = self.state_count();
-        if states.len() != expected {
-            return Err(PoseFault::StateCount {
-                expected,
-                got: states.len(),
-            });
-        }
-        let mut paths = Vec::with_capacity(self.muscles.len());
-        let mut outputs = Vec::with_capacity(self.muscles.len());
+        let mut loads = MuscleLoads::with_capacity(self.muscles.len());
+        self.muscle_loads_into(time, pose, twist, states, &mut loads)?;
+        Ok(loads)
+    }
+
+    /// [`muscle_loads`](Self::muscle_loads) into `loads`, reusing its storage: no allocation
+    /// once `loads` has held this mechanism's muscles (a workspace kept across poses). Bit for
+    /// bit the same result; on an error `loads` holds the muscles before the failing one.
+    pub fn muscle_loads_into<T: Scalar>(
+        &self,
+        time: f64,
+        pose: &Pose<T>,
+        twist: &Twist<T>,
+        states: &[T],
+        loads: &mut MuscleLoads<T>,
+    ) -> Result<(), PoseFault> {
+        // The state count is checked in the one pass over the muscles; a wrong count is the
+        // error whatever else fails, as if it were checked first.
+        let count_or = |fault: PoseFault| {
+            let expected = self.state_count();
+            if states.len() != expected {
+                PoseFault::StateCount {
+                    expected,
+                    got: states.len(),
+                }
+            } else {
+                fault
+            }
+        };
+        loads.paths.clear();
+        loads.outputs.clear();
         let mut wrench = Vector6::zeros();
         let mut offset = 0;
         let rotation = pose.rotation.to_rotation_matrix().into_inner();
         for (k, muscle) in self.muscles.iter().enumerate() {
-            let (state, input) = self.muscle_input(k, time, pose, &rotation, twist)?;
+            let Some(state) = muscle.path.evaluate_rotated(pose, &rotation, twist) else {
+                return Err(count_or(PoseFault::DegenerateMuscle(k)));
+            };
+            // The path state and the law's output are stored at once and read in place: no
+            // copies of them but the one into `loads`.
+            loads.paths.push(state);
+            let state = &loads.paths[k];
+            let input = muscle.law_input(time, state);
             let n = muscle.law.states().len();
-            let x = &states[offset..offset + n];
+            let Some(x) = states.get(offset..offset + n) else {
+                return Err(PoseFault::StateCount {
+                    expected: self.state_count(),
+                    got: states.len(),
+                });
+            };
             offset += n;
-            let (out, tension) = if n == 0 {
+            let tension = if n == 0 {
                 // A law without states: its partials on the stack.
-                let out = muscle.law.evaluate(&input, &[]);
+                loads.outputs.push(muscle.law.evaluate(&input, &[]));
+                let out = &loads.outputs[k];
                 let partials = [
                     (out.d_tension_d_length, state.length),
                     (out.d_tension_d_speed, state.speed),
                 ];
-                let tension = T::chain(out.tension, &partials);
-                (out, tension)
+                T::chain(out.tension, &partials)
             } else {
                 let x_re: PerState = x.iter().map(|v| v.re()).collect();
-                let out = muscle.law.evaluate(&input, &x_re);
+                loads.outputs.push(muscle.law.evaluate(&input, &x_re));
+                let out = &loads.outputs[k];
                 let mut partials: smallvec::SmallVec<[(f64, T); 2 + INLINE_STATES]> = smallvec::smallvec![
                     (out.d_tension_d_length, state.length),
                     (out.d_tension_d_speed, state.speed),
@@ -203,18 +246,18 @@ impl Mechanism {
                         .copied()
                         .zip(x.iter().copied()),
                 );
-                let tension = T::chain(out.tension, &partials);
-                (out, tension)
+                T::chain(out.tension, &partials)
             };
             wrench += state.unit_wrench() * tension;
-            paths.push(state);
-            outputs.push(out);
         }
-        Ok(MuscleLoads {
-            paths,
-            outputs,
-            wrench,
-        })
+        if offset != states.len() {
+            return Err(PoseFault::StateCount {
+                expected: offset,
+                got: states.len(),
+            });
+        }
+        loads.wrench = wrench;
+        Ok(())
     }
 
     /// The generalized force the legs must supply, `M du/dt + C u - G - F_m` (N, N m).
@@ -244,15 +287,171 @@ impl Mechanism {
             .kinematics(pose)
             .map_err(PoseFault::Unreachable)?;
         let muscles = self.muscle_loads(time, pose, twist, states)?;
-        let rhs = self.required_wrench(pose, twist, accel, &muscles);
-        let leg_forces = self
-            .actuation
-            .efforts(&legs, &rhs)
-            .ok_or(PoseFault::SingularJacobian)?;
+        let leg_forces = self.efforts(&legs, pose, twist, accel, &muscles)?;
         Ok(InverseDynamics {
             legs,
             leg_forces,
             muscles,
         })
+    }
+
+    /// [`inverse_dynamics`](Self::inverse_dynamics) into `out`, reusing its storage: no
+    /// allocation once `out` has held this mechanism's muscles (make one with
+    /// [`InverseDynamics::workspace`] and keep it across poses). Bit for bit the same result; on
+    /// an error `out` holds partial results.
+    pub fn inverse_dynamics_into(
+        &self,
+        time: f64,
+        pose: &Pose,
+        twist: &Twist,
+        accel: &Acceleration,
+        states: &[f64],
+        out: &mut InverseDynamics,
+    ) -> Result<(), PoseFault> {
+        out.legs = self
+            .actuation
+            .kinematics(pose)
+            .map_err(PoseFault::Unreachable)?;
+        self.muscle_loads_into(time, pose, twist, states, &mut out.muscles)?;
+        out.leg_forces = self.efforts(&out.legs, pose, twist, accel, &out.muscles)?;
+        Ok(())
+    }
+
+    /// The efforts for the motion and the muscle loads at the pose of `legs`.
+    fn efforts(
+        &self,
+        legs: &ActuatorKinematics,
+        pose: &Pose,
+        twist: &Twist,
+        accel: &Acceleration,
+        muscles: &MuscleLoads,
+    ) -> Result<Vector6<f64>, PoseFault> {
+        let rhs = self.required_wrench(pose, twist, accel, muscles);
+        self.actuation
+            .efforts(legs, &rhs)
+            .ok_or(PoseFault::SingularJacobian)
+    }
+}
+
+impl<T: Scalar> MuscleLoads<T> {
+    /// No muscles, with room for `muscles` of them: the storage [`Mechanism::muscle_loads_into`]
+    /// fills.
+    pub fn with_capacity(muscles: usize) -> Self {
+        MuscleLoads {
+            paths: Vec::with_capacity(muscles),
+            outputs: Vec::with_capacity(muscles),
+            wrench: Vector6::zeros(),
+        }
+    }
+}
+
+impl InverseDynamics {
+    /// A workspace for [`Mechanism::inverse_dynamics_into`] with room for `mechanism`'s
+    /// muscles (zero kinematics and efforts until filled).
+    pub fn workspace(mechanism: &Mechanism) -> Self {
+        InverseDynamics {
+            legs: ActuatorKinematics {
+                values: Vector6::zeros(),
+                jacobian: nalgebra::Matrix6::zeros(),
+            },
+            leg_forces: Vector6::zeros(),
+            muscles: MuscleLoads::with_capacity(mechanism.muscles.len()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::experiment::load_experiment;
+    use crate::mechanics::muscle_path::MusclePath;
+
+    fn experiment(name: &str) -> crate::config::experiment::Experiment {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+        load_experiment(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// One workspace kept along the paper's path gives `inverse_dynamics`'s result bit for bit
+    /// at every sample, without growing its storage: with 8 straight muscles, 13 wrapping ones,
+    /// laws with states (`elastic-tendon`) and a serial arm.
+    #[test]
+    fn a_reused_workspace_gives_the_allocating_result_bit_for_bit() {
+        for name in [
+            "experiments/paper-table1.yaml",
+            "experiments/paper-table1-wrapped-13.yaml",
+            "experiments/muscle-laws-elastic-tendon.yaml",
+            "experiments/serial-arm-table1.yaml",
+        ] {
+            let exp = experiment(name);
+            let mech = crate::runner::mechanism(&exp);
+            let mut workspace = InverseDynamics::workspace(&mech);
+            let capacity = workspace.muscles.paths.capacity();
+            let (samples, _) = crate::runner::sample_plan(&exp);
+            assert!(samples.len() > 100, "{name}: {} samples", samples.len());
+            for s in &samples {
+                let st = exp.path.state(s.action, s.time);
+                let x = mech
+                    .initial_muscle_states(s.time, &st.pose, &st.twist)
+                    .unwrap_or_else(|e| panic!("{e:?}"));
+                let id = mech
+                    .inverse_dynamics(s.time, &st.pose, &st.twist, &st.accel, &x)
+                    .unwrap_or_else(|e| panic!("{e:?}"));
+                mech.inverse_dynamics_into(
+                    s.time,
+                    &st.pose,
+                    &st.twist,
+                    &st.accel,
+                    &x,
+                    &mut workspace,
+                )
+                .unwrap_or_else(|e| panic!("{e:?}"));
+                // `==` on floats would let -0 pass for +0: compare the bits.
+                let bits = |v: &InverseDynamics| {
+                    let m = &v.muscles;
+                    let mut all: Vec<f64> = v.leg_forces.iter().copied().collect();
+                    all.extend(
+                        v.legs
+                            .values
+                            .iter()
+                            .chain(&v.legs.jacobian)
+                            .chain(&m.wrench),
+                    );
+                    for (p, o) in m.paths.iter().zip(&m.outputs) {
+                        all.extend([p.length, p.speed, o.tension, o.fibre_length]);
+                        all.extend(p.length_jacobian.iter());
+                    }
+                    all.into_iter().map(f64::to_bits).collect::<Vec<_>>()
+                };
+                assert_eq!(bits(&id), bits(&workspace), "{name} at t = {}", s.time);
+                assert_eq!(id, workspace);
+            }
+            assert_eq!(workspace.muscles.paths.capacity(), capacity);
+        }
+    }
+
+    /// A wrong number of muscle states is the error even at a pose where a muscle is
+    /// degenerate (as when the count was checked before the muscles), and a right count at
+    /// that pose names the muscle.
+    #[test]
+    fn a_wrong_state_count_is_reported_before_a_degenerate_muscle() {
+        let exp = experiment("experiments/paper-table1.yaml");
+        let mut mech = crate::runner::mechanism(&exp);
+        // Muscle 1's points coincide at the identity pose.
+        let at = nalgebra::Vector3::new(0.01, 0.02, 0.03);
+        mech.muscles[1].path = MusclePath::straight(at, at, 0.1);
+        let (pose, still) = (Pose::identity(), Twist::zero());
+        for states in [&[1.0][..], &[1.0, 2.0]] {
+            assert_eq!(
+                mech.muscle_loads(0.0, &pose, &still, states),
+                Err(PoseFault::StateCount {
+                    expected: 0,
+                    got: states.len()
+                })
+            );
+        }
+        assert_eq!(
+            mech.muscle_loads(0.0, &pose, &still, &[]),
+            Err(PoseFault::DegenerateMuscle(1))
+        );
     }
 }

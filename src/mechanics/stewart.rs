@@ -112,6 +112,7 @@ impl StewartGeometry {
     ///
     /// A zero-length leg (platform joint on its base joint) gives non-finite directions; callers
     /// check lengths against the stroke first.
+    #[inline]
     pub fn kinematics<T: Scalar>(&self, pose: &Pose<T>) -> LegKinematics<T> {
         let mut lengths = Vector6::zeros();
         let mut directions = [Vector3::zeros(); 6];
