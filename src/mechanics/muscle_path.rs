@@ -14,7 +14,7 @@
 //!   straight X₁ (on B) → X₂ (on A):  ∂ℓ/∂u = [ e ; (X₂ - c) × e ]   e = (X₂ - X₁)/|X₂ - X₁|
 //!   straight X₁ (on A) → X₂ (on B):  ∂ℓ/∂u = -[ e ; (X₁ - c) × e ]
 //!   wrapped segment: ∂ℓ/∂u = Σ ±[g; (X - c) × g], g = W ∇ₓℓ over its ends X not on the
-//!                    cylinder's fragment, ∇ₓℓ by forward-mode AD (see [`super::wrap`])
+//!                    cylinder's fragment, ∇ₓℓ by a hand-written reverse pass (see [`super::wrap`])
 //!   wrench on A about A's origin = -f j                             (tension f >= 0)
 //! ```
 //!
@@ -433,13 +433,12 @@ impl MusclePath {
     /// ```
     ///
     /// (for a cylinder on A, `δW = [δω]× W` and `δo = δv + δω × (o - c)` give
-    /// `δp = -Wᵀ(δv + δω × (P - c))`). `∇ₓℓ` is taken by forward-mode AD along the three axes of
-    /// `x`, all three in one lifted evaluation of the cylinder-frame construction
-    /// ([`Scalar::Lift`]), and that same evaluation gives the wrap itself (its value is the
-    /// unlifted construction's, bit for bit for `f64`): one pass for the usual segment with one
-    /// end on each fragment, a second only for a segment with both ends off the cylinder's
-    /// fragment. The frame change stays outside the lifted arithmetic. Exact: the same decisions
-    /// (real parts) and the chain rule in `T`.
+    /// `δp = -Wᵀ(δv + δω × (P - c))`). `∇ₚℓ` and `∇_qℓ` come together from one evaluation of
+    /// the cylinder-frame construction and its hand-written reverse pass
+    /// ([`WrapCylinder::wrap_local_with_gradient`], derived in [`super::wrap`]), in `T` itself:
+    /// plain `f64` for values, and for the DAE's dual numbers the same pass differentiates the
+    /// gradient again (forward over reverse), so the Jacobian stays exact. The wrap itself is the
+    /// `f64` construction's bit for bit. The frame change stays outside the construction.
     fn wrap_with_rates<T: Scalar>(
         w: &WrapCylinder,
         pose: &Pose<T>,
@@ -449,36 +448,26 @@ impl MusclePath {
         b: &Placed<T>,
     ) -> Option<(SegmentWrap<T>, Vector6<T>)> {
         let local = |x: &Vector3<T>| axes.tr_mul(&(x - centre));
-        let ends = [(a, local(&a.at)), (b, local(&b.at))];
+        let ((first, second, length, kind), gradient) =
+            w.wrap_local_with_gradient(&local(&a.at), &local(&b.at))?;
         let mut rates = Vector6::zeros();
-        let mut wrap = None;
-        for moving in 0..2 {
-            let (end, _) = &ends[moving];
+        for (end, gradient) in [(a, gradient[0]), (b, gradient[1])] {
             let s = match (end.fragment, w.fragment) {
                 (Fragment::Distal, Fragment::Proximal) => 1.0,
                 (Fragment::Proximal, Fragment::Distal) => -1.0,
                 _ => continue,
             };
-            let lift = |e: usize| {
-                let x = &ends[e].1;
-                if e == moving {
-                    T::lift(x)
-                } else {
-                    x.map(T::lift_cst)
-                }
-            };
-            let (first, second, length, kind) = w.wrap_local(&lift(0), &lift(1))?;
-            let g = axes * T::gradient(&length) * T::cst(s);
+            let g = axes * gradient * T::cst(s);
             let m = (end.at - pose.position).cross(&g);
             rates += Vector6::new(g.x, g.y, g.z, m.x, m.y, m.z);
-            wrap.get_or_insert_with(|| SegmentWrap {
-                kind,
-                first: centre + axes * first.map(|y| T::unlift(&y)),
-                second: centre + axes * second.map(|y| T::unlift(&y)),
-                length: T::unlift(&length),
-            });
         }
-        Some((wrap?, rates))
+        let wrap = SegmentWrap {
+            kind,
+            first: centre + axes * first,
+            second: centre + axes * second,
+            length,
+        };
+        Some((wrap, rates))
     }
 }
 

@@ -181,6 +181,9 @@ pub struct SegmentWrap<T: Number = f64> {
     pub length: T,
 }
 
+/// A wrap in the cylinder frame: first and second tangent points, length, kind.
+pub(crate) type LocalWrap<U> = (Vector3<U>, Vector3<U>, U, WrapKind);
+
 fn sign(x: f64) -> bool {
     // OpenSim's DSIGN: x >= 0 counts as positive.
     x >= 0.0
@@ -380,27 +383,135 @@ fn cross<U: WrapNum>(a: &Vector3<U>, b: &Vector3<U>) -> Vector3<U> {
     )
 }
 
-fn normalize<U: WrapNum>(v: Vector3<U>) -> Vector3<U> {
-    let n = norm(&v);
-    if n.real() > 0.0 {
-        v / n
-    } else {
-        v
+/// `v/|v|` with `|v|` (or `v` itself when `|v| = 0`), kept for the reverse pass.
+#[derive(Debug, Clone, Copy)]
+struct Unit<U: WrapNum> {
+    dir: Vector3<U>,
+    norm: U,
+    scaled: bool,
+}
+
+fn unit<U: WrapNum>(v: Vector3<U>) -> Unit<U> {
+    let norm = norm(&v);
+    let scaled = norm.real() > 0.0;
+    Unit {
+        dir: if scaled { v / norm } else { v },
+        norm,
+        scaled,
     }
 }
 
-/// The two 2D tangent points of the circle seen from `x`, at `x`'s height, and `x`'s distance
-/// to the axis.
-fn tangent_candidates<U: WrapNum>(x: &Vector3<U>, r: f64) -> (Vector3<U>, Vector3<U>, U) {
+impl<U: WrapNum> Unit<U> {
+    /// The adjoint of `v` from the adjoint `bar` of `ŷ = v/|v|`: `(bar - ŷ (ŷ · bar)) / |v|`
+    /// (`∂ŷ/∂v = (I - ŷŷᵀ)/|v|`, symmetric).
+    fn back(&self, bar: &Vector3<U>) -> Vector3<U> {
+        if self.scaled {
+            (bar - self.dir * dot(&self.dir, bar)) / self.norm
+        } else {
+            *bar
+        }
+    }
+}
+
+/// The circle seen from one end `x` (2D, at `x`'s height): `d = |x_xy|`, `x̂ = x_xy/d`,
+/// `along = r²/d`, `across = √(r² - along²)`, and the two tangent points
+/// `along x̂ ± across (ẑ × x̂)` (`+` first).
+#[derive(Debug, Clone, Copy)]
+struct Tangents<U: WrapNum> {
+    d: U,
+    v: [U; 2],
+    along: U,
+    across: U,
+    candidates: [Vector3<U>; 2],
+}
+
+fn tangents<U: WrapNum>(x: &Vector3<U>, r: f64) -> Tangents<U> {
     let d = (x.x * x.x + x.y * x.y).root();
     let (vx, vy) = (x.x / d, x.y / d);
     let along = U::of(r * r) / d;
     let across = (U::of(r * r) - along * along).root();
     let (px, py) = (vx * along, vy * along);
-    // uu = ẑ × v̂ = (-v_y, v_x, 0)
+    // ẑ × x̂ = (-x̂_y, x̂_x, 0)
     let a = Vector3::new(px - vy * across, py + vx * across, x.z);
     let b = Vector3::new(px + vy * across, py - vx * across, x.z);
-    (a, b, d)
+    Tangents {
+        d,
+        v: [vx, vy],
+        along,
+        across,
+        candidates: [a, b],
+    }
+}
+
+impl<U: WrapNum> Tangents<U> {
+    /// The adjoint of `x` from the adjoint `bar` of tangent point `pick` (`σ = +1` for the first,
+    /// `-1` for the second) and `d_bar` of `d`: `x̄_xy = Jᵀ bar_xy + d_bar x̂`, `x̄_z = bar_z`, with
+    /// the 2D Jacobian of `T = along x̂ + σ across x̂⊥` (`x̂⊥ = ẑ × x̂`)
+    ///
+    /// ```text
+    ///   J = -(r²/d²) x̂x̂ᵀ + (r²/d²) x̂⊥x̂⊥ᵀ + σ r⁴/(d³ across) x̂⊥x̂ᵀ - σ (across/d) x̂x̂⊥ᵀ
+    /// ```
+    ///
+    /// from `∂x̂ = x̂⊥x̂⊥ᵀ/d`, `∂x̂⊥ = -x̂x̂⊥ᵀ/d`, `∂along = -(r²/d²) x̂ᵀ`,
+    /// `∂across = r⁴/(d³ across) x̂ᵀ` (`across² = r² - r⁴/d²`).
+    fn back(&self, pick: usize, bar: &Vector3<U>, d_bar: U) -> Vector3<U> {
+        let [vx, vy] = self.v;
+        let (wx, wy) = (-vy, vx);
+        let radial_bar = vx * bar.x + vy * bar.y;
+        let tangential_bar = wx * bar.x + wy * bar.y;
+        let k = self.along / self.d;
+        let (swing, turn) = (
+            self.along * self.along / (self.d * self.across),
+            self.across / self.d,
+        );
+        let (swing, turn) = if pick == 0 {
+            (swing, turn)
+        } else {
+            (-swing, -turn)
+        };
+        let radial = d_bar - k * radial_bar + swing * tangential_bar;
+        let tangential = k * tangential_bar - turn * radial_bar;
+        Vector3::new(
+            vx * radial + wx * tangential,
+            vy * radial + wy * tangential,
+            bar.z,
+        )
+    }
+}
+
+/// One segment's wrap in the cylinder frame with every intermediate the reverse pass needs
+/// ([`WrapCylinder::wrap_local_with_gradient`]).
+#[derive(Debug, Clone, Copy)]
+struct Construction<U: WrapNum> {
+    kind: WrapKind,
+    p: Vector3<U>,
+    q: Vector3<U>,
+    at_p: Tangents<U>,
+    at_q: Tangents<U>,
+    /// The tangent point each end takes (0: `+`, 1: `-`).
+    pick: [usize; 2],
+    /// `t = d_p/(d_p + d_q)`.
+    t: U,
+    l1: Unit<U>,
+    l2: Unit<U>,
+    normal: Unit<U>,
+    vert: Unit<U>,
+    /// The apex is `a + apex_sign r vert`.
+    apex_sign: f64,
+    e1: Unit<U>,
+    e2: Unit<U>,
+    plane: Unit<U>,
+    /// The axial slide `s` of each tangent point onto the plane, when it slides.
+    slides: [Option<U>; 2],
+    first: Vector3<U>,
+    second: Vector3<U>,
+    /// Whether `cos θ` was clamped to ±1 (then `θ` is constant).
+    clamped: bool,
+    long_wrap: bool,
+    arc: U,
+    rise: U,
+    helix: U,
+    length: U,
 }
 
 impl WrapCylinder {
@@ -431,7 +542,26 @@ impl WrapCylinder {
         &self,
         pl: &Vector3<U>,
         ql: &Vector3<U>,
-    ) -> Option<(Vector3<U>, Vector3<U>, U, WrapKind)> {
+    ) -> Option<LocalWrap<U>> {
+        let c = self.construct(pl, ql)?;
+        Some((c.first, c.second, c.length, c.kind))
+    }
+
+    /// [`wrap_local`](Self::wrap_local) (the same operations, so the same numbers bit for bit)
+    /// with the gradient of the length with respect to each end, `[∂ℓ/∂p, ∂ℓ/∂q]`, by the
+    /// hand-written reverse pass of the module notes (one pass gives both).
+    pub(crate) fn wrap_local_with_gradient<U: WrapNum>(
+        &self,
+        pl: &Vector3<U>,
+        ql: &Vector3<U>,
+    ) -> Option<(LocalWrap<U>, [Vector3<U>; 2])> {
+        let c = self.construct(pl, ql)?;
+        let gradient = c.gradient(self.radius);
+        Some(((c.first, c.second, c.length, c.kind), gradient))
+    }
+
+    /// The forward construction (OpenSim's `wrapLine`), with its intermediates.
+    fn construct<U: WrapNum>(&self, pl: &Vector3<U>, ql: &Vector3<U>) -> Option<Construction<U>> {
         let r = self.radius;
         let r2 = r * r;
         let re = |v: &Vector3<U>| [v.x.real(), v.y.real(), v.z.real()];
@@ -450,7 +580,7 @@ impl WrapCylinder {
         };
         let crosses = near[0] * near[0] + near[1] * near[1] < r2 && t12 > 0.0 && t12 < 1.0;
         // Whether it wraps at all is decided on the real parts before any tangent point is
-        // computed (a segment that stays straight costs no lifted arithmetic).
+        // computed (a segment that stays straight costs no further arithmetic).
         let kind = match self.quadrant {
             Quadrant::All if crosses => WrapKind::Mandatory,
             Quadrant::All => return None,
@@ -469,105 +599,114 @@ impl WrapCylinder {
                 }
             }
         };
-        let (r1a, r1b, p_dist) = tangent_candidates(pl, r);
-        let (r2a, r2b, q_dist) = tangent_candidates(ql, r);
+        let (at_p, at_q) = (tangents(pl, r), tangents(ql, r));
+        let ([r1a, r1b], [r2a, r2b]) = (at_p.candidates, at_q.candidates);
         let dir = |t: &Vector3<U>| {
             let (a, b) = (t.x.real(), t.y.real());
             let n = (a * a + b * b).sqrt();
             [a / n, b / n]
         };
         let dot2 = |u: [f64; 2], v: [f64; 2]| u[0] * v[0] + u[1] * v[1];
-        let (r1, r2, far_side, long_wrap) = match self.quadrant {
+        let (a1, b1, a2, b2) = (dir(&r1a), dir(&r1b), dir(&r2a), dir(&r2b));
+        let (pick, far_side, long_wrap) = match self.quadrant {
             Quadrant::All => {
-                let (a1, b1, a2, b2) = (dir(&r1a), dir(&r1b), dir(&r2a), dir(&r2b));
                 let (d1, d2, d3, d4) = (dot2(a1, a2), dot2(a1, b2), dot2(b1, a2), dot2(b1, b2));
-                let (r1, r2) = if d1 > d2 && d1 > d3 && d1 > d4 {
-                    (r1a, r2a)
+                let pick = if d1 > d2 && d1 > d3 && d1 > d4 {
+                    [0, 0]
                 } else if d2 > d3 && d2 > d4 {
-                    (r1a, r2b)
+                    [0, 1]
                 } else if d3 > d4 {
-                    (r1b, r2a)
+                    [1, 0]
                 } else {
-                    (r1b, r2b)
+                    [1, 1]
                 };
-                (r1, r2, false, false)
+                (pick, false, false)
             }
             Quadrant::Half { axis, positive } => {
                 let on = |x: f64| sign(x) == positive;
-                let (a1, b1, a2, b2) = (dir(&r1a), dir(&r1b), dir(&r2a), dir(&r2b));
                 let alpha = dot2(a1, b2).clamp(-1.0, 1.0).acos();
                 let beta = dot2(b1, a2).clamp(-1.0, 1.0).acos();
                 let c = |t: &Vector3<U>| on([t.x.real(), t.y.real()][axis]);
-                let (r1, r2, far) = if c(&r1a) && c(&r1b) {
+                let (ab, ba) = ([0, 1], [1, 0]);
+                let (pick, far) = if c(&r1a) && c(&r1b) {
                     if c(&r2a) {
-                        (r1b, r2a, alpha <= beta)
+                        (ba, alpha <= beta)
                     } else {
-                        (r1a, r2b, alpha > beta)
+                        (ab, alpha > beta)
                     }
                 } else if c(&r1a) {
-                    (r1a, r2b, alpha > beta)
+                    (ab, alpha > beta)
                 } else if c(&r1b) || c(&r2a) {
-                    (r1b, r2a, alpha <= beta)
+                    (ba, alpha <= beta)
                 } else if c(&r2b) {
-                    (r1a, r2b, alpha > beta)
+                    (ab, alpha > beta)
                 } else if alpha > beta {
-                    (r1a, r2b, true)
+                    (ab, true)
                 } else {
-                    (r1b, r2a, true)
+                    (ba, true)
                 };
                 // A long wrap (more than half round): the tangent points' radial directions point
                 // against the muscle's approach.
+                let (r1, r2) = (at_p.candidates[pick[0]], at_q.candidates[pick[1]]);
                 let sum_musc = (r1 - pl) + (r2 - ql);
                 let sum_r = Vector3::new(r1.x + r2.x, r1.y + r2.y, U::of(0.0));
                 let long = dot(&sum_r, &sum_musc).real() < 0.0;
-                (r1, r2, far, long)
+                (pick, far, long)
             }
         };
+        let (r1, r2) = (at_p.candidates[pick[0]], at_q.candidates[pick[1]]);
         // The apex: where the plane through p, q and the axis point nearest the muscle line
         // meets the cylinder, on the muscle's side (far side for a far-side wrap).
-        let t = p_dist / (p_dist + q_dist);
+        let t = at_p.d / (at_p.d + at_q.d);
         let mpt = pl + (ql - pl) * t;
         let axispt = Vector3::new(U::of(0.0), U::of(0.0), mpt.z);
-        let l1 = normalize(pl - axispt);
-        let l2 = normalize(ql - axispt);
-        let n = normalize(cross(&l1, &l2));
+        let l1 = unit(pl - axispt);
+        let l2 = unit(ql - axispt);
+        let normal = unit(cross(&l1.dir, &l2.dir));
         let dn = Vector3::new(U::of(0.0), U::of(0.0), U::of(1.0));
-        let vert1 = normalize(cross(&dn, &n));
-        let apex1 = axispt + vert1 * U::of(r);
-        let apex2 = axispt - vert1 * U::of(r);
+        let vert = unit(cross(&dn, &normal.dir));
+        let apex1 = axispt + vert.dir * U::of(r);
+        let apex2 = axispt - vert.dir * U::of(r);
         let nearer1 = norm_squared(&(mpt - apex1)).real() < norm_squared(&(mpt - apex2)).real();
-        let apex = if nearer1 != far_side { apex1 } else { apex2 };
+        let (apex, apex_sign) = if nearer1 != far_side {
+            (apex1, 1.0)
+        } else {
+            (apex2, -1.0)
+        };
         // Slide each tangent point along the axis onto the plane through p, q and the apex.
-        let plane = normalize(cross(&normalize(pl - apex), &normalize(ql - apex)));
-        let d = -dot(pl, &plane);
-        let slide = |x: Vector3<U>, other_z: f64, own_z: f64| -> Vector3<U> {
-            if plane.z.real().abs() < 1e-300 {
-                return x;
+        let e1 = unit(pl - apex);
+        let e2 = unit(ql - apex);
+        let plane = unit(cross(&e1.dir, &e2.dir));
+        let d = -dot(pl, &plane.dir);
+        let slide = |x: &Vector3<U>, other_z: f64, own_z: f64| -> Option<U> {
+            if plane.dir.z.real().abs() < 1e-300 {
+                return None;
             }
-            let s = -(d + dot(&plane, &x)) / plane.z;
+            let s = -(d + dot(&plane.dir, x)) / plane.dir.z;
             // OpenSim intersects the segment x ± 10 m along the axis.
             if s.real().abs() > 10.0 {
-                return x;
+                return None;
             }
             let z = x.z + s;
-            if (z.real() - other_z).powi(2) < (own_z - other_z).powi(2) {
-                Vector3::new(x.x, x.y, z)
-            } else {
-                x
-            }
+            ((z.real() - other_z).powi(2) < (own_z - other_z).powi(2)).then_some(s)
         };
-        let r1 = slide(r1, qr[2], pr[2]);
-        let r2 = slide(r2, pr[2], qr[2]);
+        let slides = [slide(&r1, qr[2], pr[2]), slide(&r2, pr[2], qr[2])];
+        let slid = |x: Vector3<U>, s: Option<U>| match s {
+            Some(s) => Vector3::new(x.x, x.y, x.z + s),
+            None => x,
+        };
+        let (first, second) = (slid(r1, slides[0]), slid(r2, slides[1]));
         let half = 0.5 * self.length;
-        if r1.z.real().abs() > half && r2.z.real().abs() > half {
+        if first.z.real().abs() > half && second.z.real().abs() > half {
             return None;
         }
         // The spiral: angle between the tangent points' radii, and the axial distance.
         let (u, v) = (
-            Vector3::new(r1.x, r1.y, U::of(0.0)),
-            Vector3::new(r2.x, r2.y, U::of(0.0)),
+            Vector3::new(first.x, first.y, U::of(0.0)),
+            Vector3::new(second.x, second.y, U::of(0.0)),
         );
         let cos = dot(&u, &v) / (norm(&u) * norm(&v));
+        let clamped = cos.real() > 1.0 || cos.real() < -1.0;
         let cos = if cos.real() > 1.0 {
             U::of(1.0)
         } else if cos.real() < -1.0 {
@@ -580,13 +719,126 @@ impl WrapCylinder {
             theta = U::of(std::f64::consts::TAU) - theta;
         }
         let arc = theta * U::of(r);
-        let rise = r2.z - r1.z;
+        let rise = second.z - first.z;
         let helix = (arc * arc + rise * rise).root();
-        let length = norm(&(pl - r1)) + helix + norm(&(r2 - ql));
-        Some((r1, r2, length, kind))
+        let length = norm(&(pl - first)) + helix + norm(&(second - ql));
+        Some(Construction {
+            kind,
+            p: *pl,
+            q: *ql,
+            at_p,
+            at_q,
+            pick,
+            t,
+            l1,
+            l2,
+            normal,
+            vert,
+            apex_sign,
+            e1,
+            e2,
+            plane,
+            slides,
+            first,
+            second,
+            clamped,
+            long_wrap,
+            arc,
+            rise,
+            helix,
+            length,
+        })
     }
 }
 
+impl<U: WrapNum> Construction<U> {
+    /// `[∂ℓ/∂p, ∂ℓ/∂q]`: the reverse pass of the construction (module notes, steps R1-R8), every
+    /// decision as taken forward.
+    fn gradient(&self, r: f64) -> [Vector3<U>; 2] {
+        let zero = U::of(0.0);
+        // R1: ℓ = |p - T₁| + helix + |T₂ - q|.
+        let g1 = unit(self.p - self.first).dir;
+        let g2 = unit(self.second - self.q).dir;
+        let (mut p_bar, mut q_bar) = (g1, -g2);
+        let (mut t1_bar, mut t2_bar) = (-g1, g2);
+        // R2: helix = √(arc² + rise²), arc = r θ (r (2π - θ) the long way), rise = T₂z - T₁z.
+        let (arc_bar, rise_bar) = (self.arc / self.helix, self.rise / self.helix);
+        t1_bar.z -= rise_bar;
+        t2_bar.z += rise_bar;
+        if !self.clamped {
+            // R3: θ = ∠(u, v) of the radii u = T₁,xy, v = T₂,xy: ∂θ/∂u = σ (u_y, -u_x)/|u|²,
+            // ∂θ/∂v = σ (-v_y, v_x)/|v|², σ the sign of u × v.
+            let theta_bar = arc_bar * U::of(r);
+            let theta_bar = if self.long_wrap {
+                -theta_bar
+            } else {
+                theta_bar
+            };
+            let (u, v) = (&self.first, &self.second);
+            let turn = u.x * v.y - u.y * v.x;
+            let s = if turn.real() >= 0.0 {
+                theta_bar
+            } else {
+                -theta_bar
+            };
+            let (su, sv) = (s / (u.x * u.x + u.y * u.y), s / (v.x * v.x + v.y * v.y));
+            t1_bar.x += su * u.y;
+            t1_bar.y -= su * u.x;
+            t2_bar.x -= sv * v.y;
+            t2_bar.y += sv * v.x;
+        }
+        // R4: the slides T = T⁰ + s ẑ, s = -(d + n·T⁰)/n_z, d = -n·p (n the plane's normal).
+        let mut plane_bar = Vector3::from_element(zero);
+        let mut d_bar = zero;
+        let n = self.plane.dir;
+        let slid = [
+            (self.slides[0], self.at_p.candidates[self.pick[0]]),
+            (self.slides[1], self.at_q.candidates[self.pick[1]]),
+        ];
+        for ((slide, x0), bar) in slid.iter().zip([&mut t1_bar, &mut t2_bar]) {
+            if let Some(s) = slide {
+                let s_bar = bar.z;
+                let num_bar = -s_bar / n.z;
+                plane_bar.z -= s_bar * *s / n.z;
+                d_bar += num_bar;
+                plane_bar += *x0 * num_bar;
+                *bar += n * num_bar;
+            }
+        }
+        p_bar -= n * d_bar;
+        plane_bar -= self.p * d_bar;
+        // R5: n = unit(e₁ × e₂), e₁ = unit(p - apex), e₂ = unit(q - apex).
+        let c_bar = self.plane.back(&plane_bar);
+        let x1 = self.e1.back(&cross(&self.e2.dir, &c_bar));
+        let x2 = self.e2.back(&cross(&c_bar, &self.e1.dir));
+        p_bar += x1;
+        q_bar += x2;
+        let apex_bar = -(x1 + x2);
+        // R6: apex = a ± r vert, a = (0, 0, m_z), vert = unit(ẑ × normal),
+        // normal = unit(l₁ × l₂), l₁ = unit(p - a), l₂ = unit(q - a).
+        let mut mz_bar = apex_bar.z;
+        let k_bar = self.vert.back(&(apex_bar * U::of(self.apex_sign * r)));
+        let normal_bar = Vector3::new(k_bar.y, -k_bar.x, zero);
+        let c_bar = self.normal.back(&normal_bar);
+        let y1 = self.l1.back(&cross(&self.l2.dir, &c_bar));
+        let y2 = self.l2.back(&cross(&c_bar, &self.l1.dir));
+        p_bar += y1;
+        q_bar += y2;
+        mz_bar -= y1.z + y2.z;
+        // R7: m_z = p_z + (q_z - p_z) t, t = d_p/(d_p + d_q).
+        p_bar.z += mz_bar * (U::of(1.0) - self.t);
+        q_bar.z += mz_bar * self.t;
+        let t_bar = mz_bar * (self.q.z - self.p.z);
+        let sum = self.at_p.d + self.at_q.d;
+        let t_bar = t_bar / (sum * sum);
+        // R8: the tangent points T⁰ and the distances d through the circle's geometry.
+        p_bar += self.at_p.back(self.pick[0], &t1_bar, t_bar * self.at_q.d);
+        q_bar += self
+            .at_q
+            .back(self.pick[1], &t2_bar, -(t_bar * self.at_p.d));
+        [p_bar, q_bar]
+    }
+}
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -697,5 +949,287 @@ mod tests {
         assert!(Quadrant::parse("-all").is_err());
         assert!(Quadrant::parse("z").is_err());
         assert!(Quadrant::parse("north").is_err());
+    }
+
+    /// xorshift64*: reproducible draws.
+    struct Rng(u64);
+
+    impl Rng {
+        fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.uniform()
+        }
+        /// A point at distance `rho` from the axis, height `z`, at a random angle.
+        fn end(&mut self, rho: f64, z: f64) -> Vector3<f64> {
+            let phi = self.range(-std::f64::consts::PI, std::f64::consts::PI);
+            Vector3::new(rho * phi.cos(), rho * phi.sin(), z)
+        }
+    }
+
+    /// What a segment's construction decided: kind, tangent points, apex side, slides, clamp,
+    /// long wrap. Within one set of decisions the length is smooth.
+    fn decisions(c: &Construction<f64>) -> (WrapKind, [usize; 2], f64, [bool; 2], bool, bool) {
+        (
+            c.kind,
+            c.pick,
+            c.apex_sign,
+            c.slides.map(|s| s.is_some()),
+            c.clamped,
+            c.long_wrap,
+        )
+    }
+
+    /// `[∂ℓ/∂p, ∂ℓ/∂q]` by the generic forward-mode path: the construction in `Grad3`, seeded
+    /// at one end at a time.
+    fn grad3_gradient(c: &WrapCylinder, p: &Vector3<f64>, q: &Vector3<f64>) -> [Vector3<f64>; 2] {
+        let seeded = |x: &Vector3<f64>| Vector3::from_fn(|i, _| Grad3::seeded(x[i], i));
+        let constant = |x: &Vector3<f64>| x.map(Grad3::of);
+        let (_, _, lp, _) = c.wrap_local(&seeded(p), &constant(q)).expect("wraps");
+        let (_, _, lq, _) = c.wrap_local(&constant(p), &seeded(q)).expect("wraps");
+        [Vector3::from(lp.eps), Vector3::from(lq.eps)]
+    }
+
+    /// A random cylinder (radius 20-50 mm, length 80-240 mm, any quadrant) and a segment over it
+    /// of one of four kinds: general; one end within 1e-8..1e-3 r of the cylinder surface
+    /// (near-tangent); both ends near one end of the cylinder (the tangent points straddle it);
+    /// and a far pass that may miss.
+    fn draw(rng: &mut Rng, case: usize) -> (WrapCylinder, Vector3<f64>, Vector3<f64>) {
+        let quadrant = match (rng.uniform() * 5.0) as usize {
+            0 => Quadrant::All,
+            k => Quadrant::Half {
+                axis: (k - 1) / 2,
+                positive: k % 2 == 0,
+            },
+        };
+        let c = WrapCylinder {
+            radius: rng.range(0.02, 0.05),
+            length: rng.range(0.08, 0.24),
+            ..cylinder(quadrant)
+        };
+        let (r, h) = (c.radius, c.length);
+        match case {
+            0 => {
+                let (rp, rq) = (rng.range(1.02, 6.0) * r, rng.range(1.02, 6.0) * r);
+                let (zp, zq) = (rng.range(-0.6, 0.6) * h, rng.range(-0.6, 0.6) * h);
+                (c, rng.end(rp, zp), rng.end(rq, zq))
+            }
+            1 => {
+                let rp = r * (1.0 + 10f64.powf(rng.range(-8.0, -3.0)));
+                let rq = rng.range(1.5, 5.0) * r;
+                let (zp, zq) = (rng.range(-0.4, 0.4) * h, rng.range(-0.4, 0.4) * h);
+                (c, rng.end(rp, zp), rng.end(rq, zq))
+            }
+            2 => {
+                let side = if rng.uniform() < 0.5 { 0.5 } else { -0.5 };
+                let (rp, rq) = (rng.range(1.1, 4.0) * r, rng.range(1.1, 4.0) * r);
+                let zp = side * h + rng.range(-1.5, 1.5) * r;
+                let zq = side * h + rng.range(-1.5, 1.5) * r;
+                (c, rng.end(rp, zp), rng.end(rq, zq))
+            }
+            _ => {
+                let (rp, rq) = (rng.range(1.0, 12.0) * r, rng.range(1.0, 12.0) * r);
+                let (zp, zq) = (rng.range(-1.0, 1.0) * h, rng.range(-1.0, 1.0) * h);
+                (c, rng.end(rp, zp), rng.end(rq, zq))
+            }
+        }
+    }
+
+    /// The hand-written reverse pass gives the forward-mode (`Grad3`) gradient of the same
+    /// construction (to 1e-12 relative where the segment is well conditioned, `κ = r/(across
+    /// sin θ) <= 10`; to 1e-13 κ elsewhere, the reference's own round-off) and central finite
+    /// differences of the `f64` length (to 1e-7), at random segments of every kind; its wrap is
+    /// the plain construction's bit for bit.
+    #[test]
+    fn reverse_pass_gradient_matches_grad3_and_finite_differences() {
+        let mut rng = Rng(11);
+        let mut count = std::collections::BTreeMap::<&str, usize>::new();
+        let (mut worst_grad3, mut worst_fd, mut fd_checks) = (0.0f64, 0.0f64, 0);
+        for i in 0..8000 {
+            let case = i % 4;
+            let (c, p, q) = draw(&mut rng, case);
+            let plain = c.wrap_local(&p, &q);
+            let Some((wrap, [gp, gq])) = c.wrap_local_with_gradient(&p, &q) else {
+                assert!(plain.is_none());
+                *count.entry("straight").or_default() += 1;
+                continue;
+            };
+            assert_eq!(plain, Some(wrap));
+            let built = c.construct(&p, &q).expect("wraps");
+            let name = ["general", "near-tangent", "end of cylinder", "far"][case];
+            *count.entry(name).or_default() += 1;
+            let half = 0.5 * c.length;
+            if (built.first.z.abs() > half) != (built.second.z.abs() > half) {
+                *count.entry("one tangent point beyond an end").or_default() += 1;
+            }
+            if built.kind == WrapKind::Potential {
+                *count.entry("potential").or_default() += 1;
+            }
+            if built.long_wrap {
+                *count.entry("long way round").or_default() += 1;
+            }
+            if built.slides.iter().any(|s| s.is_none()) {
+                *count.entry("a tangent point not slid").or_default() += 1;
+            }
+            if c.quadrant != Quadrant::All {
+                *count.entry("quadrant").or_default() += 1;
+            }
+            let [rp, rq] = grad3_gradient(&c, &p, &q);
+            let scale = (gp.norm_squared() + gq.norm_squared()).sqrt();
+            let error = ((gp - rp).norm_squared() + (gq - rq).norm_squared()).sqrt() / scale;
+            let theta = built.arc / c.radius;
+            let across = built.at_p.across.min(built.at_q.across) / c.radius;
+            let kappa = 1.0 / (across * theta.sin().abs());
+            // The reference's own round-off grows near the surface (through `across`) and near
+            // θ = 0, π (through acos): allow 1e-13 κ where κ > 10, 1e-12 elsewhere.
+            assert!(error <= 1e-13 * kappa.max(10.0), "{error:e}, κ {kappa:e}");
+            if kappa <= 10.0 {
+                worst_grad3 = worst_grad3.max(error);
+                *count.entry("well conditioned").or_default() += 1;
+            }
+            // Central differences with one Richardson step, where the decisions stay the same
+            // at every sample. The step shrinks with the ends' distance from the surface (the
+            // tangent points' speed grows as it closes); nearer than 10 µm the differences
+            // drown in round-off and only the Grad3 comparison holds.
+            let d = decisions(&built);
+            let clear = (p.xy().norm() - c.radius).min(q.xy().norm() - c.radius);
+            let step = (1e-3 * clear).min(1e-4 * c.radius);
+            if step < 1e-8 {
+                continue;
+            }
+            for (k, analytic) in gp.iter().chain(gq.iter()).enumerate() {
+                let length = |delta: f64| {
+                    let (mut p, mut q) = (p, q);
+                    if k < 3 {
+                        p[k] += delta;
+                    } else {
+                        q[k - 3] += delta;
+                    }
+                    c.construct(&p, &q)
+                        .filter(|moved| decisions(moved) == d)
+                        .map(|moved| moved.length)
+                };
+                let samples = [step, -step, 0.5 * step, -0.5 * step].map(length);
+                let [Some(a), Some(b), Some(e), Some(f)] = samples else {
+                    continue;
+                };
+                let (coarse, fine) = ((a - b) / (2.0 * step), (e - f) / step);
+                let fd = (4.0 * fine - coarse) / 3.0;
+                worst_fd = worst_fd.max((fd - analytic).abs() / scale);
+                fd_checks += 1;
+            }
+        }
+        println!("{count:?}; largest relative differences: Grad3 {worst_grad3:e} (well conditioned), FD {worst_fd:e} ({fd_checks} partials)");
+        for (name, least) in [
+            ("straight", 500),
+            ("general", 500),
+            ("near-tangent", 500),
+            ("end of cylinder", 300),
+            ("far", 100),
+            ("one tangent point beyond an end", 100),
+            ("potential", 100),
+            ("long way round", 20),
+            ("a tangent point not slid", 100),
+            ("quadrant", 500),
+            ("well conditioned", 2000),
+        ] {
+            assert!(
+                count.get(name).copied().unwrap_or(0) >= least,
+                "{name}: {count:?}"
+            );
+        }
+        assert!(worst_fd <= 1e-7, "{worst_fd:e}");
+    }
+
+    /// In dual numbers the same pass differentiates the gradient again (forward over reverse):
+    /// its dual parts match the vector hyper-dual reference (the construction in
+    /// `HyperDualSVec64`, `ε₁` along a random direction of both ends, `ε₂` the gradient) to
+    /// 1e-12 κ² relative (κ of the previous test, at least 10: the second derivatives' round-off
+    /// grows as its square) and central differences of the `f64` gradient along that direction;
+    /// its real parts are the `f64` gradient.
+    #[test]
+    fn dual_gradient_is_the_second_derivative() {
+        use crate::scalar::Scalar;
+        use num_dual::Dual64;
+        let mut rng = Rng(1111);
+        let (mut segments, mut fd_checks) = (0, 0);
+        let (mut worst_ref, mut worst_fd) = (0.0f64, 0.0f64);
+        for i in 0..4000 {
+            let (c, p, q) = draw(&mut rng, i % 3);
+            let Some(built) = c.construct(&p, &q) else {
+                continue;
+            };
+            let unit3 = |rng: &mut Rng| Vector3::from_fn(|_, _| rng.range(-1.0, 1.0));
+            let (dp, dq) = (unit3(&mut rng), unit3(&mut rng));
+            let dual = |x: &Vector3<f64>, dx: &Vector3<f64>| {
+                Vector3::from_fn(|i, _| Dual64::new(x[i], dx[i]))
+            };
+            let (pd, qd) = (dual(&p, &dp), dual(&q, &dq));
+            let (_, [gp, gq]) = c.wrap_local_with_gradient(&pd, &qd).expect("wraps");
+            let hyper = |moving: usize| {
+                let (_, _, l, _) = if moving == 0 {
+                    c.wrap_local(&Dual64::lift(&pd), &qd.map(Dual64::lift_cst))
+                } else {
+                    c.wrap_local(&pd.map(Dual64::lift_cst), &Dual64::lift(&qd))
+                }
+                .expect("wraps");
+                Dual64::gradient(&l)
+            };
+            let (rp, rq) = (hyper(0), hyper(1));
+            let second = |g: &Vector3<Dual64>| g.map(|x| x.eps);
+            let first = |g: &Vector3<Dual64>| g.map(|x| x.re);
+            let pair =
+                |a: Vector3<f64>, b: Vector3<f64>| (a.norm_squared() + b.norm_squared()).sqrt();
+            let theta = built.arc / c.radius;
+            let across = built.at_p.across.min(built.at_q.across) / c.radius;
+            let kappa = (1.0 / (across * theta.sin().abs())).max(10.0);
+            // The real parts: the f64 pass's gradient to round-off (Dual64 divides as a (1/b), so
+            // `across` differs in its last bits, amplified by (r/across)²).
+            let [fp, fq] = built.gradient(c.radius);
+            let error = pair(first(&gp) - fp, first(&gq) - fq) / pair(fp, fq);
+            assert!(error <= 1e-13 * kappa * kappa, "{error:e}, κ {kappa:e}");
+            // The dual parts: the hyper-dual reference's.
+            let scale = pair(second(&rp), second(&rq));
+            let error = pair(second(&gp) - second(&rp), second(&gq) - second(&rq)) / scale;
+            assert!(error <= 1e-12 * kappa * kappa, "{error:e}, κ {kappa:e}");
+            worst_ref = worst_ref.max(error / (kappa * kappa));
+            segments += 1;
+            // Central differences of the f64 gradient along (dp, dq), with one Richardson step,
+            // where the decisions stay the same (the step as in the previous test).
+            let clear = (p.xy().norm() - c.radius).min(q.xy().norm() - c.radius);
+            let step = (1e-3 * clear).min(1e-4 * c.radius);
+            if step < 1e-8 {
+                continue;
+            }
+            let gradient = |delta: f64| {
+                c.construct(&(p + dp * delta), &(q + dq * delta))
+                    .filter(|moved| decisions(moved) == decisions(&built))
+                    .map(|moved| moved.gradient(c.radius))
+            };
+            let samples = [step, -step, 0.5 * step, -0.5 * step].map(gradient);
+            let [Some(a), Some(b), Some(e), Some(f)] = samples else {
+                continue;
+            };
+            let fd = [0, 1].map(|k| {
+                let (coarse, fine) = ((a[k] - b[k]) / (2.0 * step), (e[k] - f[k]) / step);
+                (fine * 4.0 - coarse) / 3.0
+            });
+            let error = pair(fd[0] - second(&gp), fd[1] - second(&gq)) / scale;
+            worst_fd = worst_fd.max(error);
+            fd_checks += 1;
+        }
+        println!(
+            "{segments} segments ({fd_checks} with differences); largest relative differences \
+             of the second derivatives: hyper-duals {worst_ref:e} κ², FD {worst_fd:e}"
+        );
+        assert!(
+            segments >= 1500 && fd_checks >= 1000,
+            "{segments}, {fd_checks}"
+        );
+        assert!(worst_fd <= 1e-6, "{worst_fd:e}");
     }
 }
