@@ -366,6 +366,6 @@ calibration:
   - check: "peak rod force at 20 mm of stretch (paper: about 600 N)"
     target_n: 600.0
     measured_n: 600.025958798
-    residual: 0.0000432646633237
+    residual: 0.0000432646633239
   reached: true
   tolerance: 0.005

@@ -106,7 +106,7 @@ calibration:
   - check: "peak rod force at 20 mm of stretch (paper: about 600 N)"
     target_n: 600.0
     measured_n: 599.997168707
-    residual: -4.7188218745e-6
+    residual: -4.71882187412e-6
   - check: "peak muscle force at 20 mm (paper: about 230 N, biceps femoris short head)"
     target_n: 230.0
     measured_n: 229.990432259

@@ -6,10 +6,12 @@
 //!
 //! A wrapped muscle path needs derivatives more: its lengthening speed comes from the gradient
 //! of OpenSim's wrapped length with respect to a segment end (three coordinates), and the DAE
-//! Jacobian differentiates that speed again. [`Scalar::Lift`] adds three independent derivative
-//! directions `ε₂ = (ε₂₀, ε₂₁, ε₂₂)`, carried together in one pass: `f64` lifts to
-//! [`Grad3`] (whose value is the `f64` result bit for bit), a dual number to a vector hyper-dual
-//! number (`ε₁` the DAE direction, `ε₂` the gradient's).
+//! Jacobian differentiates that speed again. The mechanics take that gradient from a
+//! hand-written reverse pass (`crate::mechanics::wrap`), evaluated in the scalar itself.
+//! [`Scalar::Lift`] is the forward-mode reference the tests check it against: it adds three
+//! independent derivative directions `ε₂ = (ε₂₀, ε₂₁, ε₂₂)`, carried together in one pass: `f64`
+//! lifts to [`Grad3`] (whose value is the `f64` result bit for bit), a dual number to a vector
+//! hyper-dual number (`ε₁` the DAE direction, `ε₂` the gradient's).
 
 use crate::mechanics::wrap::{Grad3, WrapNum};
 use nalgebra::{Const, RealField, Vector1, Vector3, U1};

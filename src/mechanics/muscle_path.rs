@@ -499,8 +499,9 @@ mod tests {
         model.muscles.iter().map(|m| m.path()).collect()
     }
 
-    /// The previous rates of a wrapped segment: one scalar dual pass of the cylinder-frame
-    /// construction per coordinate of each moving end (three for the usual segment).
+    /// The rates of a wrapped segment by forward mode, independently of the reverse pass: one
+    /// scalar dual pass of the cylinder-frame construction per coordinate of each moving end
+    /// (three for the usual segment).
     fn rates_by_scalar_passes(
         w: &WrapCylinder,
         pose: &Pose,
@@ -631,9 +632,10 @@ mod tests {
         }
     }
 
-    /// The one-pass rates give the previous scalar-dual passes' numbers, the wrap is the f64
-    /// construction's bit for bit, and the speed and wrench are the exact derivatives of the wrapped length along the twist, at
-    /// random poses of the 13 Rajagopal muscles (10 over cylinders).
+    /// The reverse-pass rates give the scalar-dual passes' numbers, the wrap is the f64
+    /// construction's bit for bit, and the speed and wrench are the exact derivatives of the
+    /// wrapped length along the twist, at random poses of the 13 Rajagopal muscles (10 over
+    /// cylinders).
     #[test]
     fn fast_rates_match_the_scalar_dual_passes_and_the_length_derivative() {
         let paths = rajagopal();
@@ -685,8 +687,8 @@ mod tests {
                             segments += 1;
                             // The wrap itself: the f64 construction's, bit for bit.
                             assert_eq!(wrap, value);
-                            // The rates: the scalar passes' to round-off (their real parts
-                            // divide as a * (1/b), the f64 construction's as a / b).
+                            // The rates: the scalar passes' to round-off (a forward and a
+                            // reverse derivative of the same construction).
                             worst_rates = worst_rates.max((old - new).norm() / old.norm());
                         }
                     }

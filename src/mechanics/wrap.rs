@@ -55,23 +55,64 @@
 //!
 //! # Speed, wrench and exact derivatives
 //!
-//! Between switches `ℓ` is a smooth closed-form function of the pose, evaluated generically
-//! ([`Number`]): its lengthening speed is `dℓ/dt = j · u`, `j_k = ∂ℓ/∂u_k`. `ℓ` depends on the
-//! pose only through the segment's ends in the cylinder's frame, so `j` is the gradient of the
-//! cylinder-frame construction with respect to the end(s) on the other fragment (forward-mode
-//! automatic differentiation along the three axes of each, all three in one pass of a vector
-//! dual number), carried to the twist by the relative velocity field
-//! (`δx = ±Wᵀ(δv + δω × (X - c))`; see `MusclePath`'s `wrapped_rates`), and the
-//! wrench on A is `-f j` (virtual work: its power on `u` is `-f dℓ/dt`). In the DAE the scalar is
-//! itself a dual number, so that gradient is taken in vector hyper-dual numbers
-//! ([`crate::scalar::Scalar::Lift`]): the Jacobian stays exact.
+//! Between switches `ℓ` is a smooth closed-form function of the pose: its lengthening speed is
+//! `dℓ/dt = j · u`, `j_k = ∂ℓ/∂u_k`. `ℓ` depends on the pose only through the segment's ends in
+//! the cylinder's frame, so `j` is the gradient `[∂ℓ/∂p, ∂ℓ/∂q]` of the cylinder-frame
+//! construction, carried to the twist by the relative velocity field
+//! (`δx = ±Wᵀ(δv + δω × (X - c))`; see `MusclePath`'s `wrap_with_rates`), and the wrench on A
+//! is `-f j` (virtual work: its power on `u` is `-f dℓ/dt`).
 //!
 //! The gradient is not replaced by the tangent-point formula `∂ℓ/∂p = (p - T₁)/|p - T₁|`: that
 //! formula is the envelope theorem for a length that is stationary in the tangent points (the
 //! geodesic), and OpenSim's construction is not (the tangent points are slid along the axis onto
-//! a plane, not chosen to minimise the length), so it would miss the terms through `∂T₁/∂p`. The tension acts on A through the
-//! first point where the path touches A (`T₁` for a cylinder on A), a point that moves over A with
-//! the pose.
+//! a plane, not chosen to minimise the length), so it would miss the terms through `∂T₁/∂p`. The
+//! tension acts on A through the first point where the path touches A (`T₁` for a cylinder on
+//! A), a point that moves over A with the pose.
+//!
+//! # The gradient, by hand (reverse pass)
+//!
+//! [`WrapCylinder::wrap_local_with_gradient`] evaluates the construction once, keeping its
+//! intermediates, then propagates adjoints `x̄ = ∂ℓ/∂x` back through it, with every decision
+//! (wrap or not, which tangent points, which apex, which slides, the long way round) as taken
+//! forward. One backward sweep gives both ends' gradients, in plain arithmetic. Two derivatives
+//! recur: a unit vector `ŷ = v/|v|` passes `v̄ = (ȳ - ŷ(ŷ·ȳ))/|v|`, and a cross product
+//! `c = a × b` passes `ā = b × c̄`, `b̄ = c̄ × a`. With `ℓ̄ = 1`, from the last step to the first:
+//!
+//! ```text
+//!  R1  ℓ = |p - T₁| + h + |T₂ - q|:    p̄ = ê₁, T̄₁ = -ê₁, T̄₂ = ê₂, q̄ = -ê₂
+//!      (ê₁ = unit(p - T₁), ê₂ = unit(T₂ - q), the straight parts' directions)
+//!  R2  h = √(a² + ρ²), a = r θ (r (2π - θ) the long way), ρ = T₂,z - T₁,z:
+//!      ā = a/h, ρ̄ = ρ/h, T̄₂,z += ρ̄, T̄₁,z -= ρ̄, θ̄ = ±r ā
+//!  R3  the arc on the helix: θ is the angle between the tangent points' radii u = T₁,xy and
+//!      v = T₂,xy on the circle. Turning a radius turns θ: with σ = sign(u × v),
+//!      ∂θ/∂u = σ (u_y, -u_x)/|u|²,  ∂θ/∂v = σ (-v_y, v_x)/|v|²
+//!      (no 1/sin θ: better conditioned than differentiating acos(û·v̂) near θ = 0, π;
+//!      nothing when cos θ was clamped, as forward)
+//!  R4  the slides onto the plane (normal n, d = -n·p): T = T⁰ + s ẑ, s = -(d + n·T⁰)/n_z:
+//!      s̄ = T̄_z, N̄ = -s̄/n_z; T̄⁰ = T̄ + N̄ n, n̄ += N̄ T⁰, n̄_z -= s̄ s/n_z, d̄ += N̄;
+//!      then p̄ -= d̄ n, n̄ -= d̄ p
+//!  R5  n = unit(e₁ × e₂), e₁ = unit(p - apex), e₂ = unit(q - apex): into p̄, q̄ and apex̄
+//!  R6  apex = a ± r vert, a = (0, 0, m_z), vert = unit(ẑ × nₐ), nₐ = unit(l₁ × l₂),
+//!      l₁ = unit(p - a), l₂ = unit(q - a): into p̄, q̄ and m̄_z
+//!  R7  m_z = p_z + (q_z - p_z) t, t = d_p/(d_p + d_q) (d = |x_xy|): into p̄_z, q̄_z and
+//!      d̄_p = t̄ d_q/(d_p + d_q)², d̄_q = -t̄ d_p/(d_p + d_q)²
+//!  R8  the tangent points on the circle seen from p (cylinder frame, 2D, at p's height):
+//!      T⁰ = (r²/d) p̂ + σ (r/d)√(d² - r²) p̂⊥, p̂ = p_xy/d, p̂⊥ = ẑ × p̂ (σ = ±1 the side),
+//!      ∂T⁰_xy/∂p_xy = -(r²/d²) p̂p̂ᵀ + (r²/d²) p̂⊥p̂⊥ᵀ + σ r⁴/(d³ across) p̂⊥p̂ᵀ
+//!                     - σ (across/d) p̂p̂⊥ᵀ,   across = (r/d)√(d² - r²),
+//!      so p̄_xy += (∂T⁰_xy/∂p_xy)ᵀ T̄⁰_xy + d̄_p p̂, p̄_z += T̄⁰_z (the same at q)
+//! ```
+//!
+//! (R8 blows up as `1/across` when an end nears the surface, where the tangent point runs round
+//! the circle: that is the geometry, not round-off.)
+//!
+//! The pass is generic over the scalar ([`WrapNum`]). In `f64` it is the inverse dynamics'
+//! speed and wrench. In the DAE the scalar is a dual number, and the same pass, evaluated in it,
+//! differentiates the gradient again (forward over reverse), so the Jacobian stays exact. The
+//! forward-mode path, the construction evaluated in [`Grad3`] (or, for dual numbers, in the
+//! vector hyper-dual numbers of [`crate::scalar::Scalar::Lift`]), is kept as the reference the
+//! tests check the pass against: `reverse_pass_gradient_matches_grad3_and_finite_differences`
+//! and `dual_gradient_is_the_second_derivative`.
 
 use crate::scalar::Number;
 use nalgebra::{Matrix3, Vector3};
@@ -560,7 +601,9 @@ impl WrapCylinder {
         Some(((c.first, c.second, c.length, c.kind), gradient))
     }
 
-    /// The forward construction (OpenSim's `wrapLine`), with its intermediates.
+    /// The forward construction (OpenSim's `wrapLine`), with its intermediates (inlined: the
+    /// callers then build it in place instead of copying it).
+    #[inline(always)]
     fn construct<U: WrapNum>(&self, pl: &Vector3<U>, ql: &Vector3<U>) -> Option<Construction<U>> {
         let r = self.radius;
         let r2 = r * r;
