@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{hexapod, mechanism, params, unlimited, Rng};
+use common::{advance, hexapod, mechanism, params, unlimited, Rng};
 use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 use reductio::mechanics::inverse::{Mechanism, Muscle};
 use reductio::mechanics::muscle_path::MusclePath;
@@ -13,30 +13,10 @@ use reductio::mechanics::skew;
 use reductio::muscle::zajac::ZajacPassive;
 use reductio::path::{Action, Motion, PlannedPath, Profile};
 
-/// Advance a pose by a constant twist for `h` seconds (exact for constant ω).
-fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
-    Pose {
-        position: pose.position + twist.linear * h,
-        rotation: UnitQuaternion::from_scaled_axis(twist.angular * h) * pose.rotation,
-    }
-}
-
 #[test]
 fn leg_jacobian_matches_finite_differences_of_leg_lengths() {
     let g = hexapod();
-    let mut rng = Rng(7);
-    for _ in 0..50 {
-        let pose = rng.pose();
-        let twist = rng.twist();
-        let k = g.kinematics(&pose);
-        let h = 1e-6;
-        let fd = (g.leg_lengths(&advance(&pose, &twist, h))
-            - g.leg_lengths(&advance(&pose, &twist, -h)))
-            / (2.0 * h);
-        let exact = k.jacobian * twist.as_vector();
-        let err = (fd - exact).amax();
-        assert!(err < 1e-8 * (1.0 + exact.amax()), "dL/dt mismatch {err:e}");
-    }
+    common::assert_leg_jacobian_matches_finite_differences(&g, 7);
 }
 
 #[test]
@@ -109,43 +89,7 @@ fn static_equilibrium_holds_about_an_independent_point() {
     let m = mechanism(Vector3::new(0.0, 0.0, -9.81));
     let mut rng = Rng(5);
     for _ in 0..20 {
-        let pose = rng.pose();
-        let id = m
-            .inverse_dynamics(0.0, &pose, &Twist::zero(), &Twist::zero(), &[])
-            .expect("regular pose");
-        let mut force = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        let mut scale = 0.0f64;
-        for i in 0..6 {
-            let g = &hexapod();
-            let at = pose.transform_point(&g.platform[i]);
-            let f = id.leg_forces[i] * (at - g.base[i]).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        for (k, muscle) in m.muscles.iter().enumerate() {
-            let at = pose.transform_point(&muscle.path.points()[1].location);
-            let f = -id.muscles.outputs[k].tension
-                * (at - muscle.path.points()[0].location).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        let weight = m.body.mass * m.gravity;
-        force += weight;
-        moment += pose.transform_point(&m.body.com).cross(&weight);
-        assert!(scale > 10.0, "the case must load the legs");
-        assert!(
-            force.norm() < 1e-9 * scale,
-            "force residual {:e}",
-            force.norm()
-        );
-        assert!(
-            moment.norm() < 1e-9 * scale * 0.3,
-            "moment residual {:e}",
-            moment.norm()
-        );
+        common::assert_static_equilibrium_about_b_origin(&m, &hexapod(), &rng.pose(), 0.3);
     }
 }
 

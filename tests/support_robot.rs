@@ -7,7 +7,7 @@ use common::{mechanism, Rng};
 use nalgebra::{UnitQuaternion, Vector3};
 use reductio::config::robot::load_robot;
 use reductio::feasibility::{evaluate, MuscleStretch, Targets};
-use reductio::mechanics::pose::{Pose, Twist};
+use reductio::mechanics::pose::Pose;
 use reductio::path::{Action, Motion, PlannedPath, Profile, Sequence};
 use std::path::Path;
 
@@ -23,13 +23,6 @@ fn placed(r: &reductio::config::robot::Robot) -> &reductio::mechanics::stewart::
 /// The joints in the robot frame S (before the fixing support).
 fn frame(r: &reductio::config::robot::Robot) -> &reductio::mechanics::stewart::StewartGeometry {
     r.robot_frame_geometry.as_ref().expect("a Stewart platform")
-}
-
-fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
-    Pose {
-        position: pose.position + twist.linear * h,
-        rotation: UnitQuaternion::from_scaled_axis(twist.angular * h) * pose.rotation,
-    }
 }
 
 #[test]
@@ -78,19 +71,7 @@ fn a_rotated_support_keeps_leg_lengths_at_the_reduced_pose_and_rotates_the_joint
 #[test]
 fn support_robot_jacobian_matches_finite_differences() {
     let g = placed(&support_robot()).clone();
-    let mut rng = Rng(17);
-    for _ in 0..50 {
-        let pose = rng.pose();
-        let twist = rng.twist();
-        let k = g.kinematics(&pose);
-        let h = 1e-6;
-        let fd = (g.leg_lengths(&advance(&pose, &twist, h))
-            - g.leg_lengths(&advance(&pose, &twist, -h)))
-            / (2.0 * h);
-        let exact = k.jacobian * twist.as_vector();
-        let err = (fd - exact).amax();
-        assert!(err < 1e-8 * (1.0 + exact.amax()), "dL/dt mismatch {err:e}");
-    }
+    common::assert_leg_jacobian_matches_finite_differences(&g, 17);
 }
 
 #[test]
@@ -103,45 +84,7 @@ fn support_robot_static_equilibrium_about_b_origin() {
     m.body = r.body.clone();
     let mut rng = Rng(23);
     for _ in 0..20 {
-        let pose = rng.pose();
-        let id = m
-            .inverse_dynamics(0.0, &pose, &Twist::zero(), &Twist::zero(), &[])
-            .expect("regular pose");
-        let mut force = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        let mut scale = 0.0f64;
-        for i in 0..6 {
-            let at = pose.transform_point(&placed(&r).platform[i]);
-            let f = id.leg_forces[i] * (at - placed(&r).base[i]).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        for (k, muscle) in m.muscles.iter().enumerate() {
-            // The test mechanism's muscles are straight: proximal point in B, distal in A.
-            let [proximal, distal] = muscle.path.points() else {
-                panic!("a straight path has two points");
-            };
-            let at = pose.transform_point(&distal.location);
-            let f = -id.muscles.outputs[k].tension * (at - proximal.location).normalize();
-            force += f;
-            moment += at.cross(&f);
-            scale = scale.max(f.norm());
-        }
-        let weight = m.body.mass * m.gravity;
-        force += weight;
-        moment += pose.transform_point(&m.body.com).cross(&weight);
-        assert!(scale > 10.0, "the case must load the legs");
-        assert!(
-            force.norm() < 1e-9 * scale,
-            "force residual {:e}",
-            force.norm()
-        );
-        assert!(
-            moment.norm() < 1e-9 * scale * 0.5,
-            "moment residual {:e}",
-            moment.norm()
-        );
+        common::assert_static_equilibrium_about_b_origin(&m, placed(&r), &rng.pose(), 0.5);
     }
 }
 
