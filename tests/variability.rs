@@ -49,6 +49,24 @@ fn reductio() -> Command {
     Command::new(env!("CARGO_BIN_EXE_reductio"))
 }
 
+/// `reductio COMMAND... DIR/out<i>` on the study `bad<i>.yaml` exits 2 with `message` at line
+/// `line` of that file, and writes nothing.
+fn assert_refused_at(dir: &Path, i: usize, command: &[&str], message: &str, line: usize) {
+    let out = reductio()
+        .args(command)
+        .arg(dir.join(format!("out{i}")))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{i}: {err}");
+    assert!(err.contains(message), "{i}: {err}");
+    assert!(
+        err.contains(&format!("bad{i}.yaml:{line}:")),
+        "{i}: no file:line in {err}"
+    );
+    assert!(!dir.join(format!("out{i}")).exists());
+}
+
 #[test]
 fn zero_variance_reproduces_the_nominal_run_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
@@ -208,25 +226,14 @@ fn bad_study_files_exit_2_with_file_and_line() {
     ];
     for (i, (body, message)) in cases.iter().enumerate() {
         let file = study(dir.path(), &format!("bad{i}.yaml"), body);
-        let out = reductio()
-            .args([
-                "montecarlo",
-                file.to_str().unwrap(),
-                "--samples",
-                "3",
-                "--out",
-            ])
-            .arg(dir.path().join(format!("out{i}")))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{err}");
-        assert!(err.contains(message), "{err}");
-        assert!(
-            err.contains(&format!("bad{i}.yaml:4:")),
-            "no file:line in {err}"
-        );
-        assert!(!dir.path().join(format!("out{i}")).exists());
+        let command = [
+            "montecarlo",
+            file.to_str().unwrap(),
+            "--samples",
+            "3",
+            "--out",
+        ];
+        assert_refused_at(dir.path(), i, &command, message, 4);
     }
 }
 
@@ -838,19 +845,7 @@ fn bad_law_and_joint_parameters_exit_2_with_file_and_line() {
                 "--out",
             ]
         };
-        let out = reductio()
-            .args(command)
-            .arg(dir.path().join(format!("out{i}")))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{i}: {err}");
-        assert!(err.contains(message), "{i}: {err}");
-        assert!(
-            err.contains(&format!("bad{i}.yaml:{line}:")),
-            "{i}: no file:line in {err}"
-        );
-        assert!(!dir.path().join(format!("out{i}")).exists());
+        assert_refused_at(dir.path(), i, &command, message, *line);
     }
     // The damped-tendon study of `fibre_damping` itself is valid (for `reductio sensitivity`).
     let s = reductio::variability::study::load_sensitivity_study(&dir.path().join("bad10.yaml"))
