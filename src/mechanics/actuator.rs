@@ -371,18 +371,7 @@ impl Actuators for Actuation {
 mod tests {
     use super::*;
 
-    /// xorshift64*: reproducible draws in [-1, 1).
-    struct Rng(u64);
-
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            let u = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
-            2.0 * u - 1.0
-        }
-    }
+    use crate::mechanics::test_rng::Rng;
 
     /// nalgebra's LU solve of `Jᵀ F = W`, the reference.
     fn by_nalgebra(j: &Matrix6<f64>, w: &Vector6<f64>) -> Option<Vector6<f64>> {
@@ -406,8 +395,8 @@ mod tests {
         let mut rng = Rng(9);
         let mut pivoted = 0;
         for _ in 0..2000 {
-            let j = Matrix6::from_fn(|_, _| rng.next());
-            let w = Vector6::from_fn(|_, _| 1e3 * rng.next());
+            let j = Matrix6::from_fn(|_, _| rng.signed());
+            let w = Vector6::from_fn(|_, _| 1e3 * rng.signed());
             let lu = j.transpose().lu();
             let mut order = Vector6::from_fn(|i, _| i as f64);
             lu.p().permute_rows(&mut order);
@@ -423,14 +412,14 @@ mod tests {
         for _ in 0..500 {
             let pose = Pose::from_fixed_xyz(
                 nalgebra::Vector3::new(
-                    0.3 + 0.05 * rng.next(),
-                    0.05 * rng.next(),
-                    0.05 * rng.next(),
+                    0.3 + 0.05 * rng.signed(),
+                    0.05 * rng.signed(),
+                    0.05 * rng.signed(),
                 ),
-                [0.3 * rng.next(), 0.3 * rng.next(), 0.3 * rng.next()],
+                [0.3 * rng.signed(), 0.3 * rng.signed(), 0.3 * rng.signed()],
             );
             let j = platform.kinematics(&pose).jacobian;
-            let w = Vector6::from_fn(|_, _| 1e3 * rng.next());
+            let w = Vector6::from_fn(|_, _| 1e3 * rng.signed());
             assert!(same_bits(solve_transposed(&j, &w), by_nalgebra(&j, &w)));
         }
         let w = Vector6::from_fn(|i, _| i as f64 + 1.0);

@@ -24,6 +24,8 @@ pub mod pose;
 pub mod rigid_body;
 pub mod serial;
 pub mod stewart;
+#[cfg(test)]
+mod test_rng;
 pub mod wrap;
 
 /// The skew-symmetric cross-product matrix `[v]x`, so that `[v]x w = v x w`.

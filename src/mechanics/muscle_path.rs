@@ -477,20 +477,7 @@ mod tests {
     use nalgebra::{Quaternion, UnitQuaternion};
     use num_dual::Dual64;
 
-    /// xorshift64*: reproducible draws.
-    struct Rng(u64);
-
-    impl Rng {
-        fn uniform(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn vector(&mut self, half: f64) -> Vector3<f64> {
-            Vector3::from_fn(|_, _| half * (2.0 * self.uniform() - 1.0))
-        }
-    }
+    use crate::mechanics::test_rng::Rng;
 
     fn rajagopal() -> Vec<MusclePath> {
         let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -994,19 +994,9 @@ mod tests {
         assert!(Quadrant::parse("north").is_err());
     }
 
-    /// xorshift64*: reproducible draws.
-    struct Rng(u64);
+    use crate::mechanics::test_rng::Rng;
 
     impl Rng {
-        fn uniform(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.uniform()
-        }
         /// A point at distance `rho` from the axis, height `z`, at a random angle.
         fn end(&mut self, rho: f64, z: f64) -> Vector3<f64> {
             let phi = self.range(-std::f64::consts::PI, std::f64::consts::PI);

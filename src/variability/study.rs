@@ -698,25 +698,27 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
                 }
             },
         };
+        // A law parameter's declared bounds and nominal value, per listed muscle.
+        let mut law_nominals = Vec::new();
         if let Target::Law(key) = target {
-            if let Some(&k) = muscles
-                .iter()
-                .find(|&&k| law_parameter(&model.muscles[k], key).is_none())
-            {
-                return Err(c.error_at(
-                    &f("parameter"),
-                    &p.parameter,
-                    format!(
-                        "muscle '{}' has no law parameter '{key}': {}{}",
-                        model.muscles[k].name,
-                        law_keys(model, &[k]),
-                        if p.muscles.is_none() {
-                            "; list under `muscles` only muscles whose law has it"
-                        } else {
-                            ""
-                        }
-                    ),
-                ));
+            for &k in &muscles {
+                let Some(found) = law_parameter(&model.muscles[k], key) else {
+                    return Err(c.error_at(
+                        &f("parameter"),
+                        &p.parameter,
+                        format!(
+                            "muscle '{}' has no law parameter '{key}': {}{}",
+                            model.muscles[k].name,
+                            law_keys(model, &[k]),
+                            if p.muscles.is_none() {
+                                "; list under `muscles` only muscles whose law has it"
+                            } else {
+                                ""
+                            }
+                        ),
+                    ));
+                };
+                law_nominals.push((k, found));
             }
         }
         // A wrapped muscle's path is its whole point list and surface; its load points only
@@ -808,9 +810,8 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
         }
         let distribution = resolve_distribution(&c, &f(key), spec)?;
         if let Target::Law(law_key) = target {
-            for &k in &muscles {
+            for &(k, (info, nominal)) in &law_nominals {
                 let m = &model.muscles[k];
-                let (info, nominal) = law_parameter(m, law_key).expect("checked above");
                 let ends = distribution.range().map(|(x, attained)| {
                     let v = match mode {
                         Mode::Factor if nominal == 0.0 => 0.0,
