@@ -145,25 +145,13 @@ fn the_lean_path_equals_the_general_path_bit_for_bit() {
     let paper = std::fs::read_to_string(experiment())
         .unwrap()
         .replace("../models/", &format!("{models}/"));
-    let model =
-        std::fs::read_to_string(root().join("models/femur-lower-middle-rajagopal-identified.yaml"))
-            .unwrap()
-            .replace(
-                "law: zajac-passive",
-                "law: {kelvin-voigt: {damping_n_s_per_m: 100}}",
-            );
-    std::fs::write(dir.path().join("kv-model.yaml"), model).unwrap();
-    let kv = paper.replace(
-        &format!("model: {models}/femur-lower-middle-rajagopal-identified.yaml"),
-        &format!("model: {}", dir.path().join("kv-model.yaml").display()),
-    );
-    assert_ne!(kv, paper);
+    let paper_file = dir.path().join("paper.yaml");
+    std::fs::write(&paper_file, paper).unwrap();
+    let kv = kelvin_voigt_experiment(dir.path(), 100.0);
     let population =
         std::fs::read_to_string(root().join("experiments/studies/paper-table1-population.yaml"))
             .unwrap();
-    for (name, text) in [("paper", paper), ("kv", kv)] {
-        let exp = dir.path().join(format!("{name}.yaml"));
-        std::fs::write(&exp, text).unwrap();
+    for (name, exp) in [("paper", paper_file), ("kv", kv)] {
         let file = dir.path().join(format!("{name}-population.yaml"));
         std::fs::write(
             &file,
