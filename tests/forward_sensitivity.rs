@@ -2,8 +2,8 @@
 //! sensitivity equations through the DAE solve) against central differences of whole forward
 //! runs, on short forward experiments: prescribed legs with Zajac's rigid-tendon law and with
 //! the algebraic fibre state of `elastic-tendon`, and a leg servo (the pose itself then depends
-//! on the parameters), for muscle constants, the body mass, load points and the fixation;
-//! refusals with exit 2.
+//! on the parameters), for muscle constants, the body mass, load points, the fixation and the
+//! robot's joints; refusals with exit 2.
 //!
 //! Agreement: both sides carry the solver's error. The derivative is the exact derivative of the
 //! DAE solution up to an error of the order of the solver's `rtol` relative to the
@@ -105,6 +105,15 @@ const POINT_PARAMETERS: [&str; 4] = [
     "{name: fixation-z, parameter: fixation_z, offset: {uniform: {min: -5, max: 5}}}",
     "{name: distal-x-tfl, parameter: distal_x, muscles: [tfl_r], offset: {uniform: {min: -1, max: 1}}}",
     "{name: proximal-x-bfsh, parameter: proximal_x, muscles: [bifemsh_r], offset: {uniform: {min: -1, max: 1}}}",
+];
+
+/// Robot joints (offsets in mm, radii as factors): base joint 4 along y (one leg), every
+/// platform joint along x (one shared draw), and the two radii.
+const JOINT_PARAMETERS: [&str; 4] = [
+    "{name: by, parameter: base_joint_y, joints: [4], offset: {uniform: {min: -1, max: 1}}}",
+    "{name: px, parameter: platform_joint_x, offset: {uniform: {min: -1, max: 1}}}",
+    "{name: br, parameter: base_radius, factor: {uniform: {min: 0.9, max: 1.1}}}",
+    "{name: pr, parameter: platform_radius, factor: {uniform: {min: 0.9, max: 1.1}}}",
 ];
 
 /// The table of the study with `parameters` in `dir` on `model` with `drive`, checked against
@@ -258,6 +267,72 @@ fn forward_derivatives_of_load_points_and_fixation_match_central_differences() {
     );
 }
 
+/// Robot joints (Eq. 9 with the joints in dual numbers, in Kane's `Jᵀ F_a` and in the drive's
+/// actual and reference leg lengths) with prescribed legs and with a servo. Every joint moves
+/// every rod peak. With prescribed legs the pose is the planned one, whatever the joints (the
+/// drive's partials cancel on the plan), so the muscle peaks do not depend on them (up to the
+/// constraint's drift); with a servo the leg stiffness seen by the body changes with the joints,
+/// so the pose moves and the muscle peaks with it.
+#[test]
+fn forward_derivatives_of_robot_joints_match_central_differences() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (drive, planned_pose) in [
+        ("{prescribed-legs: {baumgarte_rate_rad_s: 50}}", true),
+        ("{servo: {kp_n_per_mm: 200, kd_n_s_per_mm: 20}}", false),
+    ] {
+        let table = checked_table(
+            dir.path(),
+            "femur-lower-middle-8.yaml",
+            drive,
+            &JOINT_PARAMETERS,
+        );
+        for (q, peak) in table.peaks.iter().enumerate() {
+            for p in 0..JOINT_PARAMETERS.len() {
+                let d = table.cells[q][p].derivative.expect("derivative");
+                let name = (&table.peak_names[q], &table.parameters[p].0);
+                // Per mm of a joint or per unit factor of a radius: the smallest rod effect,
+                // leg 4's base joint, is about 2e-4 of the peak per mm; the servo's smallest
+                // muscle effect about 8e-6; with prescribed legs the muscle derivatives are
+                // below 1e-11 of the peak (the constraint's drift).
+                match (peak.force, planned_pose) {
+                    (Force::Rod, _) => assert!(d.abs() > 1e-5 * peak.value, "{name:?}: {d}"),
+                    (Force::Muscle, true) => {
+                        assert!(d.abs() <= 1e-9 * peak.value, "{name:?}: {d}")
+                    }
+                    (Force::Muscle, false) => {
+                        assert!(d.abs() > 1e-6 * peak.value, "{name:?}: {d}")
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `reductio sensitivity` on a forward study of robot joints exits 0 and writes a derivative for
+/// every peak.
+#[test]
+fn forward_sensitivity_command_differentiates_robot_joints() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let exp = experiment(
+        dir.path(),
+        "femur-lower-middle-8.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+    );
+    let out = dir.path().join("out");
+    let file = study(dir.path(), &exp, &JOINT_PARAMETERS[..1]);
+    let run = reductio("sensitivity", &file, &out);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown");
+    assert!(md.contains("| by |"), "{md}");
+    assert!(!md.contains("refused"), "{md}");
+    let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 1 + 8, "{csv}");
+}
+
 /// `reductio sensitivity` on a forward study writes its table; an IDA experiment is refused with
 /// exit 2, and nothing is written.
 #[test]
@@ -307,8 +382,8 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
 }
 
 /// `reductio report` on a forward experiment: its sensitivity table comes from the forward
-/// sensitivity equations, each group's derivative agrees with its central difference, and the
-/// robot-radii group (joints, which the drive is not differentiated by) is refused in its row.
+/// sensitivity equations, and each group's derivative, the robot radii's too, agrees with its
+/// central difference.
 #[test]
 fn report_of_a_forward_experiment_has_forward_sensitivities() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -345,13 +420,6 @@ fn report_of_a_forward_experiment_has_forward_sensitivities() {
         if !r[1].is_empty() {
             group = r[1];
         }
-        if group == "robot radii" {
-            assert!(
-                r[4].contains("refused") && r[4].contains("robot joints"),
-                "{r:?}"
-            );
-            continue;
-        }
         let exact: f64 = r[5].parse().expect("elasticity");
         let central: f64 = r[6].parse().expect("central difference");
         assert!(
@@ -361,32 +429,26 @@ fn report_of_a_forward_experiment_has_forward_sensitivities() {
         );
         checked += 1;
     }
-    // F0, L0, L_ts, pennation and load points, each at 2 checkpoints x (rod, muscle).
-    assert_eq!(checked, 5 * 4, "{section}");
+    // F0, L0, L_ts, pennation, load points and robot radii, each at 2 checkpoints x (rod,
+    // muscle).
+    assert_eq!(checked, 6 * 4, "{section}");
 }
 
 /// On a forward experiment `reductio sensitivity` refuses, with exit 2 naming the parameter and
-/// writing nothing, a robot joint (the drive's inverse kinematics are not differentiated by it)
-/// and a law parameter (`fibre_damping` of the damped tendon: the laws give partials by their
-/// constants only).
+/// writing nothing, a law parameter (`fibre_damping` of the damped tendon: the laws give
+/// partials by their constants only).
 #[test]
-fn forward_sensitivity_refuses_robot_joints_and_law_parameters() {
+fn forward_sensitivity_refuses_law_parameters() {
     let dir = tempfile::tempdir().expect("temp dir");
     let exp = experiment(
         dir.path(),
         "femur-lower-middle-8-elastic-tendon-damped.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
     );
-    for (i, (parameter, message)) in [
-        (
-            "{name: base-y, parameter: base_joint_y, joints: [3], offset: {uniform: {min: -1, max: 1}}}",
-            "parameter 'base-y': it moves robot joints",
-        ),
-        (
-            "{name: beta, parameter: law.fibre_damping, factor: {uniform: {min: 0.5, max: 2}}}",
-            "parameter 'beta': it varies the law parameter 'law.fibre_damping'",
-        ),
-    ]
+    for (i, (parameter, message)) in [(
+        "{name: beta, parameter: law.fibre_damping, factor: {uniform: {min: 0.5, max: 2}}}",
+        "parameter 'beta': it varies the law parameter 'law.fibre_damping'",
+    )]
     .iter()
     .enumerate()
     {

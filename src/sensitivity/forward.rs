@@ -11,7 +11,7 @@
 //! ```
 //!
 //! `f_y` is the exact Jacobian the solver already uses (dual numbers through the residual).
-//! `f_p` is exact too, for the constants `f` depends on directly:
+//! `f_p` is exact too, for the constants `f` depends on directly (the robot's joints below):
 //!
 //! ```text
 //!   rows of Kane's equation (Eq. 3):  δ(M w + C u - G) - Σ_k (w_k δf_k + f_k δw_k)   w_k unit wrench (Eq. 13)
@@ -31,6 +31,36 @@
 //! leg forces, algebraic fibre states) consistent with `0 = f_y s_k + f_{p_k}` on the algebraic
 //! rows, at the start and at every restart ([`crate::dae::solve_sensitivities`]).
 //!
+//! **Robot joints.** A direction `δb_i` (base joints, in B) and `δa_i` (platform joints, in A),
+//! m per unit of the parameter (a study's `base_joint_*`, `platform_joint_*`, `base_radius`,
+//! `platform_radius`), enters only the legs (Eq. 9). At the fixed state `y` (pose `c, R`, twist
+//! `u`, acceleration `w = u'`, leg forces `F_a`):
+//!
+//! ```text
+//!   l_i = c + R a_i - b_i,  L_i = |l_i|,  n_i = l_i / L_i,  r_i = R a_i
+//!   δl_i = R δa_i - δb_i,  δL_i = n_i · δl_i,  δn_i = (δl_i - n_i δL_i) / L_i,  δr_i = R δa_i
+//!   δJ_i = [δn_iᵀ, (δr_i × n_i + r_i × δn_i)ᵀ]
+//!   rows of Kane's equation:  -δJᵀ F_a                           (N, N m per unit)
+//!   L̇_i = J_i u,  L̈_i = n_i · l̈_i + (|l̇_i|² - (n_i · l̇_i)²) / L_i,
+//!     l̇_i = v + ω × r_i,  l̈_i = v' + ω' × r_i + ω × (ω × r_i)      (their δ through δn_i, δr_i, δL_i)
+//!   prescribed legs:  δL̈ - δL̈_ref + 2Ω (δL̇ - δL̇_ref) + Ω² (δL - δL_ref)        (m/s² per unit)
+//!   servo:            -sat'(command) (K_p (δL_ref - δL) + K_d (δL̇_ref - δL̇))      (N per unit)
+//!   given leg forces: 0
+//!   kinematic rows, muscle rows: 0 (the muscles' paths do not touch the robot)
+//! ```
+//!
+//! where `L, L̇, L̈` are the legs at the state's pose and `L_ref, L̇_ref, L̈_ref` the same formulas
+//! at the planned path's pose, twist and acceleration (the drive's reference): both move with
+//! the joints. On the planned path itself (`y`'s pose, twist and acceleration the plan's) the prescribed drive's
+//! partials cancel, so there the pose does not move and only the leg forces do (`-δJᵀ F_a` against
+//! `J`), as in an inverse run. None of this is written out by hand: the partials are the `ε`
+//! parts of the residual itself ([`ForwardSystem::add_joint_partials`]), evaluated with the
+//! joints in dual numbers `b_i + ε δb_i`, `a_i + ε δa_i` in the legs and in the reference. At
+//! t = 0 nothing differential depends on the joints (the pose and twist are the path's, the
+//! muscle states' equilibrium depends on the muscle paths only), so `s_k(0)` is zero there; its
+//! algebraic entries (the leg forces, and the accelerations of a servo whose `F_a(0)` is not the
+//! planned one) are made consistent by diffsol as above.
+//!
 //! At each output sample the states' algebraic unknowns are re-solved in the sample's action
 //! (the left limit at an action's end, [`ForwardSystem::algebraic_in_action`]) and so are the
 //! sensitivities' ([`ForwardSystem::algebraic_sensitivity_in_action`]). The derivative of a leg
@@ -47,8 +77,7 @@
 //!
 //! Refused (an [`Error::Usage`], exit 2, naming the parameter): a direction that moves the load
 //! points of a wrapped muscle (its path is the point list and the surface, which the study does
-//! not move) or robot joints (the drive's inverse kinematics is not differentiated), a law without exact
-//! constant partials, a law whose differential states do not start in equilibrium, IDA (its
+//! not move), a law without exact constant partials, a law whose differential states do not start in equilibrium, IDA (its
 //! sensitivity module is not wired up; use a diffsol method); and, before any run, a study's law
 //! parameter (`law.KEY`, [`super::study_parameters`]).
 
@@ -63,7 +92,9 @@ use crate::dae::{self, DaeProblem, DaeSensitivities, Method, Segment, SolverOpti
 use crate::error::{Error, NumericalError};
 use crate::forward::ForwardProblem;
 use crate::muscle::{MuscleInput, StateKind};
-use crate::system::{decode, muscle_states, ForwardSystem, ACCELERATION, LEG_FORCE, MUSCLE_STATE};
+use crate::system::{
+    decode, muscle_states, ForwardSystem, PieceChoice, ACCELERATION, LEG_FORCE, MUSCLE_STATE,
+};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use num_dual::Dual64;
 use std::fmt::Write as _;
@@ -131,10 +162,13 @@ impl DaeSensitivities for Sensitive<'_, '_> {
     fn initial_sensitivities(&self) -> Vec<Vec<f64>> {
         self.initial.clone()
     }
-    fn parameter_jacobian_on(&self, _segment: Segment, t: f64, y: &[f64], fp: &mut DMatrix<f64>) {
+    fn parameter_jacobian_on(&self, segment: Segment, t: f64, y: &[f64], fp: &mut DMatrix<f64>) {
         let mut col = vec![0.0; y.len()];
+        let piece = self.system.piece_on(segment);
         for (k, d) in self.directions.iter().enumerate() {
             parameter_column(self.system, self.muscles, t, y, d, &mut col);
+            self.system
+                .add_joint_partials(t, piece, y, &d.base, &d.platform, &mut col);
             fp.column_mut(k).copy_from_slice(&col);
         }
     }
@@ -259,19 +293,6 @@ fn initial_sensitivity(
     label: &str,
 ) -> Result<Vec<f64>, Error> {
     let mech = system.mechanism;
-    if dir
-        .base
-        .iter()
-        .chain(&dir.platform)
-        .any(|v| *v != Vector3::zeros())
-    {
-        return Err(refused(
-            label,
-            "it moves robot joints, which the forward problem's drive (inverse kinematics of \
-             the planned path) is not differentiated by"
-                .into(),
-        ));
-    }
     let start = system.path.state(0, 0.0);
     let inputs = mech
         .muscle_inputs(0.0, &start.pose, &start.twist)
@@ -455,6 +476,8 @@ fn sample_derivative(
 ) -> Result<SampleDerivative, Error> {
     let mut fp = vec![0.0; y.len()];
     parameter_column(system, &exp.model.muscles, time, y, dir, &mut fp);
+    let piece = PieceChoice::InAction(action);
+    system.add_joint_partials(time, piece, y, &dir.base, &dir.platform, &mut fp);
     let mut s = s.to_vec();
     if !system.algebraic_sensitivity_in_action(action, time, y, &fp, &mut s) {
         return Err(Error::Numerical(NumericalError::Other {

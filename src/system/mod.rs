@@ -32,11 +32,11 @@
 use crate::dae::{DaeProblem, Segment};
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Pose, Twist};
-use crate::mechanics::stewart::StewartGeometry;
+use crate::mechanics::stewart::{LegKinematics, StewartGeometry};
 use crate::muscle::{MuscleInput, PerState, StateKind, INLINE_STATES};
 use crate::path::PlannedPath;
 use crate::scalar::Scalar;
-use nalgebra::{DMatrix, Quaternion, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 use num_dual::Dual64;
 
 pub use crate::input::LegForceTable;
@@ -124,7 +124,7 @@ pub struct ForwardSystem<'a> {
 
 /// Which smooth piece of the planned path the drive's reference is taken on.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum PieceChoice {
+pub enum PieceChoice {
     /// The piece that contains t ([`PlannedPath::state_at`]: the later one at a breakpoint).
     At,
     /// The piece of this action that contains t ([`PlannedPath::state`]: at the action's
@@ -134,12 +134,87 @@ enum PieceChoice {
     Piece(usize),
 }
 
-/// The reference motion of the legs at one time.
+/// The reference motion of the legs at one time: the inverse kinematics of the planned path's
+/// pose, twist and acceleration (m, m/s, m/s²).
 #[derive(Debug, Clone, Copy)]
-struct LegReference {
-    length: Vector6<f64>,
-    rate: Vector6<f64>,
-    accel: Vector6<f64>,
+struct LegReference<T: Scalar> {
+    length: Vector6<T>,
+    rate: Vector6<T>,
+    accel: Vector6<T>,
+}
+
+/// The legs' joints (Eq. 9) in the residual's scalar: the geometry's constants, or dual numbers
+/// `b_i + ε δb_i`, `a_i + ε δa_i` along a joint direction (the forward sensitivities' `f_p`,
+/// [`ForwardSystem::add_joint_partials`]).
+#[derive(Debug, Clone, Copy)]
+struct Joints<T: Scalar> {
+    /// `b_i`, in B (m).
+    base: [Vector3<T>; 6],
+    /// `a_i`, in A (m).
+    platform: [Vector3<T>; 6],
+}
+
+impl<T: Scalar> Joints<T> {
+    /// Lengths, unit vectors and the Jacobian of Eq. 9 at `pose`, with these joints: the
+    /// formula of [`StewartGeometry::kinematics`] (operation for operation, so with the
+    /// geometry's constants the values are its values bit for bit), its joints in `T`.
+    fn kinematics(&self, pose: &Pose<T>) -> LegKinematics<T> {
+        let mut lengths = Vector6::zeros();
+        let mut directions = [Vector3::zeros(); 6];
+        let mut arms = [Vector3::zeros(); 6];
+        let mut jacobian = Matrix6::zeros();
+        for i in 0..6 {
+            let arm = pose.rotation * self.platform[i];
+            let leg = pose.position + arm - self.base[i];
+            let length = leg.norm();
+            let n = leg / length;
+            let moment = arm.cross(&n);
+            lengths[i] = length;
+            directions[i] = n;
+            arms[i] = arm;
+            for k in 0..3 {
+                jacobian[(i, k)] = n[k];
+                jacobian[(i, k + 3)] = moment[k];
+            }
+        }
+        LegKinematics {
+            lengths,
+            directions,
+            arms,
+            jacobian,
+        }
+    }
+}
+
+/// What the residual takes from the robot at one time, in its scalar: the joints and the
+/// drive's reference (on the piece of the path the caller chose).
+#[derive(Debug, Clone, Copy)]
+struct Frame<T: Scalar> {
+    joints: Joints<T>,
+    reference: LegReference<T>,
+}
+
+impl Frame<f64> {
+    /// The frame as constants of `T` (no derivative parts).
+    fn lift<T: Scalar>(&self) -> Frame<T> {
+        let r = &self.reference;
+        Frame {
+            joints: Joints {
+                base: self.joints.base.each_ref().map(constant3),
+                platform: self.joints.platform.each_ref().map(constant3),
+            },
+            reference: LegReference {
+                length: r.length.map(T::cst),
+                rate: r.rate.map(T::cst),
+                accel: r.accel.map(T::cst),
+            },
+        }
+    }
+}
+
+/// `v` as a constant of `T`.
+fn constant3<T: Scalar>(v: &Vector3<f64>) -> Vector3<T> {
+    v.map(T::cst)
 }
 
 /// The state decoded from y.
@@ -213,19 +288,63 @@ pub fn encode_with_states(
 }
 
 impl ForwardSystem<'_> {
-    /// The planned leg motion at `t` on the piece `choice`.
-    fn reference(&self, t: f64, choice: PieceChoice) -> LegReference {
+    /// The geometry's joints.
+    fn joints(&self) -> Joints<f64> {
+        Joints {
+            base: self.legs.base,
+            platform: self.legs.platform,
+        }
+    }
+
+    /// The piece of the path that holds `segment`'s midpoint (see [`DaeProblem::rhs_on`]).
+    pub fn piece_on(&self, segment: Segment) -> PieceChoice {
+        PieceChoice::Piece(self.path.piece_at(segment.midpoint()))
+    }
+
+    /// The planned leg motion at `t` on the piece `choice` with `joints`: the planned pose,
+    /// twist and acceleration are constants, the joints may carry derivative parts.
+    fn reference<T: Scalar>(
+        &self,
+        t: f64,
+        choice: PieceChoice,
+        joints: &Joints<T>,
+    ) -> LegReference<T> {
         let s = match choice {
             PieceChoice::At => self.path.state_at(t),
             PieceChoice::InAction(k) => self.path.state(k, t),
             PieceChoice::Piece(p) => self.path.state_in_piece(p, t),
         };
-        let legs = self.legs.kinematics(&s.pose);
+        let pose = Pose {
+            position: constant3(&s.pose.position),
+            rotation: UnitQuaternion::new_unchecked(Quaternion::from(
+                s.pose.rotation.coords.map(T::cst),
+            )),
+        };
+        let twist = Twist {
+            linear: constant3(&s.twist.linear),
+            angular: constant3(&s.twist.angular),
+        };
+        let accel = Twist {
+            linear: constant3(&s.accel.linear),
+            angular: constant3(&s.accel.angular),
+        };
+        let legs = joints.kinematics(&pose);
         LegReference {
             length: legs.lengths,
-            rate: legs.jacobian * s.twist.as_vector(),
-            accel: legs.length_accelerations(&s.twist, &s.accel),
+            rate: legs.jacobian * twist.as_vector(),
+            accel: legs.length_accelerations(&twist, &accel),
         }
+    }
+
+    /// The frame of the geometry's joints at `t` on `choice`, as constants of `T` (the
+    /// reference evaluated once in `f64`).
+    fn frame<T: Scalar>(&self, t: f64, choice: PieceChoice) -> Frame<T> {
+        let joints = self.joints();
+        Frame {
+            reference: self.reference(t, choice, &joints),
+            joints,
+        }
+        .lift()
     }
 
     /// The servo's unsaturated force command (N) at a state.
@@ -234,7 +353,7 @@ impl ForwardSystem<'_> {
             Drive::Servo { kp, kd, .. } => {
                 let s = decode(y);
                 let legs = self.legs.kinematics(&s.pose);
-                let r = self.reference(t, PieceChoice::At);
+                let r = self.reference(t, PieceChoice::At, &self.joints());
                 let rate = legs.jacobian * s.twist.as_vector();
                 Some((r.length - legs.lengths) * kp + (r.rate - rate) * kd)
             }
@@ -267,19 +386,20 @@ impl ForwardSystem<'_> {
         kinetic + gravitational + elastic
     }
 
-    /// The residual f(t, y) in any scalar (f64 for values, dual numbers for the Jacobian).
-    fn residual<T: Scalar>(&self, t: f64, y: &[T], f: &mut [T]) {
-        self.residual_in(t, PieceChoice::At, y, f);
+    /// The residual f(t, y).
+    fn residual(&self, t: f64, y: &[f64], f: &mut [f64]) {
+        self.residual_in(t, &self.frame(t, PieceChoice::At), y, f);
     }
 
     /// The exact Jacobian of [`Self::residual_in`], one dual-number column at a time.
     fn jacobian_in(&self, t: f64, choice: PieceChoice, y: &[f64], jac: &mut DMatrix<f64>) {
+        let frame = self.frame(t, choice);
         let mut yd: Vec<Dual64> = y.iter().map(|&v| Dual64::from_re(v)).collect();
         let n = y.len();
         let mut fd = vec![Dual64::from_re(0.0); n];
         for j in 0..n {
             yd[j].eps = 1.0;
-            self.residual_in(t, choice, &yd, &mut fd);
+            self.residual_in(t, &frame, &yd, &mut fd);
             for (i, v) in fd.iter().enumerate() {
                 jac[(i, j)] = v.eps;
             }
@@ -287,8 +407,9 @@ impl ForwardSystem<'_> {
         }
     }
 
-    /// The residual with the reference taken on the piece `choice` (see [`Self::reference`]).
-    fn residual_in<T: Scalar>(&self, t: f64, choice: PieceChoice, y: &[T], f: &mut [T]) {
+    /// The residual in any scalar (f64 for values, dual numbers in `y` for the Jacobian, in the
+    /// joints for their partials) with the joints and the drive's reference of `frame`.
+    fn residual_in<T: Scalar>(&self, t: f64, frame: &Frame<T>, y: &[T], f: &mut [T]) {
         let s = decode(y);
         let half = T::cst(0.5);
         let (w, qv) = (
@@ -304,7 +425,7 @@ impl ForwardSystem<'_> {
         f[ANGULAR_VELOCITY..ANGULAR_VELOCITY + 3].copy_from_slice(s.accel.angular.as_slice());
 
         let mech = self.mechanism;
-        let legs = self.legs.kinematics(&s.pose);
+        let legs = frame.joints.kinematics(&s.pose);
         let x = muscle_states(y);
         let muscles = match mech.muscle_loads(t, &s.pose, &s.twist, x) {
             Ok(m) => m,
@@ -321,19 +442,19 @@ impl ForwardSystem<'_> {
 
         let drive: Vector6<T> = match &self.drive {
             Drive::PrescribedLegs { baumgarte_rate } => {
-                let r = self.reference(t, choice);
+                let r = &frame.reference;
                 let omega_b = T::cst(*baumgarte_rate);
                 let rate = legs.jacobian * s.twist.as_vector();
                 let accel = legs.length_accelerations(&s.twist, &s.accel);
-                accel - r.accel.map(T::cst)
-                    + (rate - r.rate.map(T::cst)) * (omega_b + omega_b)
-                    + (legs.lengths - r.length.map(T::cst)) * (omega_b * omega_b)
+                accel - r.accel
+                    + (rate - r.rate) * (omega_b + omega_b)
+                    + (legs.lengths - r.length) * (omega_b * omega_b)
             }
             Drive::Servo { kp, kd, max_force } => {
-                let r = self.reference(t, choice);
+                let r = &frame.reference;
                 let rate = legs.jacobian * s.twist.as_vector();
-                let command = (r.length.map(T::cst) - legs.lengths) * T::cst(*kp)
-                    + (r.rate.map(T::cst) - rate) * T::cst(*kd);
+                let command =
+                    (r.length - legs.lengths) * T::cst(*kp) + (r.rate - rate) * T::cst(*kd);
                 s.leg_forces - command.map(|c| soft_saturation(c, *max_force))
             }
             Drive::LegForces(table) => {
@@ -389,8 +510,11 @@ impl ForwardSystem<'_> {
             .collect();
         let n_alg = unknowns.len();
         let mut f = vec![0.0; y.len()];
+        let choice = PieceChoice::InAction(action);
+        let frame: Frame<f64> = self.frame(t, choice);
+        let frame_d: Frame<Dual64> = frame.lift();
         for _ in 0..8 {
-            self.residual_in(t, PieceChoice::InAction(action), &y, &mut f);
+            self.residual_in(t, &frame, &y, &mut f);
             let g = nalgebra::DVector::from_iterator(n_alg, unknowns.iter().map(|&i| f[i]));
             let size = g.amax();
             if size < 1e-12 || size.is_nan() {
@@ -402,7 +526,7 @@ impl ForwardSystem<'_> {
             let mut fd = vec![Dual64::from_re(0.0); y.len()];
             for (j, &col) in unknowns.iter().enumerate() {
                 yd[col].eps = 1.0;
-                self.residual_in(t, PieceChoice::InAction(action), &yd, &mut fd);
+                self.residual_in(t, &frame_d, &yd, &mut fd);
                 for (i, &row) in unknowns.iter().enumerate() {
                     jac[(i, j)] = fd[row].eps;
                 }
@@ -468,6 +592,48 @@ impl ForwardSystem<'_> {
     }
 }
 
+impl ForwardSystem<'_> {
+    /// Add to `col` the partials `∂f/∂p` of the residual at the fixed state `y` (on the piece
+    /// `choice`) along a direction of the joints, `δb_i` (`base`, in B) and `δa_i`
+    /// (`platform`, in A), in m per unit of the parameter: the residual itself with the joints
+    /// in dual numbers, both in the legs at the state's pose (Kane's `Jᵀ F_a`, the drive's
+    /// actual lengths and rates) and in the reference (the drive's inverse kinematics of the
+    /// planned path). Only Kane's rows and the drive's rows depend on the joints
+    /// ([`crate::sensitivity::forward`] has the equations).
+    pub fn add_joint_partials(
+        &self,
+        t: f64,
+        choice: PieceChoice,
+        y: &[f64],
+        base: &[Vector3<f64>; 6],
+        platform: &[Vector3<f64>; 6],
+        col: &mut [f64],
+    ) {
+        let zero = Vector3::zeros();
+        if base.iter().chain(platform).all(|v| *v == zero) {
+            return;
+        }
+        let nominal = self.joints();
+        let dual = |a: &[Vector3<f64>; 6], d: &[Vector3<f64>; 6]| -> [Vector3<Dual64>; 6] {
+            std::array::from_fn(|i| Vector3::from_fn(|k, _| Dual64::new(a[i][k], d[i][k])))
+        };
+        let joints = Joints {
+            base: dual(&nominal.base, base),
+            platform: dual(&nominal.platform, platform),
+        };
+        let frame = Frame {
+            reference: self.reference(t, choice, &joints),
+            joints,
+        };
+        let yd: Vec<Dual64> = y.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut fd = vec![Dual64::from_re(0.0); y.len()];
+        self.residual_in(t, &frame, &yd, &mut fd);
+        for (c, v) in col.iter_mut().zip(&fd) {
+            *c += v.eps;
+        }
+    }
+}
+
 impl DaeProblem for ForwardSystem<'_> {
     /// 25 plus the muscle-law states.
     fn size(&self) -> usize {
@@ -513,13 +679,12 @@ impl DaeProblem for ForwardSystem<'_> {
     /// piece the segment lies in, decided away from the round-off of its ends. A restart at a
     /// ramp end therefore sees the new piece's acceleration even when `t` is an ulp short.
     fn rhs_on(&self, segment: Segment, t: f64, y: &[f64], f: &mut [f64]) {
-        let piece = self.path.piece_at(segment.midpoint());
-        self.residual_in(t, PieceChoice::Piece(piece), y, f);
+        let choice = self.piece_on(segment);
+        self.residual_in(t, &self.frame(t, choice), y, f);
     }
 
     fn jacobian_on(&self, segment: Segment, t: f64, y: &[f64], jac: &mut DMatrix<f64>) {
-        let piece = self.path.piece_at(segment.midpoint());
-        self.jacobian_in(t, PieceChoice::Piece(piece), y, jac);
+        self.jacobian_in(t, self.piece_on(segment), y, jac);
     }
 
     /// Path segment boundaries and the corners of the excitation series.
