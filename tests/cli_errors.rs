@@ -182,6 +182,26 @@ fn a_non_positive_f0_names_the_muscle_field_and_line() {
 }
 
 #[test]
+fn a_blank_or_repeated_muscle_name_names_the_entry_and_line() {
+    Case::new("model", "name: \"bifemsh_r\"", "name: \"  \"").assert_fails(
+        2,
+        &[
+            "femur-lower-middle-8.yaml:19",
+            "muscles[1].name",
+            "expected a non-empty name",
+        ],
+    );
+    Case::new("model", "name: \"bifemsh_r\"", "name: \"bifemlh_r\"").assert_fails(
+        2,
+        &[
+            "femur-lower-middle-8.yaml:19",
+            "muscles[1].name",
+            "duplicate muscle name 'bifemlh_r'",
+        ],
+    );
+}
+
+#[test]
 fn a_string_where_a_number_belongs_names_the_line() {
     Case::new("experiment", "amount_mm: 20,", "amount_mm: twenty,")
         .assert_fails(2, &["paper-table1-gait2392.yaml:"]);

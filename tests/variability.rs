@@ -223,6 +223,21 @@ fn bad_study_files_exit_2_with_file_and_line() {
         ];
         assert_refused_at(dir.path(), i, &command, message, 4);
     }
+    let i = cases.len();
+    let file = study(
+        dir.path(),
+        &format!("bad{i}.yaml"),
+        "  - {name: a, parameter: tendon_slack_length, factor: {normal: {mean: 1, sd: 0.1}}}\n  \
+         - {name: a, parameter: optimal_fibre_length, factor: {normal: {mean: 1, sd: 0.1}}}\n",
+    );
+    let command = [
+        "montecarlo",
+        file.to_str().unwrap(),
+        "--samples",
+        "3",
+        "--out",
+    ];
+    assert_refused_at(dir.path(), i, &command, "duplicate parameter name 'a'", 5);
 }
 
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {

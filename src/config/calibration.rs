@@ -285,16 +285,12 @@ pub fn resolve_calibration(
     let mut parameters: Vec<Parameter> = Vec::new();
     for (i, p) in spec.parameters.value.iter().enumerate() {
         let f = |key: &str| format!("calibration.parameters[{i}].{key}");
-        if p.name.value.trim().is_empty() {
-            return Err(c.error_at(&f("name"), &p.name, "expected a non-empty name"));
-        }
-        if parameters.iter().any(|o| o.name == p.name.value) {
-            return Err(c.error_at(
-                &f("name"),
-                &p.name,
-                format!("duplicate parameter name '{}'", p.name.value),
-            ));
-        }
+        c.new_name(
+            &f("name"),
+            &p.name,
+            "parameter",
+            parameters.iter().map(|o| o.name.as_str()),
+        )?;
         let min = c.positive(&f("min"), &p.min, 1.0)?;
         let max = p.max.value;
         if max <= min {

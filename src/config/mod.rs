@@ -153,6 +153,28 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// `name` is not blank and not among `taken` (the names listed before it); `what` names
+    /// the kind of entry in the error ("muscle", "parameter").
+    pub fn new_name<'n>(
+        &self,
+        field: &str,
+        name: &Spanned<String>,
+        what: &str,
+        mut taken: impl Iterator<Item = &'n str>,
+    ) -> Result<(), InputError> {
+        if name.value.trim().is_empty() {
+            return Err(self.error_at(field, name, "expected a non-empty name"));
+        }
+        if taken.any(|other| other == name.value) {
+            return Err(self.error_at(
+                field,
+                name,
+                format!("duplicate {what} name '{}'", name.value),
+            ));
+        }
+        Ok(())
+    }
+
     /// `value > 0`, returned times `scale` (unit conversion to SI).
     pub fn positive(
         &self,

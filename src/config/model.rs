@@ -667,9 +667,12 @@ pub fn resolve_model(path: &Path, file: ModelFile) -> Result<Model, InputError> 
     let mut muscles: Vec<ResolvedMuscle> = Vec::new();
     for (i, m) in file.muscles.value.iter().enumerate() {
         let f = |key: &str| format!("muscles[{i}].{key}");
-        if m.name.value.trim().is_empty() {
-            return Err(c.error_at(&f("name"), &m.name, "expected a non-empty name"));
-        }
+        c.new_name(
+            &f("name"),
+            &m.name,
+            "muscle",
+            muscles.iter().map(|other| other.name.as_str()),
+        )?;
         if m.name
             .value
             .contains(|ch: char| ch == ',' || ch.is_control())
@@ -683,13 +686,6 @@ pub fn resolve_model(path: &Path, file: ModelFile) -> Result<Model, InputError> 
                      surrounding spaces: it heads CSV columns and `--muscles a,b` lists; got {:?}",
                     m.name.value
                 ),
-            ));
-        }
-        if muscles.iter().any(|other| other.name == m.name.value) {
-            return Err(c.error_at(
-                &f("name"),
-                &m.name,
-                format!("duplicate muscle name '{}'", m.name.value),
             ));
         }
         let parameters = MuscleParameters {

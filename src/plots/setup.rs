@@ -78,6 +78,24 @@ fn centroid(points: &[Vector3<f64>; 6]) -> Vector3<f64> {
     points.iter().sum::<Vector3<f64>>() / 6.0
 }
 
+/// The panel of `caption`'s pose in one of [`VIEWS`]: `series` (the robot and the fragments)
+/// with every muscle's path at `pose` drawn over them, in mm.
+fn view_panel(
+    scene: &SetupScene,
+    pose: &Pose,
+    caption: &str,
+    (view, i, j): (&str, usize, usize),
+    mut series: Vec<Series>,
+) -> Panel {
+    muscle_series(scene, pose, i, j, &mut series);
+    Panel::new(
+        format!("{caption}: {view}"),
+        format!("{} (mm)", ["X", "Y", "Z"][i]),
+        format!("{} (mm)", ["X", "Y", "Z"][j]),
+        series,
+    )
+}
+
 /// Each muscle's path at `pose` in the view `(i, j)`.
 fn muscle_series(scene: &SetupScene, pose: &Pose, i: usize, j: usize, series: &mut Vec<Series>) {
     for muscle in &scene.muscles {
@@ -131,13 +149,7 @@ fn arm_panels(
             ));
             series.push(segment("tool (flange to fragment)", &o[6], site, i, j));
         }
-        muscle_series(scene, pose, i, j, &mut series);
-        panels.push(Panel::new(
-            format!("{caption}: {view}"),
-            format!("{} (mm)", ["X", "Y", "Z"][i]),
-            format!("{} (mm)", ["X", "Y", "Z"][j]),
-            series,
-        ));
+        panels.push(view_panel(scene, pose, caption, (view, i, j), series));
     }
 }
 
@@ -200,13 +212,7 @@ pub fn write_setup_figure(scene: &SetupScene, out_stem: &Path) -> Result<Vec<Pat
                     j,
                 ));
             }
-            muscle_series(scene, pose, i, j, &mut series);
-            panels.push(Panel::new(
-                format!("{caption}: {view}"),
-                format!("{} (mm)", ["X", "Y", "Z"][i]),
-                format!("{} (mm)", ["X", "Y", "Z"][j]),
-                series,
-            ));
+            panels.push(view_panel(scene, pose, caption, (view, i, j), series));
         }
     }
     let rows = scene.poses.len().max(1) as u32;

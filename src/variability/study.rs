@@ -581,16 +581,12 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
     let mut parameters: Vec<Parameter> = Vec::new();
     for (i, p) in file.parameters.value.iter().enumerate() {
         let f = |key: &str| format!("parameters[{i}].{key}");
-        if p.name.value.trim().is_empty() {
-            return Err(c.error_at(&f("name"), &p.name, "expected a non-empty name"));
-        }
-        if parameters.iter().any(|o| o.name == p.name.value) {
-            return Err(c.error_at(
-                &f("name"),
-                &p.name,
-                format!("duplicate parameter name '{}'", p.name.value),
-            ));
-        }
+        c.new_name(
+            &f("name"),
+            &p.name,
+            "parameter",
+            parameters.iter().map(|o| o.name.as_str()),
+        )?;
         let target = Target::parse(&p.parameter.value).ok_or_else(|| {
             let all: Vec<usize> = (0..model.muscles.len()).collect();
             c.error_at(
