@@ -308,6 +308,88 @@ fn forward_derivatives_of_robot_joints_match_central_differences() {
     }
 }
 
+/// The joints' `f_p` ([`ForwardSystem::add_joint_partials`]) against central differences of the
+/// residual itself with the geometry's joints moved by `± h`, for every drive (the given leg
+/// forces too, whose whole runs are open-loop unstable), at a state off the plan (so that the
+/// drive's actual and reference terms do not cancel) on every row.
+#[test]
+fn joint_partials_of_the_residual_match_central_differences_for_every_drive() {
+    use reductio::dae::DaeProblem;
+    use reductio::system::{ForwardSystem, PieceChoice};
+    let dir = tempfile::tempdir().expect("temp dir");
+    for drive in [
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+        "{servo: {kp_n_per_mm: 200, kd_n_s_per_mm: 20}}",
+        "leg-forces",
+    ] {
+        // The given leg forces: the shipped open-loop experiment (its table covers its path).
+        let path = match drive {
+            "leg-forces" => root().join("experiments/forward-leg-forces.yaml"),
+            _ => experiment(dir.path(), "femur-lower-middle-8.yaml", drive),
+        };
+        let exp = reductio::config::experiment::load_experiment(&path).expect("experiment");
+        let problem = reductio::forward::ForwardProblem::from_experiment(&exp).expect("problem");
+        let system = problem.system();
+        let t = 0.3;
+        let mut y = system.initial_state();
+        // Off the plan: 0.4 mm and 3 mrad away, moving, with accelerations and leg forces.
+        for (i, v) in y.iter_mut().enumerate().take(25) {
+            *v += [4e-4, -3e-3, 2e-2, 50.0][match i {
+                0..=2 => 0,
+                3..=6 => 1,
+                7..=18 => 2,
+                _ => 3,
+            }] * (1.0 + 0.1 * i as f64);
+        }
+        let (mut base, mut platform) = (
+            [nalgebra::Vector3::zeros(); 6],
+            [nalgebra::Vector3::zeros(); 6],
+        );
+        base[3] = nalgebra::Vector3::new(0.2, -0.5, 0.3);
+        platform[1] = nalgebra::Vector3::new(-0.4, 0.1, 0.6);
+        platform[4] = nalgebra::Vector3::new(0.3, 0.3, -0.2);
+        let mut exact = vec![0.0; y.len()];
+        system.add_joint_partials(t, PieceChoice::At, &y, &base, &platform, &mut exact);
+        let h = 1e-6;
+        let residual = |s: f64| {
+            let mut legs = system.legs.clone();
+            for i in 0..6 {
+                legs.base[i] += base[i] * s;
+                legs.platform[i] += platform[i] * s;
+            }
+            let moved = ForwardSystem {
+                legs: &legs,
+                drive: system.drive.clone(),
+                ..system
+            };
+            let mut f = vec![0.0; y.len()];
+            moved.rhs(t, &y, &mut f);
+            f
+        };
+        let (plus, minus) = (residual(h), residual(-h));
+        let given = drive == "leg-forces";
+        let mut moved_rows = 0;
+        for (i, e) in exact.iter().enumerate() {
+            let central = (plus[i] - minus[i]) / (2.0 * h);
+            let scale = plus[i].abs().max(1.0);
+            assert!(
+                (e - central).abs() <= 1e-6 * scale,
+                "{drive}: row {i}: exact {e}, central {central}"
+            );
+            // A leg's drive row depends on its own joints only (legs 2, 4, 5 move here).
+            let still_leg = (19..25).contains(&i) && ![20, 22, 23].contains(&i);
+            if !(13..25).contains(&i) || still_leg || (given && i >= 19) {
+                assert_eq!(*e, 0.0, "{drive}: row {i} does not depend on the joints");
+            } else if e.abs() > 1e-3 * scale {
+                moved_rows += 1;
+            }
+        }
+        // Kane's six rows, and the moved legs' three drive rows unless the forces are given.
+        let expected = if given { 6 } else { 9 };
+        assert_eq!(moved_rows, expected, "{drive}: {exact:?}");
+    }
+}
+
 /// `reductio sensitivity` on a forward study of robot joints exits 0 and writes a derivative for
 /// every peak.
 #[test]
