@@ -456,15 +456,20 @@ fn bad_input_is_refused_with_nothing_written() {
     let osim = gait2392();
     let model = root().join("models/femur-lower-middle-8.yaml");
     let out = dir.join("out");
-    let run = |args: &[&str]| reductio(&[&["export-osim"], args].concat());
+    // `export-osim ARGS` exits 2 with every one of `needles` in its error.
+    let refused = |args: &[&str], needles: &[&str]| {
+        let (code, _, e) = reductio(&[&["export-osim"], args].concat());
+        assert_eq!(code, 2, "{e}");
+        for n in needles {
+            assert!(e.contains(n), "no {n:?} in: {e}");
+        }
+    };
 
     // A model without a fracture record.
     let straight = root().join("models/femur-lower-middle-rajagopal-straight.yaml");
-    let (code, _, e) = run(&[s(&straight), "--osim", s(&osim), "--out", s(&out)]);
-    assert_eq!(code, 2, "{e}");
-    assert!(
-        e.contains("femur-lower-middle-rajagopal-straight.yaml") && e.contains("fracture"),
-        "{e}"
+    refused(
+        &[s(&straight), "--osim", s(&osim), "--out", s(&out)],
+        &["femur-lower-middle-rajagopal-straight.yaml", "fracture"],
     );
 
     // A model that is not the .osim's: a muscle moved by 1 mm.
@@ -491,11 +496,9 @@ fn bad_input_is_refused_with_nothing_written() {
     assert_ne!(edited, yaml);
     let edited_path = dir.join("edited.yaml");
     std::fs::write(&edited_path, edited).unwrap();
-    let (code, _, e) = run(&[s(&edited_path), "--osim", s(&osim), "--out", s(&out)]);
-    assert_eq!(code, 2, "{e}");
-    assert!(
-        e.contains("edited.yaml") && e.contains("bifemlh_r") && e.contains("not the .osim"),
-        "{e}"
+    refused(
+        &[s(&edited_path), "--osim", s(&osim), "--out", s(&out)],
+        &["edited.yaml", "bifemlh_r", "not the .osim"],
     );
 
     // A timeseries.csv with a bad cell: file, column and line.
@@ -504,7 +507,7 @@ fn bad_input_is_refused_with_nothing_written() {
     let mut csv = String::from("time_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg1_force_n\n");
     csv.push_str("0,0,0,0,0,0,0,1\n0.01,-0.05,0,0,0,zero,0,2\n");
     std::fs::write(run_dir.join("timeseries.csv"), &csv).unwrap();
-    let (code, _, e) = run(&[
+    let with_run = [
         s(&model),
         "--osim",
         s(&osim),
@@ -512,12 +515,8 @@ fn bad_input_is_refused_with_nothing_written() {
         s(&run_dir),
         "--out",
         s(&out),
-    ]);
-    assert_eq!(code, 2, "{e}");
-    assert!(
-        e.contains("timeseries.csv:3:1: ry_deg") && e.contains("\"zero\""),
-        "{e}"
-    );
+    ];
+    refused(&with_run, &["timeseries.csv:3:1: ry_deg", "\"zero\""]);
 
     // A run of another model.
     let other = csv
@@ -528,36 +527,25 @@ fn bad_input_is_refused_with_nothing_written() {
         .replace(",1\n", ",1,1,1,1\n")
         .replace(",zero,0,2\n", ",0,0,2,1,1,1\n");
     std::fs::write(run_dir.join("timeseries.csv"), other).unwrap();
-    let (code, _, e) = run(&[
-        s(&model),
-        "--osim",
-        s(&osim),
-        "--run",
-        s(&run_dir),
-        "--out",
-        s(&out),
-    ]);
-    assert_eq!(code, 2, "{e}");
-    assert!(
-        e.contains("zz_force_n") && e.contains("another model"),
-        "{e}"
-    );
+    refused(&with_run, &["zz_force_n", "another model"]);
     assert!(!out.exists(), "nothing written on bad input");
 
     // An output over the input .osim.
     let copy = dir.join("fractured.osim");
     std::fs::copy(&osim, &copy).unwrap();
-    let (code, _, e) = run(&[s(&model), "--osim", s(&copy), "--out", s(&dir)]);
-    assert_eq!(code, 2, "{e}");
-    assert!(e.contains("refusing to write over an input"), "{e}");
+    refused(
+        &[s(&model), "--osim", s(&copy), "--out", s(&dir)],
+        &["refusing to write over an input"],
+    );
     assert_eq!(std::fs::read(&copy).unwrap(), std::fs::read(&osim).unwrap());
 
     // Broken XML: file, line and column.
     let broken = dir.join("broken.osim");
     std::fs::write(&broken, "<OpenSimDocument>\n<Model>\n</OpenSimDocument>\n").unwrap();
-    let (code, _, e) = run(&[s(&model), "--osim", s(&broken), "--out", s(&out)]);
-    assert_eq!(code, 2, "{e}");
-    assert!(e.contains("broken.osim:3:"), "{e}");
+    refused(
+        &[s(&model), "--osim", s(&broken), "--out", s(&out)],
+        &["broken.osim:3:"],
+    );
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
