@@ -2,8 +2,8 @@
 //! sensitivity equations through the DAE solve) against central differences of whole forward
 //! runs, on short forward experiments: prescribed legs with Zajac's rigid-tendon law and with
 //! the algebraic fibre state of `elastic-tendon`, and a leg servo (the pose itself then depends
-//! on the parameters), for muscle constants, the body mass, load points and the fixation;
-//! refusals with exit 2.
+//! on the parameters), for muscle constants, the laws' own parameters, the body mass, load
+//! points and the fixation; refusals with exit 2.
 //!
 //! Agreement: both sides carry the solver's error. The derivative is the exact derivative of the
 //! DAE solution up to an error of the order of the solver's `rtol` relative to the
@@ -258,6 +258,71 @@ fn forward_derivatives_of_load_points_and_fixation_match_central_differences() {
     );
 }
 
+/// The laws' own parameters (`law.KEY`) with prescribed legs: the damped tendon's strain, fibre
+/// damping and maximum contraction velocity (its differential fibre state: `∂g/∂θ` in `f_p`
+/// and `δx0` by the implicit-function theorem at the equilibrium start), `elastic-tendon`'s
+/// strain (its algebraic fibre state), `kelvin-voigt`'s damper (the tension's speed term) and
+/// `thelen2003-active`'s maximum contraction velocity, against central differences of whole
+/// forward runs; each parameter moves a muscle peak. `reductio sensitivity` exits 0 and writes
+/// them.
+#[test]
+fn forward_derivatives_of_law_parameters_match_central_differences() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let prescribed = "{prescribed-legs: {baumgarte_rate_rad_s: 50}}";
+    for (model, parameters) in [
+        (
+            "femur-lower-middle-8-elastic-tendon-damped.yaml",
+            &[
+                "{name: strain, parameter: law.tendon_strain_at_f0, factor: {uniform: {min: 0.9, max: 1.1}}}",
+                "{name: beta-tfl, parameter: law.fibre_damping, muscles: [tfl_r], factor: {uniform: {min: 0.5, max: 2}}}",
+                "{name: vmax, parameter: law.max_contraction_velocity_l0_per_s, offset: {uniform: {min: -1, max: 1}}}",
+            ][..],
+        ),
+        (
+            "femur-lower-middle-8-elastic-tendon.yaml",
+            &["{name: strain, parameter: law.tendon_strain_at_f0, factor: {uniform: {min: 0.9, max: 1.1}}}"][..],
+        ),
+        (
+            "femur-lower-middle-8-kelvin-voigt.yaml",
+            &["{name: damping, parameter: law.damping_n_s_per_m, factor: {uniform: {min: 0.5, max: 2}}}"][..],
+        ),
+        (
+            "femur-lower-middle-8-thelen2003-active.yaml",
+            &["{name: vmax, parameter: law.max_contraction_velocity_l0_per_s, factor: {uniform: {min: 0.9, max: 1.1}}}"][..],
+        ),
+    ] {
+        let table = checked_table(dir.path(), model, prescribed, parameters);
+        for (p, label) in table.parameters.iter().map(|p| &p.0).enumerate() {
+            let moves = table.peaks.iter().enumerate().any(|(q, peak)| {
+                peak.force == Force::Muscle
+                    && table.cells[q][p]
+                        .derivative
+                        .is_some_and(|d| d.abs() > 1e-6 * peak.value)
+            });
+            assert!(moves, "{model}: {label} moves no muscle peak");
+        }
+    }
+    let exp = experiment(
+        dir.path(),
+        "femur-lower-middle-8-kelvin-voigt.yaml",
+        prescribed,
+    );
+    let file = study(
+        dir.path(),
+        &exp,
+        &["{name: damping, parameter: law.damping_n_s_per_m, factor: {uniform: {min: 0.5, max: 2}}}"],
+    );
+    let out = dir.path().join("law-out");
+    let run = reductio("sensitivity", &file, &out);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown");
+    assert!(md.contains("| damping | 1 |"), "{md}");
+}
+
 /// `reductio sensitivity` on a forward study writes its table; an IDA experiment is refused with
 /// exit 2, and nothing is written.
 #[test]
@@ -366,11 +431,9 @@ fn report_of_a_forward_experiment_has_forward_sensitivities() {
 }
 
 /// On a forward experiment `reductio sensitivity` refuses, with exit 2 naming the parameter and
-/// writing nothing, a robot joint (the drive's inverse kinematics are not differentiated by it)
-/// and a law parameter (`fibre_damping` of the damped tendon: the laws give partials by their
-/// constants only).
+/// writing nothing, a robot joint (the drive's inverse kinematics are not differentiated by it).
 #[test]
-fn forward_sensitivity_refuses_robot_joints_and_law_parameters() {
+fn forward_sensitivity_refuses_robot_joints() {
     let dir = tempfile::tempdir().expect("temp dir");
     let exp = experiment(
         dir.path(),
@@ -381,10 +444,6 @@ fn forward_sensitivity_refuses_robot_joints_and_law_parameters() {
         (
             "{name: base-y, parameter: base_joint_y, joints: [3], offset: {uniform: {min: -1, max: 1}}}",
             "parameter 'base-y': it moves robot joints",
-        ),
-        (
-            "{name: beta, parameter: law.fibre_damping, factor: {uniform: {min: 0.5, max: 2}}}",
-            "parameter 'beta': it varies the law parameter 'law.fibre_damping'",
         ),
     ]
     .iter()

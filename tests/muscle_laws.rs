@@ -404,6 +404,79 @@ fn constant_partials_match_central_differences() {
     assert!(checked >= LAWS.len() * 3 * 25, "{checked}");
 }
 
+/// Every law's partials with respect to its own parameters (`θ`, the registry's keys, by dual
+/// numbers through its generic formulas) against central differences of its `f64` law (the
+/// shipped, hand-written one where there is one), the law rebuilt by the registry with each
+/// parameter moved by `± 1e-6 θ`: the tension and every state residual, relative 1e-7.
+#[test]
+fn law_parameter_partials_match_central_differences() {
+    let mut checked = 0;
+    let mut worst: f64 = 0.0;
+    for entry in LAWS {
+        let defaults: Vec<f64> = entry.parameters.iter().map(|q| q.default).collect();
+        // Each parameter must move something somewhere: a partial that is always 0 is no test.
+        let mut moved = vec![false; defaults.len()];
+        for p in muscles() {
+            let law = (entry.build)(&defaults, p);
+            let n = law.states().len();
+            for (input, x) in sample_points(law.as_ref(), &p) {
+                let partials = law
+                    .law_partials(&input, &x)
+                    .expect("every registered law gives its law partials");
+                let what = format!("{} at {input:?} x {x:?}", law.kind());
+                assert_eq!(partials.tension.len(), defaults.len(), "{what}");
+                assert_eq!(partials.residuals.len(), n, "{what}");
+                for (j, theta) in defaults.iter().enumerate() {
+                    let h = 1e-6 * theta.abs();
+                    let at = |s: f64| {
+                        let mut v = defaults.clone();
+                        v[j] += s * h;
+                        let moved = (entry.build)(&v, p);
+                        let mut g = vec![0.0; n];
+                        moved.state_residuals(&input, &x, &mut g);
+                        (moved.evaluate(&input, &x).tension, g)
+                    };
+                    let ((fp, gp), (fm, gm)) = (at(1.0), at(-1.0));
+                    let mut pairs = vec![(
+                        "f".to_string(),
+                        partials.tension[j],
+                        (fp - fm) / (2.0 * h),
+                        fp.abs() + p.max_isometric_force_n,
+                    )];
+                    for i in 0..n {
+                        assert_eq!(partials.residuals[i].len(), defaults.len(), "{what}");
+                        pairs.push((
+                            format!("g{i}"),
+                            partials.residuals[i][j],
+                            (gp[i] - gm[i]) / (2.0 * h),
+                            gp[i].abs(),
+                        ));
+                    }
+                    for (name, d, fd, size) in pairs {
+                        // Round-off of the difference: ~1e-16 of the value over the step.
+                        let floor = 1e-9 * size / theta.abs();
+                        assert!(
+                            close(fd, d, 1e-7, floor),
+                            "d{name}/d{} {what}: {d} vs {fd}",
+                            entry.parameters[j].key
+                        );
+                        if d != 0.0 {
+                            moved[j] = true;
+                            worst = worst.max((d - fd).abs() / d.abs().max(fd.abs()));
+                        }
+                    }
+                }
+                checked += 1;
+            }
+        }
+        for (q, m) in entry.parameters.iter().zip(moved) {
+            assert!(m, "{}: {} moves nothing", entry.name, q.key);
+        }
+    }
+    eprintln!("largest relative difference against central differences: {worst:e}");
+    assert_eq!(checked, LAWS.len() * 3 * 25);
+}
+
 /// `thelen2003-passive`'s curve: Thelen 2003's published shape (zero at `l̃ = 1`, `F0` at
 /// `l̃ = 1 + ε0`, slope `k_PE/(ε0 (exp(k_PE) - 1))` just above 1), its integral against
 /// quadrature, and its partials (all by dual numbers) against central differences.

@@ -1,6 +1,6 @@
 //! Exact local sensitivities (`src/sensitivity/`) against central differences, on the paper
 //! experiment (Zajac's law, rigid tendon) and with the algebraic fibre state of
-//! `elastic-tendon`; exact zeros; ties; refusals.
+//! `elastic-tendon`; the laws' own parameters (`law.KEY`); exact zeros; ties; refusals.
 //!
 //! Agreement: the central difference with step `h` has truncation `h² f‴/6` (below 1e-7 of the
 //! derivative for the steps chosen, see `FACTOR_STEP`) and round-off about `1e-15 · peak / h`
@@ -366,10 +366,94 @@ fn robot_joint_derivatives_match_central_differences() {
     }
 }
 
-/// A law parameter has no exact derivative (the laws give partials by `F0, L0, L_ts, α0` only):
-/// refused with exit 2, naming the parameter, and nothing is written.
+/// A direction scaling law parameter `j` of every muscle (all on one law) by a factor.
+fn law_group(exp: &Experiment, j: usize, label: &str) -> Parameter<'static> {
+    let mut dir = Direction::zero(exp);
+    let base = exp.clone();
+    for (m, d) in exp.model.muscles.iter().zip(&mut dir.muscles) {
+        d.law = smallvec::smallvec![0.0; m.law.values.len()];
+        d.law[j] = m.law.values[j];
+    }
+    Parameter {
+        label: label.into(),
+        what: label.into(),
+        unit: "1".into(),
+        nominal: 1.0,
+        factor: true,
+        step: sensitivity::FACTOR_STEP,
+        direction: dir,
+        perturbed: Box::new(move |h| {
+            let mut e = base.clone();
+            for m in &mut e.model.muscles {
+                m.law.values[j] *= 1.0 + h;
+            }
+            Ok(e)
+        }),
+    }
+}
+
+/// Every law parameter of every registered law without differential states (`kelvin-voigt`'s
+/// damper, `elastic-tendon`'s tendon strain through the algebraic fibre equilibrium by the
+/// implicit-function theorem, `thelen2003-passive`'s shape factor and fibre strain) on every
+/// muscle of the paper experiment, at the checkpoints and over every action: the exact
+/// derivatives (`∂f/∂θ`, `∂g/∂θ` by dual numbers) against central differences of whole runs,
+/// and each parameter moves the muscle peaks.
 #[test]
-fn law_parameters_are_refused_with_their_name() {
+fn every_inverse_law_parameter_gives_exact_sensitivities() {
+    let mut tested = Vec::new();
+    for law in reductio::muscle::registry::LAWS {
+        let defaults: Vec<f64> = law.parameters.iter().map(|p| p.default).collect();
+        let probe = (law.build)(&defaults, paper().model.muscles[0].parameters);
+        if defaults.is_empty()
+            || probe
+                .states()
+                .iter()
+                .any(|s| s.kind == reductio::muscle::StateKind::Differential)
+        {
+            continue;
+        }
+        let mut exp = paper();
+        for m in &mut exp.model.muscles {
+            m.law = reductio::config::model::ResolvedLaw {
+                law,
+                values: defaults.clone(),
+            };
+        }
+        let params: Vec<Parameter> = law
+            .parameters
+            .iter()
+            .enumerate()
+            .map(|(j, q)| law_group(&exp, j, q.key))
+            .collect();
+        let table =
+            sensitivity::table(&exp, &params, true).unwrap_or_else(|e| panic!("{}: {e}", law.name));
+        let steps = vec![sensitivity::FACTOR_STEP; params.len()];
+        let worst = common::assert_table_agrees(&table, &steps, 1e-6, 1e-13);
+        eprintln!("{}: largest relative difference {worst:.1e}", law.name);
+        for (p, q) in law.parameters.iter().enumerate() {
+            let moves = table.peaks.iter().enumerate().any(|(k, peak)| {
+                peak.force == Force::Muscle
+                    && table.cells[k][p]
+                        .derivative
+                        .is_some_and(|d| d.abs() > 1e-6 * peak.value)
+            });
+            assert!(moves, "{}: {} moves no muscle peak", law.name, q.key);
+        }
+        tested.push(law.name);
+    }
+    assert_eq!(
+        tested,
+        ["kelvin-voigt", "elastic-tendon", "thelen2003-passive"],
+        "{tested:?}"
+    );
+}
+
+/// A study's law parameters (`law.KEY`: a shared factor on the damper of every muscle, and a
+/// per-muscle offset for two muscles, in N s/m) map to directions in the laws' parameters and
+/// agree with central differences of runs perturbed through the study's `patient`;
+/// `reductio sensitivity` exits 0 and writes them.
+#[test]
+fn study_law_parameters_have_exact_derivatives() {
     let dir = tempfile::tempdir().expect("temp dir");
     let paper = std::fs::read_to_string("experiments/paper-table1.yaml").expect("paper");
     let models = std::fs::canonicalize("models").expect("models");
@@ -399,21 +483,30 @@ fn law_parameters_are_refused_with_their_name() {
     std::fs::write(
         &file,
         format!(
-            "experiment: {}\nseed: 1\nparameters:\n  - {{name: damping, parameter: law.damping_n_s_per_m, factor: {{uniform: {{min: 0.5, max: 2}}}}}}\n",
+            "experiment: {}\nseed: 1\nparameters:\n\
+             \x20 - {{name: damping, parameter: law.damping_n_s_per_m, factor: {{uniform: {{min: 0.5, max: 2}}}}}}\n\
+             \x20 - {{name: c, parameter: law.damping_n_s_per_m, muscles: [bfsh_r, bflh_r], draw: per-muscle, offset: {{uniform: {{min: -10, max: 10}}}}}}\n",
             exp.display()
         ),
     )
     .expect("write study");
     let study = load_study(&file).expect("study loads");
-    let err = sensitivity::study_parameters(&study)
-        .err()
-        .expect("refused");
-    assert_eq!(err.exit_code(), 2);
-    let text = err.to_string();
-    assert!(
-        text.contains("parameter 'damping'") && text.contains("law.damping_n_s_per_m"),
-        "{text}"
-    );
+    let params = sensitivity::study_parameters(&study).expect("law parameters have directions");
+    assert_eq!(params.len(), 3);
+    let c = params
+        .iter()
+        .find(|p| p.label == "c[bfsh_r]")
+        .expect("one scalar per muscle");
+    assert_eq!((c.unit.as_str(), params[0].unit.as_str()), ("N s/m", "1"));
+    // The offset steps relative to the nominal damping, 1e-6 of 100 N s/m.
+    assert!((c.step - 1e-4).abs() < 1e-18, "{}", c.step);
+    let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
+    let table = sensitivity::table(&study.experiment, &params, true).expect("table");
+    assert_agrees(&table, &steps);
+    // The shared factor moves the muscle peaks: d f / d ln c = c cos²α dL_mt/dt.
+    assert!(table.peaks.iter().enumerate().any(|(q, peak)| {
+        peak.force == Force::Muscle && table.cells[q][0].derivative.is_some_and(|d| d > 0.0)
+    }));
     let out = dir.path().join("out");
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_reductio"))
         .arg("sensitivity")
@@ -423,7 +516,10 @@ fn law_parameters_are_refused_with_their_name() {
         .output()
         .expect("runs");
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("law.damping_n_s_per_m"), "{stderr}");
-    assert!(!out.exists());
+    assert_eq!(run.status.code(), Some(0), "{stderr}");
+    let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
+    assert!(csv.contains(",damping,1,exact,"), "{csv}");
+    assert!(csv.contains(",c[bflh_r],N s/m,exact,"), "{csv}");
+    let md = std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown");
+    assert!(md.contains("| c[bfsh_r] | N s/m |"), "{md}");
 }

@@ -115,6 +115,22 @@ impl Thelen2003TendonCurve {
         let e = Self::K_TOE.exp();
         Self::F_TOE * Self::K_TOE * e / (self.toe_strain() * (e - 1.0))
     }
+
+    /// `f̃_t(ε)` with the strain at `F0`, `ε0`, in the scalar too (a dual `ε0` gives
+    /// `∂f̃_t/∂ε0`, the tendon-stiffness partial of the elastic-tendon laws): the formulas of
+    /// [`Curve::value`], the same operations, the branches taken on the real parts.
+    pub fn value_with_strain_in<D: LawScalar>(x: D, strain_at_f0: D) -> D {
+        let et = strain_at_f0 * Self::TOE_FRACTION;
+        if x.re() <= 0.0 {
+            D::zero()
+        } else if x.re() <= et.re() {
+            (x * Self::K_TOE / et).exp_m1() * Self::F_TOE / Self::K_TOE.exp_m1()
+        } else {
+            let e = Self::K_TOE.exp();
+            let slope = D::from(Self::F_TOE * Self::K_TOE * e) / (et * (e - 1.0));
+            (x - et) * slope + Self::F_TOE
+        }
+    }
 }
 
 impl Curve for Thelen2003TendonCurve {
@@ -142,14 +158,7 @@ impl Curve for Thelen2003TendonCurve {
         }
     }
     fn value_in<D: LawScalar>(&self, x: D) -> D {
-        let et = self.toe_strain();
-        if x.re() <= 0.0 {
-            D::zero()
-        } else if x.re() <= et {
-            (x * Self::K_TOE / et).exp_m1() * Self::F_TOE / Self::K_TOE.exp_m1()
-        } else {
-            (x - et) * self.linear_slope() + Self::F_TOE
-        }
+        Self::value_with_strain_in(x, D::from(self.strain_at_f0))
     }
     fn integral_origin(&self) -> f64 {
         0.0

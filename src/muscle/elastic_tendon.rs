@@ -38,8 +38,9 @@ use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::zajac::passive_energy;
 use super::{
-    check_input, seeded_constants, ConstantPartials, LawError, MuscleInput, MuscleLaw,
-    MuscleOutput, MuscleParameters, ParameterInfo, StateInfo, StateJacobian, StateKind,
+    check_input, seeded_constants, ConstantPartials, LawError, LawPartials, MuscleInput, MuscleLaw,
+    MuscleOutput, MuscleParameters, ParameterInfo, PerParameter, StateInfo, StateJacobian,
+    StateKind,
 };
 use crate::scalar::Scalar;
 use num_dual::Dual64;
@@ -207,15 +208,23 @@ impl SeriesFibre {
     }
 
     /// Tendon force `f_t`, fibre force `F_f` (N) and fibre length `L_m` (m) at `(L_mt, w)` in any
-    /// [`LawScalar`], the constants too: the formulas of [`at`](Self::at) with the curves'
-    /// [`Curve::value_in`] (no hand-written derivative), for [`ByDuals`].
-    pub fn forces_generic<D: LawScalar>(&self, c: &Constants<D>, length: D, w: D) -> (D, D, D) {
+    /// [`LawScalar`], the constants and the tendon strain at `F0`, `ε0`, too: the formulas of
+    /// [`at`](Self::at) with the curves' [`Curve::value_in`] (no hand-written derivative), for
+    /// [`ByDuals`] (`strain_at_f0` is `self.tendon.strain_at_f0` lifted, or seeded).
+    pub fn forces_generic<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        strain_at_f0: D,
+        length: D,
+        w: D,
+    ) -> (D, D, D) {
         let (f0, l0, lts) = (
             c.max_isometric_force_n,
             c.optimal_fibre_length_m,
             c.tendon_slack_length_m,
         );
-        let tendon = self.tendon.value_in((length - w - lts) / lts);
+        let tendon =
+            Thelen2003TendonCurve::value_with_strain_in((length - w - lts) / lts, strain_at_f0);
         let h = c.thickness();
         let lm = (w * w + h * h).sqrt();
         let cos_a = if lm.re() > 0.0 { w / lm } else { D::zero() };
@@ -356,6 +365,12 @@ impl MuscleLaw for ElasticTendon {
         Some(self.series.constant_partials(input.length, states[0]))
     }
 
+    /// `∂f_t/∂ε0` and `∂g/∂ε0` by dual numbers through this law's
+    /// [`GenericLaw`](super::generic::GenericLaw) formulas.
+    fn law_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<LawPartials> {
+        Some(super::generic::law_partials_by_duals(self, input, states))
+    }
+
     fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
         self.series.energy(input.length, states[0])
     }
@@ -376,14 +391,22 @@ impl super::generic::GenericLaw for ElasticTendon {
         &[FIBRE_STATE]
     }
 
+    /// `θ = [ε0]`.
+    fn law_parameters(&self) -> PerParameter {
+        smallvec::smallvec![self.series.tendon.strain_at_f0]
+    }
+
     /// `f_mt = f_t(L_mt - w)`.
     fn tension<D: LawScalar>(
         &self,
         c: &Constants<D>,
+        theta: &[D],
         input: &Input<D>,
         states: &[D],
     ) -> Tension<D> {
-        let (tendon, _, lm) = self.series.forces_generic(c, input.length, states[0]);
+        let (tendon, _, lm) = self
+            .series
+            .forces_generic(c, theta[0], input.length, states[0]);
         Tension {
             tension: tendon,
             fibre_length: lm,
@@ -394,11 +417,14 @@ impl super::generic::GenericLaw for ElasticTendon {
     fn state_residuals<D: LawScalar>(
         &self,
         c: &Constants<D>,
+        theta: &[D],
         input: &Input<D>,
         states: &[D],
         out: &mut [D],
     ) {
-        let (tendon, fibre, _) = self.series.forces_generic(c, input.length, states[0]);
+        let (tendon, fibre, _) = self
+            .series
+            .forces_generic(c, theta[0], input.length, states[0]);
         out[0] = tendon - fibre;
     }
 

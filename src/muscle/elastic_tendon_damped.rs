@@ -28,8 +28,8 @@ use super::elastic_tendon::{SeriesFibre, FIBRE_STATE, TENDON_STRAIN};
 use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::{
-    ConstantPartials, LawError, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
-    ParameterInfo, StateInfo, StateJacobian, StateKind,
+    ConstantPartials, LawError, LawPartials, MuscleInput, MuscleLaw, MuscleOutput,
+    MuscleParameters, ParameterInfo, PerParameter, StateInfo, StateJacobian, StateKind,
 };
 
 /// Fibre damping `β`: key `fibre_damping`, dimensionless, default 0.1 (Millard 2012), bounds
@@ -175,6 +175,12 @@ impl MuscleLaw for ElasticTendonDamped {
         ))
     }
 
+    /// By dual numbers through this law's [`GenericLaw`](super::generic::GenericLaw) formulas
+    /// (`θ = [ε0, β, v_max]`; `β` and `v_max` enter `g` through `c` only).
+    fn law_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<LawPartials> {
+        Some(super::generic::law_partials_by_duals(self, input, states))
+    }
+
     fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
         Ok(vec![self.series.equilibrium(self.kind(), input)?])
     }
@@ -205,14 +211,26 @@ impl super::generic::GenericLaw for ElasticTendonDamped {
         &[DIFFERENTIAL_FIBRE]
     }
 
+    /// `θ = [ε0, β, v_max]`.
+    fn law_parameters(&self) -> PerParameter {
+        smallvec::smallvec![
+            self.law.tendon_strain_at_f0,
+            self.law.fibre_damping,
+            self.law.max_contraction_velocity_l0_per_s
+        ]
+    }
+
     /// `f_mt = f_t(L_mt - w)`.
     fn tension<D: LawScalar>(
         &self,
         c: &Constants<D>,
+        theta: &[D],
         input: &Input<D>,
         states: &[D],
     ) -> Tension<D> {
-        let (tendon, _, lm) = self.series.forces_generic(c, input.length, states[0]);
+        let (tendon, _, lm) = self
+            .series
+            .forces_generic(c, theta[0], input.length, states[0]);
         Tension {
             tension: tendon,
             fibre_length: lm,
@@ -223,13 +241,15 @@ impl super::generic::GenericLaw for ElasticTendonDamped {
     fn state_residuals<D: LawScalar>(
         &self,
         c: &Constants<D>,
+        theta: &[D],
         input: &Input<D>,
         states: &[D],
         out: &mut [D],
     ) {
-        let (tendon, fibre, _) = self.series.forces_generic(c, input.length, states[0]);
-        let damping = c.max_isometric_force_n * self.law.fibre_damping
-            / (c.optimal_fibre_length_m * self.law.max_contraction_velocity_l0_per_s);
+        let (tendon, fibre, _) = self
+            .series
+            .forces_generic(c, theta[0], input.length, states[0]);
+        let damping = c.max_isometric_force_n * theta[1] / (c.optimal_fibre_length_m * theta[2]);
         out[0] = (tendon - fibre) / damping;
     }
 

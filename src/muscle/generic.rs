@@ -3,7 +3,8 @@
 //!
 //! A law author implements [`GenericLaw`]: the tension and the state residuals as formulas in
 //! any [`LawScalar`] (`f64` for values, [`Dual64`] for derivatives), with the muscle's constants
-//! `c = [F0, L0, L_ts, α0]` ([`Constants`]), the length and the speed in that scalar too.
+//! `c = [F0, L0, L_ts, α0]` ([`Constants`]), the law's own parameters `θ` (its registry keys, in
+//! their order, [`GenericLaw::law_parameters`]), the length and the speed in that scalar too.
 //! [`ByDuals`] turns it into a [`MuscleLaw`]: the values by one `f64` evaluation, and every
 //! partial by one dual evaluation per direction, seeded `x + ε` on that argument alone,
 //!
@@ -12,19 +13,22 @@
 //!   evaluate:           ∂f_mt/∂L_mt, ∂f_mt/∂(dL_mt/dt), ∂f_mt/∂x_j       2 + n evaluations
 //!   state_jacobian:     ∂g_i/∂L_mt, ∂g_i/∂(dL_mt/dt), ∂g_i/∂x_j           2 + n evaluations
 //!   constant_partials:  ∂f_mt/∂c_j, ∂g_i/∂c_j                             4 evaluations
+//!   law_partials:       ∂f_mt/∂θ_j, ∂g_i/∂θ_j                             m evaluations
 //! ```
 //!
-//! with `n` the law's state count. A branch in a formula (slack, a clamp) is taken on the real
+//! with `n` the law's state count and `m` its parameter count. A branch in a formula (slack, a clamp) is taken on the real
 //! part, so its derivatives are those of the branch taken (one-sided at the switch itself).
 //!
 //! A law that hand-writes its exact partials (every law shipped before `thelen2003-passive`,
 //! for speed) implements [`MuscleLaw`] itself and [`GenericLaw`] as well; its registry entry
 //! names the [`ByDuals`] form ([`super::registry::LawEntry::by_duals`]), and a test holds the
-//! hand-written partials to the dual ones to round-off.
+//! hand-written partials to the dual ones to round-off. Such a law takes its partials with
+//! respect to `θ` from its generic form ([`law_partials_by_duals`]); its own `f64` path is
+//! untouched by them.
 
 use super::{
-    check_input, ConstantPartials, LawError, MuscleInput, MuscleLaw, MuscleOutput,
-    MuscleParameters, PerState, StateInfo, StateJacobian,
+    check_input, ConstantPartials, LawError, LawPartials, MuscleInput, MuscleLaw, MuscleOutput,
+    MuscleParameters, PerParameter, PerState, StateInfo, StateJacobian,
 };
 use num_dual::{Dual64, DualNum};
 use std::fmt::Debug;
@@ -126,19 +130,34 @@ pub trait GenericLaw: Debug + Send + Sync {
     /// The muscle's constants (differentiated by in [`MuscleLaw::constant_partials`]).
     fn parameters(&self) -> &MuscleParameters;
 
+    /// The law's own parameters `θ` (differentiated by in [`MuscleLaw::law_partials`]): one
+    /// value per [`super::registry::LawEntry::parameters`] entry, in that order and unit (none
+    /// by default). [`tension`](Self::tension) and [`state_residuals`](Self::state_residuals)
+    /// read `θ` from their `theta` argument only, never from `self`.
+    fn law_parameters(&self) -> PerParameter {
+        PerParameter::new()
+    }
+
     /// The law's states, in order (none by default).
     fn states(&self) -> &[StateInfo] {
         &[]
     }
 
-    /// Tension `f_mt` (N) and fibre length `L_m` (m).
-    fn tension<D: LawScalar>(&self, c: &Constants<D>, input: &Input<D>, states: &[D])
-        -> Tension<D>;
+    /// Tension `f_mt` (N) and fibre length `L_m` (m), with the law parameters `theta` (as
+    /// [`law_parameters`](Self::law_parameters)).
+    fn tension<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        theta: &[D],
+        input: &Input<D>,
+        states: &[D],
+    ) -> Tension<D>;
 
-    /// State residuals `g` into `out` (none by default).
+    /// State residuals `g` into `out`, with the law parameters `theta` (none by default).
     fn state_residuals<D: LawScalar>(
         &self,
         _c: &Constants<D>,
+        _theta: &[D],
         _input: &Input<D>,
         _states: &[D],
         _out: &mut [D],
@@ -173,14 +192,24 @@ enum Seed {
     State(usize),
 }
 
+/// `law`'s parameters `θ` as dual numbers, `ε` on parameter `seed` alone (none for `None`).
+fn seeded_law_parameters<L: GenericLaw>(law: &L, seed: Option<usize>) -> Vec<Dual64> {
+    law.law_parameters()
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| Dual64::new(v, if Some(j) == seed { 1.0 } else { 0.0 }))
+        .collect()
+}
+
 impl<L: GenericLaw> ByDuals<L> {
-    /// The constants, the input and the states as dual numbers, `ε` on `seed` alone.
+    /// The constants, the law parameters, the input and the states as dual numbers, `ε` on
+    /// `seed` alone.
     fn seeded(
         &self,
         input: &MuscleInput,
         states: &[f64],
         seed: Seed,
-    ) -> (Constants<Dual64>, Input<Dual64>, Vec<Dual64>) {
+    ) -> (Constants<Dual64>, Vec<Dual64>, Input<Dual64>, Vec<Dual64>) {
         let mut i = Input::<Dual64>::from_input(input);
         let mut x: Vec<Dual64> = states.iter().map(|&v| Dual64::from_re(v)).collect();
         match seed {
@@ -188,7 +217,12 @@ impl<L: GenericLaw> ByDuals<L> {
             Seed::Speed => i.speed.eps = 1.0,
             Seed::State(j) => x[j].eps = 1.0,
         }
-        (Constants::from_parameters(self.0.parameters()), i, x)
+        (
+            Constants::from_parameters(self.0.parameters()),
+            seeded_law_parameters(&self.0, None),
+            i,
+            x,
+        )
     }
 
     /// The seeds of [`MuscleLaw::evaluate`] and [`MuscleLaw::state_jacobian`]: length, speed,
@@ -200,15 +234,16 @@ impl<L: GenericLaw> ByDuals<L> {
     }
 }
 
-/// The `ε` parts of `law`'s residuals at `(c, i, x)`.
+/// The `ε` parts of `law`'s residuals at `(c, θ, i, x)`.
 fn residual_derivatives<L: GenericLaw>(
     law: &L,
     c: &Constants<Dual64>,
+    theta: &[Dual64],
     i: &Input<Dual64>,
     x: &[Dual64],
 ) -> PerState {
     let mut g = vec![Dual64::from_re(0.0); x.len()];
-    law.state_residuals(c, i, x, &mut g);
+    law.state_residuals(c, theta, i, x, &mut g);
     g.iter().map(|v| v.eps).collect()
 }
 
@@ -223,14 +258,46 @@ pub fn constant_partials_by_duals<L: GenericLaw>(
     let n = states.len();
     let i = Input::<Dual64>::from_input(input);
     let x: Vec<Dual64> = states.iter().map(|&v| Dual64::from_re(v)).collect();
+    let theta = seeded_law_parameters(law, None);
     let mut partials = ConstantPartials {
         tension: [0.0; 4],
         residuals: smallvec::smallvec![[0.0; 4]; n],
     };
     for j in 0..4 {
         let c = Constants::seeded(law.parameters(), j);
-        partials.tension[j] = law.tension(&c, &i, &x).tension.eps;
-        for (row, d) in residual_derivatives(law, &c, &i, &x)
+        partials.tension[j] = law.tension(&c, &theta, &i, &x).tension.eps;
+        for (row, d) in residual_derivatives(law, &c, &theta, &i, &x)
+            .into_iter()
+            .enumerate()
+        {
+            partials.residuals[row][j] = d;
+        }
+    }
+    partials
+}
+
+/// `∂f_mt/∂θ_j` and `∂g_i/∂θ_j` of `law`, `θ` its own parameters
+/// ([`GenericLaw::law_parameters`], registry order), by one dual evaluation of its tension and
+/// residuals per parameter, `θ + ε e_j`: [`MuscleLaw::law_partials`] of [`ByDuals`] and of
+/// every hand-written law.
+pub fn law_partials_by_duals<L: GenericLaw>(
+    law: &L,
+    input: &MuscleInput,
+    states: &[f64],
+) -> LawPartials {
+    let n = states.len();
+    let m = law.law_parameters().len();
+    let c = Constants::from_parameters(law.parameters());
+    let i = Input::<Dual64>::from_input(input);
+    let x: Vec<Dual64> = states.iter().map(|&v| Dual64::from_re(v)).collect();
+    let mut partials = LawPartials {
+        tension: smallvec::smallvec![0.0; m],
+        residuals: smallvec::smallvec![smallvec::smallvec![0.0; m]; n],
+    };
+    for j in 0..m {
+        let theta = seeded_law_parameters(law, Some(j));
+        partials.tension[j] = law.tension(&c, &theta, &i, &x).tension.eps;
+        for (row, d) in residual_derivatives(law, &c, &theta, &i, &x)
             .into_iter()
             .enumerate()
         {
@@ -253,6 +320,7 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
     fn evaluate(&self, input: &MuscleInput, states: &[f64]) -> MuscleOutput {
         let value = self.0.tension(
             &Constants::from_parameters(self.0.parameters()),
+            &self.0.law_parameters(),
             &Input::from_input(input),
             states,
         );
@@ -264,8 +332,8 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
             d_tension_d_states: PerState::new(),
         };
         for seed in self.seeds() {
-            let (c, i, x) = self.seeded(input, states, seed);
-            let d = self.0.tension(&c, &i, &x).tension.eps;
+            let (c, theta, i, x) = self.seeded(input, states, seed);
+            let d = self.0.tension(&c, &theta, &i, &x).tension.eps;
             match seed {
                 Seed::Length => out.d_tension_d_length = d,
                 Seed::Speed => out.d_tension_d_speed = d,
@@ -279,6 +347,7 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
         self.0
             .tension(
                 &Constants::from_parameters(self.0.parameters()),
+                &self.0.law_parameters(),
                 &Input::from_input(input),
                 states,
             )
@@ -288,6 +357,7 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
     fn state_residuals(&self, input: &MuscleInput, states: &[f64], out: &mut [f64]) {
         self.0.state_residuals(
             &Constants::from_parameters(self.0.parameters()),
+            &self.0.law_parameters(),
             &Input::from_input(input),
             states,
             out,
@@ -299,8 +369,8 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
         let n = states.len();
         let mut j = StateJacobian::zeros(n);
         for seed in self.seeds() {
-            let (c, i, x) = self.seeded(input, states, seed);
-            let column = residual_derivatives(&self.0, &c, &i, &x);
+            let (c, theta, i, x) = self.seeded(input, states, seed);
+            let column = residual_derivatives(&self.0, &c, &theta, &i, &x);
             for (row, d) in column.into_iter().enumerate() {
                 match seed {
                     Seed::Length => j.d_length[row] = d,
@@ -323,6 +393,11 @@ impl<L: GenericLaw> MuscleLaw for ByDuals<L> {
     /// One dual evaluation of tension and residuals per constant `[F0, L0, L_ts, α0]`.
     fn constant_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<ConstantPartials> {
         Some(constant_partials_by_duals(&self.0, input, states))
+    }
+
+    /// One dual evaluation of tension and residuals per law parameter.
+    fn law_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<LawPartials> {
+        Some(law_partials_by_duals(&self.0, input, states))
     }
 
     fn dissipated_power(&self, input: &MuscleInput, states: &[f64]) -> f64 {

@@ -22,8 +22,8 @@ use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::zajac::{tension_in, zajac_tension_in, ZajacPassive};
 use super::{
-    seeded_constants, ConstantPartials, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
-    ParameterInfo, PerState,
+    seeded_constants, ConstantPartials, LawPartials, MuscleInput, MuscleLaw, MuscleOutput,
+    MuscleParameters, ParameterInfo, PerParameter, PerState,
 };
 use num_dual::Dual64;
 
@@ -140,6 +140,12 @@ impl MuscleLaw for ZajacKelvinVoigt {
         })
     }
 
+    /// `∂f_mt/∂c = cos²α dL_mt/dt` (N per N s/m) by dual numbers through this law's
+    /// [`GenericLaw`](super::generic::GenericLaw) formulas; zero where the tension is clamped.
+    fn law_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<LawPartials> {
+        Some(super::generic::law_partials_by_duals(self, input, states))
+    }
+
     fn elastic_energy(&self, input: &MuscleInput, states: &[f64]) -> f64 {
         self.spring.elastic_energy(input, states)
     }
@@ -161,15 +167,26 @@ impl super::generic::GenericLaw for ZajacKelvinVoigt {
         self.spring.params()
     }
 
+    /// `θ = [c]`.
+    fn law_parameters(&self) -> PerParameter {
+        smallvec::smallvec![self.law.damping_n_s_per_m]
+    }
+
     /// `max(0, f_zajac + c cos²α dL_mt/dt)` while taut, else 0.
-    fn tension<D: LawScalar>(&self, c: &Constants<D>, input: &Input<D>, _: &[D]) -> Tension<D> {
+    fn tension<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        theta: &[D],
+        input: &Input<D>,
+        _: &[D],
+    ) -> Tension<D> {
         let spring = zajac_tension_in(c, input.length);
         let w = input.length - c.tendon_slack_length_m;
         if w.re() <= 0.0 {
             return spring;
         }
         let cos_a = w / spring.fibre_length;
-        let raw = spring.tension + cos_a * cos_a * input.speed * self.law.damping_n_s_per_m;
+        let raw = spring.tension + cos_a * cos_a * input.speed * theta[0];
         Tension {
             tension: if raw.re() > 0.0 { raw } else { D::zero() },
             fibre_length: spring.fibre_length,

@@ -1,6 +1,8 @@
 //! Muscle laws: musculotendon length, speed, the law's own states and an excitation in; tension,
 //! state residuals, energies and exact partial derivatives out (from dual numbers unless the law
-//! writes them by hand, see [`generic`]). No geometry here.
+//! writes them by hand, see [`generic`]), with respect to the law's inputs and states, the
+//! muscle's constants ([`ConstantPartials`]) and the law's own parameters ([`LawPartials`]). No
+//! geometry here.
 //!
 //! A law sees only the musculotendon length `L_mt` (m), its lengthening speed `dL_mt/dt` (m/s),
 //! an excitation `e` in [0, 1] (dimensionless; the model code evaluates excitation time series,
@@ -191,6 +193,30 @@ pub fn seeded_constants(p: &MuscleParameters, j: usize) -> [num_dual::Dual64; 4]
     std::array::from_fn(|i| num_dual::Dual64::new(c[i], if i == j { 1.0 } else { 0.0 }))
 }
 
+/// Law parameters whose per-parameter values a [`PerParameter`] holds without allocating (every
+/// law shipped has at most this many).
+pub const INLINE_PARAMETERS: usize = 3;
+
+/// One value per law parameter `θ_j`, in the order of the law's registry entry
+/// ([`registry::LawEntry::parameters`], the order of its YAML keys): inline up to
+/// [`INLINE_PARAMETERS`].
+pub type PerParameter = smallvec::SmallVec<[f64; INLINE_PARAMETERS]>;
+
+/// Exact partial derivatives with respect to the law's own parameters `θ` (the registry's keys,
+/// `damping_n_s_per_m`, `tendon_strain_at_f0`, ..., in the order of
+/// [`registry::LawEntry::parameters`] and in their registry units) at fixed `L_mt`,
+/// `dL_mt/dt`, states, excitation and constants `c`.
+///
+/// The counterpart of [`ConstantPartials`] for `θ`: the caller chains `δf = ... + ∂f/∂θ δθ` and,
+/// for algebraic states, `dx = -(∂g/∂x)⁻¹ (... + ∂g/∂θ δθ)`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LawPartials {
+    /// `∂f_mt/∂θ_j` (N per unit of `θ_j`), one entry per law parameter.
+    pub tension: PerParameter,
+    /// `∂g_i/∂θ_j`, `[i][j]`, one row per state (empty for a law without states).
+    pub residuals: smallvec::SmallVec<[PerParameter; INLINE_STATES]>,
+}
+
 /// Why a law cannot provide initial states.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -267,6 +293,15 @@ pub trait MuscleLaw: Debug + Send + Sync {
     /// (see [`ConstantPartials`]); `None` for a law that does not provide them (callers refuse
     /// the derivative rather than approximate it).
     fn constant_partials(&self, _input: &MuscleInput, _states: &[f64]) -> Option<ConstantPartials> {
+        None
+    }
+
+    /// Exact partials of the tension and state residuals with respect to the law's own
+    /// parameters (see [`LawPartials`]); `None` for a law that does not provide them (callers
+    /// refuse the derivative rather than approximate it). Every registered law gives them, by
+    /// dual numbers through its [`generic::GenericLaw`] formulas
+    /// ([`generic::law_partials_by_duals`]).
+    fn law_partials(&self, _input: &MuscleInput, _states: &[f64]) -> Option<LawPartials> {
         None
     }
 

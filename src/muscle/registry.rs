@@ -9,7 +9,10 @@
 //! names its dual-number form ([`LawEntry::by_duals`]), and a test holds the two to round-off.
 //! `elastic-tendon-damped` and `thelen2003-active` hand-write the partials by length, speed and
 //! state, and take their constant partials from their dual-number form
-//! ([`super::generic::constant_partials_by_duals`]).
+//! ([`super::generic::constant_partials_by_duals`]). Every law takes its partials with respect
+//! to its own parameters (the keys below, [`super::MuscleLaw::law_partials`]) from its
+//! dual-number form ([`super::generic::law_partials_by_duals`]); a hand-written law's `f64`
+//! values do not go through it.
 //! The model loader ([`crate::config::model`]) reads, checks, writes back and builds every law
 //! through its entry alone, so adding a law is its file plus one line in [`LAWS`] (and `pub mod`
 //! in [`crate::muscle`]).

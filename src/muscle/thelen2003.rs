@@ -37,8 +37,8 @@ use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::zajac::{rigid_tendon_fibre_in, ZajacPassive};
 use super::{
-    check_input, ConstantPartials, LawError, MuscleInput, MuscleLaw, MuscleOutput,
-    MuscleParameters, ParameterInfo, StateInfo, StateJacobian, StateKind,
+    check_input, ConstantPartials, LawError, LawPartials, MuscleInput, MuscleLaw, MuscleOutput,
+    MuscleParameters, ParameterInfo, PerParameter, StateInfo, StateJacobian, StateKind,
 };
 
 /// Activation time constant `τ_act`: key `activation_time_constant_s`, s, default 0.010
@@ -220,7 +220,6 @@ impl MuscleLaw for Thelen2003Active {
         j
     }
 
-    /// The steady state `a = e` (exact; `g` vanishes only there).
     /// By dual numbers through this law's [`GenericLaw`](super::generic::GenericLaw) formulas.
     fn constant_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<ConstantPartials> {
         Some(super::generic::constant_partials_by_duals(
@@ -228,6 +227,13 @@ impl MuscleLaw for Thelen2003Active {
         ))
     }
 
+    /// By dual numbers through this law's [`GenericLaw`](super::generic::GenericLaw) formulas
+    /// (`θ = [τ_act, τ_deact, v_max]`: the time constants enter `g`, `v_max` the tension).
+    fn law_partials(&self, input: &MuscleInput, states: &[f64]) -> Option<LawPartials> {
+        Some(super::generic::law_partials_by_duals(self, input, states))
+    }
+
+    /// The steady state `a = e` (exact; `g` vanishes only there).
     fn initial_states(&self, input: &MuscleInput) -> Result<Vec<f64>, LawError> {
         check_input(self.kind(), input)?;
         Ok(vec![input.excitation])
@@ -258,10 +264,20 @@ impl super::generic::GenericLaw for Thelen2003Active {
         &[ACTIVATION]
     }
 
+    /// `θ = [τ_act, τ_deact, v_max]`.
+    fn law_parameters(&self) -> PerParameter {
+        smallvec::smallvec![
+            self.law.activation_time_constant_s,
+            self.law.deactivation_time_constant_s,
+            self.law.max_contraction_velocity_l0_per_s
+        ]
+    }
+
     /// `max(0, F0 (a f̃_L(l̃) f̃_V(ṽ) + f̃_pe(l̃)) cos α)` while taut, else 0.
     fn tension<D: LawScalar>(
         &self,
         c: &Constants<D>,
+        theta: &[D],
         input: &Input<D>,
         states: &[D],
     ) -> Tension<D> {
@@ -272,7 +288,7 @@ impl super::generic::GenericLaw for Thelen2003Active {
             };
         };
         let l0 = c.optimal_fibre_length_m;
-        let vscale = l0 * self.law.max_contraction_velocity_l0_per_s;
+        let vscale = l0 * theta[2];
         let x = lm / l0;
         let v = cos_a * input.speed / vscale;
         let shape = states[0]
@@ -290,6 +306,7 @@ impl super::generic::GenericLaw for Thelen2003Active {
     fn state_residuals<D: LawScalar>(
         &self,
         _: &Constants<D>,
+        theta: &[D],
         input: &Input<D>,
         states: &[D],
         out: &mut [D],
@@ -298,9 +315,9 @@ impl super::generic::GenericLaw for Thelen2003Active {
         let k = a * 1.5 + 0.5;
         let e_minus_a = -(a - input.excitation);
         out[0] = if input.excitation > a.re() {
-            e_minus_a / (k * self.law.activation_time_constant_s)
+            e_minus_a / (k * theta[0])
         } else {
-            e_minus_a * k / self.law.deactivation_time_constant_s
+            e_minus_a * k / theta[1]
         };
     }
 

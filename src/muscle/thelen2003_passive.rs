@@ -29,7 +29,7 @@
 use super::generic::{ByDuals, Constants, GenericLaw, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::zajac::{rigid_tendon_fibre_in, RigidTendonFibre};
-use super::{MuscleInput, MuscleParameters, ParameterInfo};
+use super::{MuscleInput, MuscleParameters, ParameterInfo, PerParameter};
 
 /// Exponential shape factor `k_PE`: key `passive_shape_factor`, dimensionless, default 4
 /// (OpenSim; Thelen 2003 used 5), bounds [1, 10].
@@ -94,11 +94,21 @@ impl Thelen2003PassiveParameters {
     /// `f̃_PE(l̃)` (in `F0`) at normalised fibre length `x = l̃` in any [`LawScalar`]; zero for
     /// `l̃ <= 1` (decided on the real part).
     pub fn force<D: LawScalar>(&self, x: D) -> D {
+        Self::force_with(
+            D::from(self.passive_shape_factor),
+            D::from(self.fibre_strain_at_f0),
+            x,
+        )
+    }
+
+    /// [`force`](Self::force) with `k_PE` and `ε0` in the scalar too (dual numbers give its
+    /// partials with respect to them).
+    pub fn force_with<D: LawScalar>(shape_factor: D, fibre_strain_at_f0: D, x: D) -> D {
         if x.re() <= 1.0 {
             return D::zero();
         }
-        let k = self.passive_shape_factor;
-        ((x - 1.0) * (k / self.fibre_strain_at_f0)).exp_m1() / k.exp_m1()
+        let k = shape_factor;
+        ((x - 1.0) * (k / fibre_strain_at_f0)).exp_m1() / k.exp_m1()
     }
 
     /// `∫₁^x f̃_PE(s) ds` (closed form, zero for `x <= 1`).
@@ -130,12 +140,27 @@ impl GenericLaw for Thelen2003Passive {
         &self.params
     }
 
+    /// `θ = [k_PE, ε0]`.
+    fn law_parameters(&self) -> PerParameter {
+        smallvec::smallvec![self.law.passive_shape_factor, self.law.fibre_strain_at_f0]
+    }
+
     /// `F0 f̃_PE(L_m/L0) cos α` while taut, else 0.
-    fn tension<D: LawScalar>(&self, c: &Constants<D>, input: &Input<D>, _: &[D]) -> Tension<D> {
+    fn tension<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        theta: &[D],
+        input: &Input<D>,
+        _: &[D],
+    ) -> Tension<D> {
         match rigid_tendon_fibre_in(c, input.length) {
             Some((lm, cos_a)) => Tension {
                 tension: c.max_isometric_force_n
-                    * self.law.force(lm / c.optimal_fibre_length_m)
+                    * Thelen2003PassiveParameters::force_with(
+                        theta[0],
+                        theta[1],
+                        lm / c.optimal_fibre_length_m,
+                    )
                     * cos_a,
                 fibre_length: lm,
             },

@@ -23,8 +23,8 @@ use super::curves::{Curve, ZajacPassiveCurve, ZAJAC_CLAMP};
 use super::generic::{ByDuals, Constants, Input, LawScalar, Tension};
 use super::registry::LawEntry;
 use super::{
-    seeded_constants, ConstantPartials, MuscleInput, MuscleLaw, MuscleOutput, MuscleParameters,
-    PerState,
+    seeded_constants, ConstantPartials, LawPartials, MuscleInput, MuscleLaw, MuscleOutput,
+    MuscleParameters, PerState,
 };
 use crate::scalar::Scalar;
 use num_dual::Dual64;
@@ -270,6 +270,11 @@ impl MuscleLaw for ZajacPassive {
         })
     }
 
+    /// None to give: the law has no parameters of its own (empty partials).
+    fn law_partials(&self, _input: &MuscleInput, _states: &[f64]) -> Option<LawPartials> {
+        Some(LawPartials::default())
+    }
+
     /// `F0 L0 ∫ f̃_pe dl̃` over the fibre's stretch past the clamp (equal to `∫ f_mt dL_mt` from
     /// slack, since `dL_m = cos α dL_mt`).
     fn elastic_energy(&self, input: &MuscleInput, _states: &[f64]) -> f64 {
@@ -292,7 +297,13 @@ impl super::generic::GenericLaw for ZajacPassive {
         &self.params
     }
 
-    fn tension<D: LawScalar>(&self, c: &Constants<D>, input: &Input<D>, _: &[D]) -> Tension<D> {
+    fn tension<D: LawScalar>(
+        &self,
+        c: &Constants<D>,
+        _: &[D],
+        input: &Input<D>,
+        _: &[D],
+    ) -> Tension<D> {
         zajac_tension_in(c, input.length)
     }
 

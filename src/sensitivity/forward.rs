@@ -16,17 +16,19 @@
 //! ```text
 //!   rows of Kane's equation (Eq. 3):  δ(M w + C u - G) - Σ_k (w_k δf_k + f_k δw_k)   w_k unit wrench (Eq. 13)
 //!     δ(M w + C u - G): dual numbers in m and r_c (Eqs. 5-8, as for inverse runs)
-//!     δf_k = ∂f/∂L_mt δL_mt + ∂f/∂L̇_mt δL̇_mt + ∂f/∂c δc                     (the law's exact partials)
-//!   rows of the muscle states (m_j x_j' = g_j):  ∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc
+//!     δf_k = ∂f/∂L_mt δL_mt + ∂f/∂L̇_mt δL̇_mt + ∂f/∂c δc + ∂f/∂θ δθ          (the law's exact partials)
+//!   rows of the muscle states (m_j x_j' = g_j):  ∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc + ∂g/∂θ δθ
 //!   kinematic and drive rows: 0 (the drive does not depend on these constants)
 //! ```
 //!
-//! with `c = [F0, L0, L_ts, α0]` ([`crate::muscle::MuscleLaw::constant_partials`]) and, at the
+//! with `c = [F0, L0, L_ts, α0]` ([`crate::muscle::MuscleLaw::constant_partials`]), `θ` the
+//! law's own parameters ([`crate::muscle::MuscleLaw::law_partials`]) and, at the
 //! fixed state `y`, `δL_mt`, `δL̇_mt`, `δw_k` the variation of the straight-line path (Eqs. 10-13)
 //! with its load points `p_B + ε δp`, `d_A + ε δd` and its fixed length `L_fixed + ε δL_fixed`,
 //! by dual numbers (a fixation offset moves every distal point). At t = 0 the pose, twist and
 //! acceleration are the path's (independent of `p`); the muscle states start in equilibrium,
-//! `g(L_mt, L̇_mt, x0, c) = 0`, so `δx0 = -(∂g/∂x)⁻¹ (∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc)`
+//! `g(L_mt, L̇_mt, x0, c, θ) = 0`, so
+//! `δx0 = -(∂g/∂x)⁻¹ (∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc + ∂g/∂θ δθ)`
 //! (implicit-function theorem); diffsol makes the algebraic entries of `s_k(0)` (accelerations,
 //! leg forces, algebraic fibre states) consistent with `0 = f_y s_k + f_{p_k}` on the algebraic
 //! rows, at the start and at every restart ([`crate::dae::solve_sensitivities`]).
@@ -35,7 +37,7 @@
 //! (the left limit at an action's end, [`ForwardSystem::algebraic_in_action`]) and so are the
 //! sensitivities' ([`ForwardSystem::algebraic_sensitivity_in_action`]). The derivative of a leg
 //! force is its entry of `s_k`; of a tension, `δf = ∂f/∂L_mt δL_mt + ∂f/∂L̇_mt δL̇_mt + ∂f/∂x δx
-//! + ∂f/∂c δc`, with `δL_mt, δL̇_mt` by dual numbers through the path at the pose `y + ε s_k`.
+//! + ∂f/∂c δc + ∂f/∂θ δθ`, with `δL_mt, δL̇_mt` by dual numbers through the path at the pose `y + ε s_k`.
 //!
 //! Accuracy: the derivatives are those of the exact DAE solution up to the solver's error; the
 //! sensitivities are in diffsol's local error test with the states' tolerances, so both carry
@@ -48,9 +50,8 @@
 //! Refused (an [`Error::Usage`], exit 2, naming the parameter): a direction that moves the load
 //! points of a wrapped muscle (its path is the point list and the surface, which the study does
 //! not move) or robot joints (the drive's inverse kinematics is not differentiated), a law without exact
-//! constant partials, a law whose differential states do not start in equilibrium, IDA (its
-//! sensitivity module is not wired up; use a diffsol method); and, before any run, a study's law
-//! parameter (`law.KEY`, [`super::study_parameters`]).
+//! constant or law-parameter partials, a law whose differential states do not start in
+//! equilibrium, IDA (its sensitivity module is not wired up; use a diffsol method).
 
 use super::{
     body_wrench, constant_partials, dual, dual3, lift_accel, lift_pose, lift_twist,
@@ -177,7 +178,7 @@ fn parameter_column(
     for (k, (mu, d)) in mech.muscles.iter().zip(&dir.muscles).enumerate() {
         let n = mu.law.states().len();
         let moves_constants = d.constants != [0.0; 4];
-        if moves_constants || d.fixed_length != 0.0 || d.moves_points() {
+        if moves_constants || d.moves_law() || d.fixed_length != 0.0 || d.moves_points() {
             let xk = &x[offset..offset + n];
             let path = &loads.paths[k];
             let out = &loads.outputs[k];
@@ -219,6 +220,17 @@ fn parameter_column(
             } else {
                 None
             };
+            let law = if d.moves_law() {
+                match mu.law.law_partials(&input, xk) {
+                    Some(p) => Some(p),
+                    None => {
+                        col.fill(f64::NAN);
+                        return;
+                    }
+                }
+            } else {
+                None
+            };
             let dc = |row: &[f64; 4]| {
                 row.iter()
                     .zip(&d.constants)
@@ -227,7 +239,8 @@ fn parameter_column(
             };
             let df = out.d_tension_d_length * d_length
                 + out.d_tension_d_speed * d_speed
-                + partials.as_ref().map_or(0.0, |p| dc(&p.tension));
+                + partials.as_ref().map_or(0.0, |p| dc(&p.tension))
+                + law.as_ref().map_or(0.0, |p| d.law_term(&p.tension));
             // δ(w f) = w δf + f δw.
             let w = path.unit_wrench();
             for ((c, wi), dw) in col[ACCELERATION..ACCELERATION + 6]
@@ -242,7 +255,8 @@ fn parameter_column(
                 for i in 0..n {
                     col[MUSCLE_STATE + offset + i] = jac.d_length[i] * d_length
                         + jac.d_speed[i] * d_speed
-                        + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i]));
+                        + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i]))
+                        + law.as_ref().map_or(0.0, |p| d.law_term(&p.residuals[i]));
                 }
             }
         }
@@ -312,12 +326,17 @@ fn initial_sensitivity(
             (d.fixed_length, 0.0)
         };
         let moves_constants = d.constants != [0.0; 4];
-        if !(moves_constants || d_length != 0.0 || d_speed != 0.0) {
+        if !(moves_constants || d.moves_law() || d_length != 0.0 || d_speed != 0.0) {
             offset += n;
             continue;
         }
         let partials = if moves_constants {
             Some(constant_partials(muscle, input, x, label)?)
+        } else {
+            None
+        };
+        let law = if d.moves_law() {
+            Some(super::law_partials(muscle, input, x, label)?)
         } else {
             None
         };
@@ -348,7 +367,8 @@ fn initial_sensitivity(
             let b = DVector::from_fn(n, |i, _| {
                 -(jac.d_length[i] * d_length
                     + jac.d_speed[i] * d_speed
-                    + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i])))
+                    + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i]))
+                    + law.as_ref().map_or(0.0, |p| d.law_term(&p.residuals[i])))
             });
             let dx = gx.lu().solve(&b).ok_or_else(|| {
                 Error::Numerical(NumericalError::Other {
@@ -497,12 +517,12 @@ fn sample_derivative(
                 .zip(&sx[offset..offset + n])
                 .map(|(a, b)| a * b)
                 .sum::<f64>();
+        let input = MuscleInput {
+            length: path.length.re,
+            speed: path.speed.re,
+            excitation: mu.excitation.at(time),
+        };
         if d.constants != [0.0; 4] {
-            let input = MuscleInput {
-                length: path.length.re,
-                speed: path.speed.re,
-                excitation: mu.excitation.at(time),
-            };
             let p = constant_partials(mu, &input, &x[offset..offset + n], label)?;
             df += p
                 .tension
@@ -510,6 +530,10 @@ fn sample_derivative(
                 .zip(&d.constants)
                 .map(|(a, b)| a * b)
                 .sum::<f64>();
+        }
+        if d.moves_law() {
+            let p = super::law_partials(mu, &input, &x[offset..offset + n], label)?;
+            df += d.law_term(&p.tension);
         }
         muscle_forces.push(dual(out.tension, df));
         offset += n;
@@ -643,7 +667,7 @@ pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Resul
         "Exact derivatives of the peak forces of the forward run (diffsol's forward sensitivity \
          equations `M s' = f_y s + f_p` through the DAE solve, {} at rtol {:e}, atol {:e}, the \
          sensitivities in the error test; `f_p` exact: Kane's equation, Eqs. 3-13, and the \
-         muscle laws' constant partials) at the nominal parameters. They carry the solver's \
+         muscle laws' partials by their constants and parameters) at the nominal parameters. They carry the solver's \
          error, of the order of rtol. The central difference solves two whole forward runs at \
          rtol {:e}, atol {:e}, with a step of {FORWARD_FACTOR_STEP:e} (a factor) or \
          {FORWARD_OFFSET_STEP:e} (an offset, in its unit). A peak is read at the output \

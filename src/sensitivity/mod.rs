@@ -6,8 +6,9 @@
 //! where the equations are).
 //!
 //! A parameter is a [`Direction`] in the space of the experiment's constants (every muscle's
-//! `F0, L0, L_ts, α0`, path length and load points, the moving body's mass and centre of mass,
-//! the robot's joints): the derivative is the directional derivative along it. At one sample of
+//! `F0, L0, L_ts, α0`, its law's parameters `θ`, path length and load points, the moving body's
+//! mass and centre of mass, the robot's joints): the derivative is the directional derivative
+//! along it. At one sample of
 //! the prescribed path (pose `q`, twist `u`, acceleration `du/dt`, all independent of the
 //! parameters) inverse dynamics (Eq. 3) is evaluated with every constant a dual number
 //! `p + ε δp`:
@@ -16,14 +17,16 @@
 //!   F_a = J⁻ᵀ (M du/dt + C u - G - Σ_k f_k w_k)          Eqs. 3-9, 13
 //!   J_i = [n_iᵀ, ((R a_i) × n_i)ᵀ],  l_i = c + R a_i - b_i      joints a_i, b_i dual (Eq. 9)
 //!   L_mt,k = L_fixed + |c + R d_k - p_k|,  w_k = -[e_k; (R d_k) × e_k]     (Eqs. 10-14)
-//!   δf_k = ∂f/∂L_mt δL_mt + ∂f/∂L̇_mt δL̇_mt + ∂f/∂x δx + ∂f/∂c δc       (the law's exact partials)
-//!   δx   = -(∂g/∂x)⁻¹ (∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc)     (algebraic states, 0 = g)
+//!   δf_k = ∂f/∂L_mt δL_mt + ∂f/∂L̇_mt δL̇_mt + ∂f/∂x δx + ∂f/∂c δc + ∂f/∂θ δθ   (the law's exact partials)
+//!   δx   = -(∂g/∂x)⁻¹ (∂g/∂L_mt δL_mt + ∂g/∂L̇_mt δL̇_mt + ∂g/∂c δc + ∂g/∂θ δθ)   (algebraic states, 0 = g)
 //! ```
 //!
-//! `c = [F0, L0, L_ts, α0]`; the law gives `∂f/∂c` and `∂g/∂c` itself
-//! ([`crate::muscle::MuscleLaw::constant_partials`], by dual numbers through its formulas), and
-//! the implicit-function theorem carries the derivative through an algebraic fibre equilibrium
-//! (`elastic-tendon`). The `ε` parts of `F_a` and `f_k` are the exact derivatives.
+//! `c = [F0, L0, L_ts, α0]`, `θ` the law's own parameters (its registry keys, `law.KEY` in a
+//! study: `damping_n_s_per_m`, `tendon_strain_at_f0`, `fibre_damping`, ...); the law gives
+//! `∂f/∂c`, `∂g/∂c` ([`crate::muscle::MuscleLaw::constant_partials`]) and `∂f/∂θ`, `∂g/∂θ`
+//! ([`crate::muscle::MuscleLaw::law_partials`]) itself, by dual numbers through its formulas,
+//! and the implicit-function theorem carries the derivative through an algebraic fibre
+//! equilibrium (`elastic-tendon`). The `ε` parts of `F_a` and `f_k` are the exact derivatives.
 //!
 //! A peak is a maximum over legs (`|F_a,i|`) or muscles and, per action, over the action's
 //! samples; its derivative is that of the arg-max entry. When another entry is within a relative
@@ -31,12 +34,11 @@
 //! differ): it is reported as a tie, with no derivative.
 //!
 //! A study's robot-joint parameters (`base_joint_*`, `platform_joint_*`, the radii) are
-//! directions in `b_i`, `a_i` ([`study_parameters`]); its law parameters (`law.KEY`) are
-//! refused there, for inverse and forward runs alike (an [`Error::Usage`], exit 2, naming the
-//! parameter): the laws give exact partials with respect to `c` only, not their own parameters.
+//! directions in `b_i`, `a_i`, and its law parameters (`law.KEY`) directions in `θ` of each
+//! muscle listed ([`study_parameters`]), for inverse and forward runs alike.
 //!
 //! Refused for an inverse run (an [`Error::Usage`], exit 2, naming the parameter): a law without
-//! exact constant partials, or a direction that moves the load points of a wrapped muscle (the
+//! exact constant or law-parameter partials, or a direction that moves the load points of a wrapped muscle (the
 //! study and report perturb the straight-line load points; a wrapped path's own points are not
 //! differentiated here). [`forward`] lists what a forward run refuses.
 
@@ -47,7 +49,7 @@ use crate::error::Error;
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Acceleration, Pose, Twist};
 use crate::mechanics::rigid_body::stack;
-use crate::muscle::{MuscleInput, StateKind};
+use crate::muscle::{MuscleInput, PerParameter, StateKind};
 use crate::path::Sample;
 use crate::runner::{self, SampleSeries};
 use crate::variability::study::{Mode, Study, Target};
@@ -63,6 +65,10 @@ pub const TIE_TOLERANCE: f64 = 1e-9;
 pub struct MuscleDirection {
     /// `δ[F0, L0, L_ts, α0]` (N, m, m, rad).
     pub constants: [f64; 4],
+    /// `δθ`, the muscle's law parameters, one entry per parameter of its law in registry order
+    /// ([`crate::muscle::registry::LawEntry::parameters`], registry units), or empty (none
+    /// moves).
+    pub law: PerParameter,
     /// `δL_fixed` (m).
     pub fixed_length: f64,
     /// `δp`, the proximal load point in B (m).
@@ -74,6 +80,16 @@ pub struct MuscleDirection {
 impl MuscleDirection {
     fn moves_points(&self) -> bool {
         self.proximal != Vector3::zeros() || self.distal != Vector3::zeros()
+    }
+
+    /// Whether it moves a law parameter (the law's [`crate::muscle::LawPartials`] are needed).
+    fn moves_law(&self) -> bool {
+        self.law.iter().any(|&v| v != 0.0)
+    }
+
+    /// `Σ_j row_j δθ_j`: a row of law partials (`∂f/∂θ` or `∂g_i/∂θ`) along the direction.
+    fn law_term(&self, row: &[f64]) -> f64 {
+        row.iter().zip(&self.law).map(|(a, b)| a * b).sum()
     }
 }
 
@@ -272,6 +288,26 @@ fn constant_partials(
     })
 }
 
+/// `muscle`'s law partials at `(input, states)`, or the refusal of `parameter` when its law gives
+/// none.
+fn law_partials(
+    muscle: &crate::mechanics::inverse::Muscle,
+    input: &MuscleInput,
+    states: &[f64],
+    parameter: &str,
+) -> Result<crate::muscle::LawPartials, Error> {
+    muscle.law.law_partials(input, states).ok_or_else(|| {
+        refused(
+            parameter,
+            format!(
+                "the law '{}' of '{}' gives no exact partials with respect to its parameters",
+                muscle.law.kind(),
+                muscle.name
+            ),
+        )
+    })
+}
+
 fn refused(parameter: &str, reason: String) -> Error {
     Error::Usage(format!(
         "no exact local sensitivity for parameter '{parameter}': {reason}"
@@ -370,6 +406,11 @@ pub fn sample_derivative(
         } else {
             None
         };
+        let law = if d.moves_law() {
+            Some(law_partials(muscle, &input, x, parameter)?)
+        } else {
+            None
+        };
         let dc = |row: &[f64; 4]| {
             row.iter()
                 .zip(&d.constants)
@@ -385,7 +426,8 @@ pub fn sample_derivative(
             let b = nalgebra::DVector::from_fn(n, |i, _| {
                 -(jac.d_length[i] * length.eps
                     + jac.d_speed[i] * speed.eps
-                    + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i])))
+                    + partials.as_ref().map_or(0.0, |p| dc(&p.residuals[i]))
+                    + law.as_ref().map_or(0.0, |p| d.law_term(&p.residuals[i])))
             });
             let solved = gx.lu().solve(&b).ok_or_else(|| {
                 Error::Numerical(crate::error::NumericalError::Other {
@@ -406,7 +448,8 @@ pub fn sample_derivative(
                 .zip(&dx)
                 .map(|(a, b)| a * b)
                 .sum::<f64>()
-            + partials.as_ref().map_or(0.0, |p| dc(&p.tension));
+            + partials.as_ref().map_or(0.0, |p| dc(&p.tension))
+            + law.as_ref().map_or(0.0, |p| d.law_term(&p.tension));
         let tension = dual(out.tension, d_tension);
         rhs -= wrench * tension;
         muscle_forces.push(tension);
@@ -868,12 +911,15 @@ impl Cell {
 /// parameter one per muscle), at their nominal values (factor 1, offset 0), in the unit the file
 /// writes them in (a factor: `1`; an offset: N, mm, deg or kg). The finite-difference column
 /// perturbs them through [`Study::patient`], as a Monte Carlo draw would, independently of the
-/// direction built here.
+/// direction built here. A law parameter (`law.KEY`) is a direction in `δθ` of each muscle it
+/// lists ([`MuscleDirection::law`]), in its registry unit; the central difference of its offset
+/// steps by [`FACTOR_STEP`] (forward: [`forward::FORWARD_FACTOR_STEP`]) times the largest
+/// nominal value it moves, since the registry units (`N s/m`, a strain of 0.04) have no common
+/// scale.
 ///
 /// # Errors
-/// [`Error::Usage`] (exit 2), naming the parameter, for a law parameter (`law.KEY`): the laws
-/// give exact partials with respect to the muscle constants `F0, L0, L_ts, α0`
-/// ([`crate::muscle::MuscleLaw::constant_partials`]), not to their own parameters.
+/// [`Error::Usage`] (exit 2), naming the parameter, for a law parameter that a listed muscle's
+/// law does not have (a study built without [`crate::variability::study`]'s checks).
 pub fn study_parameters(study: &Study) -> Result<Vec<Parameter<'_>>, Error> {
     let exp = &study.experiment;
     let forward = exp.analysis == Analysis::Forward;
@@ -884,23 +930,33 @@ pub fn study_parameters(study: &Study) -> Result<Vec<Parameter<'_>>, Error> {
         .enumerate()
         .map(|(index, scalar)| {
             let p = &study.parameters[scalar.parameter];
-            if let Target::Law(_) = p.target {
-                return Err(refused(
-                    &scalar.label,
-                    format!(
-                        "it varies the law parameter '{}', and the muscle laws give exact \
-                         partials with respect to the muscle constants (F0, L0, L_ts, α0) only, \
-                         not to their own parameters",
-                        p.target.catalogue_name()
-                    ),
-                ));
-            }
             let factor = p.mode == Mode::Factor;
             // d(constant)/d(value): the nominal constant for a factor, the unit for an offset.
             let scale = p.target.offset_scale();
             let slope = |x: f64| if factor { x } else { scale };
             let mut dir = Direction::zero(exp);
+            // The largest nominal value of a law parameter it moves (for its offset's step).
+            let mut law_scale = 0.0f64;
             match p.target {
+                Target::Law(key) => {
+                    for &k in &scalar.muscles {
+                        let m = &exp.model.muscles[k];
+                        let law = &m.law;
+                        let Some(i) = law.law.parameters.iter().position(|q| q.key == key) else {
+                            return Err(refused(
+                                &scalar.label,
+                                format!(
+                                    "the law '{}' of '{}' has no parameter '{key}'",
+                                    law.law.name, m.name
+                                ),
+                            ));
+                        };
+                        let d = &mut dir.muscles[k].law;
+                        d.resize(law.values.len(), 0.0);
+                        d[i] = slope(law.values[i]);
+                        law_scale = law_scale.max(law.values[i].abs());
+                    }
+                }
                 Target::BodyMass => dir.body_mass = slope(exp.robot.body.mass),
                 Target::BodyCom(a) => dir.body_com[a] = slope(exp.robot.body.com[a]),
                 Target::Fixation(a) => {
@@ -956,6 +1012,11 @@ pub fn study_parameters(study: &Study) -> Result<Vec<Parameter<'_>>, Error> {
             }
             let unit = match (factor, p.target) {
                 (true, _) => "1",
+                (false, Target::Law(key)) => crate::muscle::registry::LAWS
+                    .iter()
+                    .flat_map(|l| l.parameters)
+                    .find(|q| q.key == key)
+                    .map_or("1", |q| q.unit),
                 (false, Target::MaxIsometricForce) => "N",
                 (false, Target::BodyMass) => "kg",
                 (false, Target::PennationAngle) => "deg",
@@ -974,8 +1035,10 @@ pub fn study_parameters(study: &Study) -> Result<Vec<Parameter<'_>>, Error> {
                 factor,
                 step: match (forward, factor) {
                     (false, true) => FACTOR_STEP,
+                    (false, false) if law_scale > 0.0 => FACTOR_STEP * law_scale,
                     (false, false) => OFFSET_STEP,
                     (true, true) => forward::FORWARD_FACTOR_STEP,
+                    (true, false) if law_scale > 0.0 => forward::FORWARD_FACTOR_STEP * law_scale,
                     (true, false) => forward::FORWARD_OFFSET_STEP,
                 },
                 direction: dir,
