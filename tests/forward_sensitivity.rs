@@ -263,13 +263,14 @@ fn forward_derivatives_of_load_points_and_fixation_match_central_differences() {
 /// and `δx0` by the implicit-function theorem at the equilibrium start), `elastic-tendon`'s
 /// strain (its algebraic fibre state), `kelvin-voigt`'s damper (the tension's speed term) and
 /// `thelen2003-active`'s maximum contraction velocity, against central differences of whole
-/// forward runs; each parameter moves a muscle peak. `reductio sensitivity` exits 0 and writes
+/// forward runs; each parameter moves a muscle peak, and the damped tendon's `β` and `v_max`
+/// move it in the ratio their product in the damping `c` fixes. `reductio sensitivity` exits 0 and writes
 /// them.
 #[test]
 fn forward_derivatives_of_law_parameters_match_central_differences() {
     let dir = tempfile::tempdir().expect("temp dir");
     let prescribed = "{prescribed-legs: {baumgarte_rate_rad_s: 50}}";
-    for (model, parameters) in [
+    for (i, (model, parameters)) in [
         (
             "femur-lower-middle-8-elastic-tendon-damped.yaml",
             &[
@@ -290,8 +291,32 @@ fn forward_derivatives_of_law_parameters_match_central_differences() {
             "femur-lower-middle-8-thelen2003-active.yaml",
             &["{name: vmax, parameter: law.max_contraction_velocity_l0_per_s, factor: {uniform: {min: 0.9, max: 1.1}}}"][..],
         ),
-    ] {
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let table = checked_table(dir.path(), model, prescribed, parameters);
+        if i == 0 {
+            // `β` and `v_max` enter the damped tendon only through `c = β F0 / (v_max L0)`: with
+            // prescribed legs the tensor fasciae latae's tension depends on its own `c` alone,
+            // so `d f / d ln β = -v_max d f / d v_max` (`v_max` = 10 L0/s).
+            let mut checked = 0;
+            for (q, peak) in table.peaks.iter().enumerate() {
+                if peak.force == Force::Muscle {
+                    assert_eq!(table.carriers[q].0, "tfl_r");
+                    let d = |p: usize| table.cells[q][p].derivative.expect("derivative");
+                    assert!(
+                        (d(1) + 10.0 * d(2)).abs() <= 1e-7 * d(1).abs(),
+                        "{}: {} vs {}",
+                        table.peak_names[q],
+                        d(1),
+                        -10.0 * d(2)
+                    );
+                    checked += 1;
+                }
+            }
+            assert_eq!(checked, 4);
+        }
         for (p, label) in table.parameters.iter().map(|p| &p.0).enumerate() {
             let moves = table.peaks.iter().enumerate().any(|(q, peak)| {
                 peak.force == Force::Muscle
