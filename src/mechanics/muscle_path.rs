@@ -35,6 +35,7 @@ use super::pose::{Pose, Twist};
 use super::wrap::{Fragment, SegmentWrap, WrapCylinder, WrapKind};
 use crate::scalar::Scalar;
 use nalgebra::{Matrix3, Vector3, Vector6};
+use smallvec::SmallVec;
 
 /// A path point: its fragment and its location in that fragment's frame (B or A, m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,11 +116,23 @@ impl<T: Scalar> MusclePathState<T> {
     }
 }
 
-/// A point of the path in B at a pose, with its fragment and arm from A's origin.
+/// A point of the path in B at a pose, with its fragment.
 #[derive(Clone, Copy)]
 struct Placed<T: Scalar> {
     at: Vector3<T>,
     fragment: Fragment,
+}
+
+/// The segment the cylinder takes at a pose: its wrapped length (m), its rates `∂ℓ/∂u`, and the
+/// tangent points `T₁`, `T₂` in B where a straight piece joins the cylinder from the other
+/// fragment (`None` where the segment's end is on the cylinder's fragment: that piece lies
+/// within one fragment, has no rates and locates no load point).
+struct Taken<T: Scalar> {
+    segment: usize,
+    length: T,
+    rates: Vector6<T>,
+    first: Option<Vector3<T>>,
+    second: Option<Vector3<T>>,
 }
 
 impl MusclePath {
@@ -258,17 +271,17 @@ impl MusclePath {
                 Fragment::Distal => pose.position + rotation * x,
             }
         };
-        // Point `j` in B, placed where it is needed (no list allocated per call).
-        let placed = |j: usize| {
-            let p = &self.points[j];
-            Placed {
+        // Every point placed in B once, for the choice of the wrapped segment and for the sum
+        // (on the stack up to eight points).
+        let mut placed: SmallVec<[Placed<T>; 8]> = SmallVec::new();
+        for p in &self.points {
+            placed.push(Placed {
                 at: place(p.fragment, &p.location),
                 fragment: p.fragment,
-            }
-        };
+            });
+        }
         // Which segment the cylinder takes, how, and its rates ∂ℓ/∂u.
-        let mut chosen: Option<(usize, SegmentWrap<T>, Vector6<T>)> = None;
-        let mut cylinder = None;
+        let mut taken: Option<Taken<T>> = None;
         if let Some(w) = &self.wrap {
             let centre = place(w.fragment, &w.centre);
             let axes: Matrix3<T> = match w.fragment {
@@ -277,36 +290,40 @@ impl MusclePath {
             };
             let mut best = f64::INFINITY;
             for j in w.range.0..w.range.1 {
-                let (a, b) = (&placed(j), &placed(j + 1));
-                let result = if a.fragment == b.fragment && a.fragment == w.fragment {
+                let (a, b) = (&placed[j], &placed[j + 1]);
+                let candidate = if a.fragment == b.fragment && a.fragment == w.fragment {
+                    // Fixed in the cylinder's fragment: no rates, and no piece that spans the
+                    // fracture, so no tangent point is placed.
                     self.static_wrap[j].map(|s| {
-                        let s = SegmentWrap {
-                            kind: s.kind,
-                            first: place(w.fragment, &s.first),
-                            second: place(w.fragment, &s.second),
+                        let taken = Taken {
+                            segment: j,
                             length: T::cst(s.length),
+                            rates: Vector6::zeros(),
+                            first: None,
+                            second: None,
                         };
-                        (s, Vector6::zeros())
+                        (s.kind, taken)
                     })
                 } else {
-                    Self::wrap_with_rates(w, pose, &centre, &axes, a, b)
+                    Self::wrap_with_rates(w, pose, &centre, &axes, j, a, b)
                 };
-                let Some((s, rates)) = result else { continue };
-                match s.kind {
+                let Some((kind, candidate)) = candidate else {
+                    continue;
+                };
+                match kind {
                     WrapKind::Mandatory => {
-                        chosen = Some((j, s, rates));
+                        taken = Some(candidate);
                         break;
                     }
                     WrapKind::Potential => {
-                        let change = s.length.re() - (b.at - a.at).norm().re();
+                        let change = candidate.length.re() - (b.at - a.at).norm().re();
                         if change < best {
                             best = change;
-                            chosen = Some((j, s, rates));
+                            taken = Some(candidate);
                         }
                     }
                 }
             }
-            cylinder = Some(w);
         }
         let mut length = T::cst(self.constant_length);
         let mut jacobian = Vector6::zeros();
@@ -332,18 +349,20 @@ impl MusclePath {
             first_span.get_or_insert((e, arm));
             Some((Vector6::new(e.x, e.y, e.z, m.x, m.y, m.z), Some(n)))
         };
-        // Each point placed once: segment j's end is segment j + 1's start.
-        let mut a = placed(0);
-        for j in 0..self.points.len() - 1 {
-            let b = placed(j + 1);
-            match (&chosen, cylinder) {
-                (Some((k, s, rates)), Some(w)) if *k == j => {
+        for (j, pair) in placed.windows(2).enumerate() {
+            let (a, b) = (&pair[0], &pair[1]);
+            match (&taken, &self.wrap) {
+                (Some(t), Some(w)) if t.segment == j => {
                     // The straight parts locate the load point; the rates come from the whole
                     // wrapped segment.
-                    straight(&a.at, a.fragment, &s.first, w.fragment)?;
-                    straight(&s.second, w.fragment, &b.at, b.fragment)?;
-                    length += s.length;
-                    jacobian += rates;
+                    if let Some(first) = &t.first {
+                        straight(&a.at, a.fragment, first, w.fragment)?;
+                    }
+                    if let Some(second) = &t.second {
+                        straight(second, w.fragment, &b.at, b.fragment)?;
+                    }
+                    length += t.length;
+                    jacobian += t.rates;
                 }
                 _ => {
                     let (rates, piece) = straight(&a.at, a.fragment, &b.at, b.fragment)?;
@@ -353,7 +372,6 @@ impl MusclePath {
                     }
                 }
             }
-            a = b;
         }
         let (direction, arm) = first_span?;
         let speed = jacobian.dot(&twist.as_vector());
@@ -363,7 +381,7 @@ impl MusclePath {
             direction,
             arm,
             length_jacobian: jacobian,
-            wrapped: chosen.is_some(),
+            wrapped: taken.is_some(),
         })
     }
 
@@ -444,9 +462,10 @@ impl MusclePath {
         pose: &Pose<T>,
         centre: &Vector3<T>,
         axes: &Matrix3<T>,
+        segment: usize,
         a: &Placed<T>,
         b: &Placed<T>,
-    ) -> Option<(SegmentWrap<T>, Vector6<T>)> {
+    ) -> Option<(WrapKind, Taken<T>)> {
         let local = |x: &Vector3<T>| axes.tr_mul(&(x - centre));
         let ((first, second, length, kind), gradient) =
             w.wrap_local_with_gradient(&local(&a.at), &local(&b.at))?;
@@ -461,13 +480,18 @@ impl MusclePath {
             let m = (end.at - pose.position).cross(&g);
             rates += Vector6::new(g.x, g.y, g.z, m.x, m.y, m.z);
         }
-        let wrap = SegmentWrap {
-            kind,
-            first: centre + axes * first,
-            second: centre + axes * second,
-            length,
+        // A tangent point in B where a piece leaves the cylinder's fragment, and only there.
+        let off = |end: &Placed<T>, x: &Vector3<T>| {
+            (end.fragment != w.fragment).then(|| centre + axes * x)
         };
-        Some((wrap, rates))
+        let taken = Taken {
+            segment,
+            length,
+            rates,
+            first: off(a, &first),
+            second: off(b, &second),
+        };
+        Some((kind, taken))
     }
 }
 
@@ -667,13 +691,19 @@ mod tests {
                         }
                         let old = rates_by_scalar_passes(w, &pose, &centre, &axes, &a, &b);
                         let value = w.wrap_segment(&centre, &axes, &a.at, &b.at);
-                        let new = MusclePath::wrap_with_rates(w, &pose, &centre, &axes, &a, &b);
+                        let new = MusclePath::wrap_with_rates(w, &pose, &centre, &axes, j, &a, &b);
                         assert_eq!(old.is_some(), new.is_some());
                         assert_eq!(value.is_some(), new.is_some());
-                        if let (Some(old), Some(value), Some((wrap, new))) = (old, value, new) {
+                        if let (Some(old), Some(value), Some((kind, taken))) = (old, value, new) {
                             segments += 1;
-                            // The wrap itself: the f64 construction's, bit for bit.
-                            assert_eq!(wrap, value);
+                            // The wrap itself: the f64 construction's, bit for bit, with the
+                            // tangent points where a piece leaves the cylinder's fragment.
+                            assert_eq!((kind, taken.length), (value.kind, value.length));
+                            let off =
+                                |end: &Placed<f64>, x| (end.fragment != w.fragment).then_some(x);
+                            assert_eq!(taken.first, off(&a, value.first));
+                            assert_eq!(taken.second, off(&b, value.second));
+                            let new = taken.rates;
                             // The rates: the scalar passes' to round-off (a forward and a
                             // reverse derivative of the same construction).
                             worst_rates = worst_rates.max((old - new).norm() / old.norm());
