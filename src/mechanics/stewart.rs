@@ -108,36 +108,57 @@ impl StewartGeometry {
         Vector6::from_fn(|i, _| (pose.transform_point(&self.platform[i]) - self.base[i]).norm())
     }
 
-    /// Lengths, unit vectors and the Jacobian of Eq. 9 at `pose`.
+    /// Lengths, unit vectors and the Jacobian of Eq. 9 at `pose` ([`leg_kinematics`] with
+    /// this geometry's joints).
     ///
     /// A zero-length leg (platform joint on its base joint) gives non-finite directions; callers
     /// check lengths against the stroke first.
     #[inline]
     pub fn kinematics<T: Scalar>(&self, pose: &Pose<T>) -> LegKinematics<T> {
-        let mut lengths = Vector6::zeros();
-        let mut directions = [Vector3::zeros(); 6];
-        let mut arms = [Vector3::zeros(); 6];
-        let mut jacobian = Matrix6::zeros();
-        for i in 0..6 {
-            let arm = pose.rotation * self.platform[i].map(T::cst);
-            let leg = pose.position + arm - self.base[i].map(T::cst);
-            let length = leg.norm();
-            let n = leg / length;
-            let moment = arm.cross(&n);
-            lengths[i] = length;
-            directions[i] = n;
-            arms[i] = arm;
-            for k in 0..3 {
-                jacobian[(i, k)] = n[k];
-                jacobian[(i, k + 3)] = moment[k];
-            }
+        leg_kinematics(
+            |i| self.base[i].map(T::cst),
+            |i| self.platform[i].map(T::cst),
+            pose,
+        )
+    }
+}
+
+/// Lengths, unit vectors and the Jacobian of Eq. 9 at `pose`, with the base joints `b_i` (in B,
+/// m) and the platform joints `a_i` (in A, m) given leg by leg in the scalar `T` (constants of
+/// a geometry, or dual numbers when a study moves them):
+///
+/// ```text
+///   l_i = c + R a_i - b_i,   L_i = |l_i|,   n_i = l_i / L_i,   J_i = [n_iᵀ, ((R a_i) × n_i)ᵀ]
+/// ```
+#[inline]
+pub fn leg_kinematics<T: Scalar>(
+    base: impl Fn(usize) -> Vector3<T>,
+    platform: impl Fn(usize) -> Vector3<T>,
+    pose: &Pose<T>,
+) -> LegKinematics<T> {
+    let mut lengths = Vector6::zeros();
+    let mut directions = [Vector3::zeros(); 6];
+    let mut arms = [Vector3::zeros(); 6];
+    let mut jacobian = Matrix6::zeros();
+    for i in 0..6 {
+        let arm = pose.rotation * platform(i);
+        let leg = pose.position + arm - base(i);
+        let length = leg.norm();
+        let n = leg / length;
+        let moment = arm.cross(&n);
+        lengths[i] = length;
+        directions[i] = n;
+        arms[i] = arm;
+        for k in 0..3 {
+            jacobian[(i, k)] = n[k];
+            jacobian[(i, k + 3)] = moment[k];
         }
-        LegKinematics {
-            lengths,
-            directions,
-            arms,
-            jacobian,
-        }
+    }
+    LegKinematics {
+        lengths,
+        directions,
+        arms,
+        jacobian,
     }
 }
 

@@ -690,9 +690,10 @@ pub fn table(exp: &Experiment, parameters: &[Parameter], actions: bool) -> Resul
         header,
         "Exact derivatives of the peak forces of the forward run (diffsol's forward sensitivity \
          equations `M s' = f_y s + f_p` through the DAE solve, {} at rtol {:e}, atol {:e}, the \
-         sensitivities in the error test; `f_p` exact: Kane's equation, Eqs. 3-13, and the \
-         muscle laws' partials by their constants and parameters) at the nominal parameters. They carry the solver's \
-         error, of the order of rtol. The central difference solves two whole forward runs at \
+         sensitivities in the error test; `f_p` exact: Kane's equation, Eqs. 3-13, the legs \
+         and the drive with the robot's joints (Eq. 9) and the muscle laws' partials by their \
+         constants and parameters) at the nominal parameters. They carry the solver's error, \
+         of the order of rtol. The central difference solves two whole forward runs at \
          rtol {:e}, atol {:e}, with a step of {FORWARD_FACTOR_STEP:e} (a factor) or \
          {FORWARD_OFFSET_STEP:e} (an offset, in its unit). A peak is read at the output \
          samples. The elasticity is `d ln peak / d ln p` (factor parameters only). A peak with \

@@ -49,11 +49,12 @@ use crate::error::Error;
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Acceleration, Pose, Twist};
 use crate::mechanics::rigid_body::stack;
+use crate::mechanics::stewart::leg_kinematics;
 use crate::muscle::{MuscleInput, PerParameter, StateKind};
 use crate::path::Sample;
 use crate::runner::{self, SampleSeries};
 use crate::variability::study::{Mode, Study, Target};
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector6};
 use num_dual::Dual64;
 use std::fmt::Write as _;
 
@@ -199,28 +200,6 @@ fn straight_path_along(
     Some((length, j.dot(&twist.as_vector()), -j))
 }
 
-/// The Jacobian of Eq. 9 with the joints in `T`: row `i` is `[n_iᵀ, ((R a_i) × n_i)ᵀ]`,
-/// `l_i = c + R a_i - b_i`, `n_i = l_i / |l_i|` (the formula of
-/// [`crate::mechanics::stewart::StewartGeometry::kinematics`], whose joints are constants).
-fn leg_jacobian(
-    pose: &Pose<Dual64>,
-    base: &[Vector3<Dual64>; 6],
-    platform: &[Vector3<Dual64>; 6],
-) -> Matrix6<Dual64> {
-    let mut j = Matrix6::zeros();
-    for i in 0..6 {
-        let arm = pose.rotation * platform[i];
-        let leg = pose.position + arm - base[i];
-        let n = leg / leg.norm();
-        let m = arm.cross(&n);
-        for k in 0..3 {
-            j[(i, k)] = n[k];
-            j[(i, k + 3)] = m[k];
-        }
-    }
-    j
-}
-
 /// `M du/dt + C u - G` (Eqs. 5-8, general centre of mass; the formulas of
 /// [`crate::mechanics::rigid_body::MassProperties`]) with the mass and the centre of mass `r_c`
 /// (in A) in dual numbers:
@@ -340,9 +319,12 @@ pub fn sample_derivative(
         }));
     };
     let geo = &platform.geometry;
-    let base = std::array::from_fn(|i| dual3(&geo.base[i], &dir.base[i]));
-    let platform = std::array::from_fn(|i| dual3(&geo.platform[i], &dir.platform[i]));
-    let jacobian = leg_jacobian(&pose, &base, &platform);
+    let jacobian = leg_kinematics(
+        |i| dual3(&geo.base[i], &dir.base[i]),
+        |i| dual3(&geo.platform[i], &dir.platform[i]),
+        &pose,
+    )
+    .jacobian;
     let body = &mech.body;
     let mut rhs = body_wrench(
         dual(body.mass, dir.body_mass),

@@ -32,11 +32,11 @@
 use crate::dae::{DaeProblem, Segment};
 use crate::mechanics::inverse::Mechanism;
 use crate::mechanics::pose::{Pose, Twist};
-use crate::mechanics::stewart::{LegKinematics, StewartGeometry};
+use crate::mechanics::stewart::{leg_kinematics, LegKinematics, StewartGeometry};
 use crate::muscle::{MuscleInput, PerState, StateKind, INLINE_STATES};
 use crate::path::PlannedPath;
 use crate::scalar::Scalar;
-use nalgebra::{DMatrix, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, Quaternion, UnitQuaternion, Vector3, Vector6};
 use num_dual::Dual64;
 
 pub use crate::input::LegForceTable;
@@ -155,34 +155,11 @@ struct Joints<T: Scalar> {
 }
 
 impl<T: Scalar> Joints<T> {
-    /// Lengths, unit vectors and the Jacobian of Eq. 9 at `pose`, with these joints: the
-    /// formula of [`StewartGeometry::kinematics`] (operation for operation, so with the
-    /// geometry's constants the values are its values bit for bit), its joints in `T`.
+    /// Lengths, unit vectors and the Jacobian of Eq. 9 at `pose`, with these joints
+    /// ([`leg_kinematics`]; with the geometry's constants, the values of
+    /// [`StewartGeometry::kinematics`] bit for bit).
     fn kinematics(&self, pose: &Pose<T>) -> LegKinematics<T> {
-        let mut lengths = Vector6::zeros();
-        let mut directions = [Vector3::zeros(); 6];
-        let mut arms = [Vector3::zeros(); 6];
-        let mut jacobian = Matrix6::zeros();
-        for i in 0..6 {
-            let arm = pose.rotation * self.platform[i];
-            let leg = pose.position + arm - self.base[i];
-            let length = leg.norm();
-            let n = leg / length;
-            let moment = arm.cross(&n);
-            lengths[i] = length;
-            directions[i] = n;
-            arms[i] = arm;
-            for k in 0..3 {
-                jacobian[(i, k)] = n[k];
-                jacobian[(i, k + 3)] = moment[k];
-            }
-        }
-        LegKinematics {
-            lengths,
-            directions,
-            arms,
-            jacobian,
-        }
+        leg_kinematics(|i| self.base[i], |i| self.platform[i], pose)
     }
 }
 
