@@ -21,8 +21,8 @@ fn paper() -> Experiment {
     Experiment::load("experiments/paper-table1.yaml").expect("paper experiment loads")
 }
 
-fn assert_agrees(table: &Table, steps: &[f64]) {
-    common::assert_table_agrees(table, steps, 1e-6, 1e-13);
+fn assert_agrees(table: &Table, steps: &[f64]) -> f64 {
+    common::assert_table_agrees(table, steps, 1e-6, 1e-13)
 }
 
 /// Every study parameter of the population study (per-muscle L_ts, L0, F0; fixation offsets;
@@ -76,6 +76,51 @@ fn study_derivatives_match_central_differences_on_the_paper_experiment() {
         .iter()
         .any(|p| matches!(p.scope, Scope::Action(_)) && !p.ties.is_empty()));
     assert_agrees(&table, &steps);
+}
+
+/// Fixation offsets on a wrapped model (the 13-muscle Rajagopal experiment, 10 muscles wrap
+/// on cylinders on A): the exact derivatives (the path at the shifted pose, dual numbers through
+/// the wrap) against central differences of whole runs with the A side moved, at both
+/// checkpoints and per action.
+#[test]
+fn fixation_derivatives_on_a_wrapped_model_match_central_differences() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("fixation.yaml");
+    let exp = std::fs::canonicalize("experiments/paper-table1-wrapped-13.yaml").unwrap();
+    std::fs::write(
+        &file,
+        format!(
+            "experiment: {}\nseed: 1\nparameters:\n{}",
+            exp.display(),
+            ["x", "y", "z"]
+                .map(|a| format!(
+                    "  - {{name: fixation-{a}, parameter: fixation_{a}, offset: {{uniform: {{min: -2, max: 2}}}}}}\n"
+                ))
+                .concat()
+        ),
+    )
+    .unwrap();
+    let study = load_study(&file).expect("study loads");
+    assert!(study
+        .experiment
+        .model
+        .muscles
+        .iter()
+        .any(|m| m.name == "bfsh_r" && m.wrapped_path.is_some()));
+    let params = sensitivity::study_parameters(&study).unwrap();
+    assert_eq!(params.len(), 3);
+    let steps: Vec<f64> = params.iter().map(|p| p.step).collect();
+    let table = sensitivity::table(&study.experiment, &params, true).expect("table");
+    let worst = assert_agrees(&table, &steps);
+    // The muscle peak is the short head's, which wraps: its fixation derivatives go through
+    // the cylinder, and they are not zero.
+    for (q, peak) in table.peaks.iter().enumerate() {
+        if peak.force == Force::Muscle && matches!(peak.scope, Scope::Checkpoint(_)) {
+            assert_eq!(table.carriers[q].0, "bfsh_r");
+            assert!(table.cells[q].iter().all(|c| c.derivative != Some(0.0)));
+        }
+    }
+    eprintln!("fixation on the wrapped model: worst relative difference {worst:e}");
 }
 
 /// A direction scaling one constant of every muscle (index 0..4 of `[F0, L0, L_ts, α0]`).

@@ -479,17 +479,17 @@ fn correlated_draws_follow_the_declared_matrix() {
 #[test]
 fn load_point_parameters_on_a_wrapped_muscle_are_refused() {
     // On a wrapped model the load points only report the path's spanning segment: moving them
-    // would change nothing, so a study that varies them must not run as if it did.
+    // would change nothing, so a study that varies them must not run as if it did. (A fixation
+    // offset moves the path's whole A side: it runs, `fixation_moves_a_wrapped_models_a_side`.)
     let dir = tempfile::tempdir().unwrap();
-    let wrapped = root().join("experiments/paper-table1-wrapped.yaml");
-    for (i, (body, message)) in [
+    for (i, (experiment, body)) in [
         (
+            "paper-table1-wrapped.yaml",
             "  - {name: d, parameter: distal_y, offset: {uniform: {min: -1, max: 1}}}\n",
-            "list only straight muscles under `muscles`",
         ),
         (
-            "  - {name: f, parameter: fixation_z, offset: {uniform: {min: -1, max: 1}}}\n",
-            "fixation offsets apply to straight-line models only",
+            "paper-table1-wrapped-13.yaml",
+            "  - {name: p, parameter: proximal_x, muscles: [bfsh_r], offset: {uniform: {min: -1, max: 1}}}\n",
         ),
     ]
     .iter()
@@ -498,7 +498,7 @@ fn load_point_parameters_on_a_wrapped_muscle_are_refused() {
         let file = dir.path().join(format!("wrapped{i}.yaml"));
         let text = format!(
             "experiment: {}\nseed: 7\nparameters:\n{body}",
-            wrapped.display()
+            root().join("experiments").join(experiment).display()
         );
         std::fs::write(&file, text).unwrap();
         let out = reductio()
@@ -514,10 +514,175 @@ fn load_point_parameters_on_a_wrapped_muscle_are_refused() {
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
-        assert!(err.contains("wraps") && err.contains(message), "{err}");
+        assert!(
+            err.contains("wraps") && err.contains("list only straight muscles under `muscles`"),
+            "{err}"
+        );
         assert!(err.contains(&format!("wrapped{i}.yaml:4:")), "{err}");
         assert!(!dir.path().join(format!("out{i}")).exists());
     }
+}
+
+/// The 13-muscle Rajagopal experiment (10 muscles wrap, every cylinder on A), with its model
+/// written to `dir` with everything fixed to A moved by `delta_mm` (in A) by hand: every path
+/// point in frame A, every cylinder centre in frame A, every straight muscle's `distal_mm`.
+/// Returns the experiment's path and how many (points, centres, distal points) moved.
+fn moved_rajagopal(dir: &Path, delta_mm: [f64; 3]) -> (PathBuf, [usize; 3]) {
+    let models = root().join("models").display().to_string();
+    let nominal = root().join("experiments/paper-table1-wrapped-13.yaml");
+    let exp = std::fs::read_to_string(&nominal)
+        .unwrap()
+        .replace("../models/", &format!("{models}/"));
+    let model =
+        std::fs::read_to_string(root().join("models/femur-lower-middle-rajagopal.yaml")).unwrap();
+    let shift = |line: &str, key: &str| -> String {
+        let at = line.find(key).unwrap() + key.len();
+        let close = at + line[at..].find(']').unwrap();
+        let v: Vec<f64> = line[at..close]
+            .split(',')
+            .map(|x| x.trim().parse().unwrap())
+            .collect();
+        format!(
+            "{}{}, {}, {}{}",
+            &line[..at],
+            v[0] + delta_mm[0],
+            v[1] + delta_mm[1],
+            v[2] + delta_mm[2],
+            &line[close..]
+        )
+    };
+    let mut moved = [0; 3];
+    let mut wrap_frame = "";
+    let mut out = String::new();
+    for line in model.lines() {
+        let t = line.trim();
+        let line = if line.contains("frame: A, mm: [") {
+            moved[0] += 1;
+            shift(line, "mm: [")
+        } else if t == "frame: A" || t == "frame: B" {
+            wrap_frame = t;
+            line.to_string()
+        } else if t.starts_with("centre_mm: [") && wrap_frame == "frame: A" {
+            moved[1] += 1;
+            shift(line, "centre_mm: [")
+        } else if t.starts_with("distal_mm: [") {
+            moved[2] += 1;
+            shift(line, "distal_mm: [")
+        } else {
+            line.to_string()
+        };
+        out.push_str(&line);
+        out.push('\n');
+    }
+    std::fs::write(dir.join("moved-model.yaml"), out).unwrap();
+    let moved_exp = exp.replace(
+        &format!("model: {models}/femur-lower-middle-rajagopal.yaml"),
+        &format!("model: {}", dir.join("moved-model.yaml").display()),
+    );
+    assert_ne!(moved_exp, exp);
+    let path = dir.join("moved.yaml");
+    std::fs::write(&path, moved_exp).unwrap();
+    (path, moved)
+}
+
+/// Fixation offsets on a wrapped model (the 13-muscle Rajagopal model): zero variance
+/// reproduces `reductio run` bit for bit; a drawn offset gives the forces of `reductio run` on a
+/// model file whose A-side points and cylinders are moved by that offset by hand (the same
+/// problem two ways; up to the rounding of the file's mm to m).
+#[test]
+fn fixation_moves_a_wrapped_models_a_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let wrapped = root().join("experiments/paper-table1-wrapped-13.yaml");
+    let nominal = load_experiment(&wrapped).unwrap();
+    assert_eq!(
+        nominal
+            .model
+            .muscles
+            .iter()
+            .filter(|m| m.wrapped_path.is_some())
+            .count(),
+        10
+    );
+    let zero = load_study(&study_on(
+        dir.path(),
+        "zero.yaml",
+        &wrapped,
+        "  - {name: fx, parameter: fixation_x, offset: {uniform: {min: 0, max: 0}}}
+  - {name: fy, parameter: fixation_y, offset: {normal: {mean: 0, sd: 0}}}
+  - {name: fz, parameter: fixation_z, offset: {uniform: {min: 0, max: 0}}}
+",
+    ))
+    .unwrap();
+    let table = PathTable::new(&zero);
+    assert!(!table.is_lean(), "a wrapped model takes the general path");
+    let patient = zero.patient(&zero.draw(3)).unwrap();
+    assert_eq!(patient.model, nominal.model);
+    let nominal_bits = run_bits(&nominal);
+    assert_eq!(force_bits(&zero, &table, &patient), nominal_bits);
+
+    let s = load_study(&study_on(
+        dir.path(),
+        "spread.yaml",
+        &wrapped,
+        "  - {name: fx, parameter: fixation_x, offset: {uniform: {min: -3, max: 3}}}
+  - {name: fy, parameter: fixation_y, offset: {uniform: {min: -3, max: 3}}}
+  - {name: fz, parameter: fixation_z, offset: {uniform: {min: -3, max: 3}}}
+",
+    ))
+    .unwrap();
+    let values = s.draw(5);
+    assert!(
+        values.iter().all(|v| v.abs() > 0.1 && v.abs() <= 3.0),
+        "{values:?}"
+    );
+    let patient = s.patient(&values).unwrap();
+    let (moved, counts) = moved_rajagopal(dir.path(), [values[0], values[1], values[2]]);
+    // 13 muscles, each with its distal point(s) in A; 10 cylinders, all on A; 3 straight.
+    assert_eq!(counts[1], 10);
+    assert_eq!(counts[2], 3);
+    assert!(counts[0] >= 10, "{counts:?}");
+    let by_hand = load_experiment(&moved).unwrap();
+    // The moved model as loaded and the patient's: the same points, up to mm -> m rounding.
+    for (a, b) in patient.model.muscles.iter().zip(&by_hand.model.muscles) {
+        let close =
+            |x: &[f64; 3], y: &[f64; 3]| x.iter().zip(y).all(|(x, y)| (x - y).abs() <= 1e-15);
+        assert!(close(&a.distal_in_a_m, &b.distal_in_a_m), "{}", a.name);
+        assert!(close(&a.proximal_in_b_m, &b.proximal_in_b_m), "{}", a.name);
+        match (&a.wrapped_path, &b.wrapped_path) {
+            (Some(x), Some(y)) => {
+                for (p, q) in x.points.iter().zip(&y.points) {
+                    assert!(close(&p.location_m, &q.location_m), "{}", a.name);
+                }
+                let (w, v) = (x.wrap.as_ref().unwrap(), y.wrap.as_ref().unwrap());
+                assert!(close(&w.centre_m, &v.centre_m), "{}", a.name);
+                assert_eq!((w.x_axis, w.z_axis), (v.x_axis, v.z_axis));
+            }
+            (None, None) => {}
+            _ => panic!("{}: wrapped in one model only", a.name),
+        }
+    }
+    let forces = |bits: &[u64]| bits.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>();
+    let expected = forces(&run_bits(&by_hand));
+    let got = forces(&force_bits(&s, &PathTable::new(&s), &patient));
+    let reference = forces(&nominal_bits);
+    assert_eq!(got.len(), expected.len());
+    let scale = expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = got
+        .iter()
+        .zip(&expected)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let moved_by = expected
+        .iter()
+        .zip(&reference)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    // The file's points differ from the patient's by the rounding of mm to m (~1e-19 m); the
+    // forces then agree to 6e-11 relative but at one sample of the rotations, where the leg
+    // solve amplifies it to 1.3e-9 of the largest force (measured): bound 1e-8.
+    assert!(worst <= 1e-8 * scale, "worst {worst} N of {scale} N");
+    assert!(
+        moved_by > 1e-3 * scale,
+        "the offset changes the forces: {moved_by} N"
+    );
 }
 
 /// The paper experiment in `dir` with every muscle on the kelvin-voigt law (damping 100 N s/m),

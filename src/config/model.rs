@@ -438,6 +438,22 @@ impl ResolvedMuscle {
             w.map_locations(f);
         }
     }
+
+    /// Applies `f` to everything fixed to the distal fragment A (m), as a fixation offset moves
+    /// it: the distal load point of a straight muscle; on a wrapped path its points and cylinder
+    /// centre in A ([`super::wrap::WrappedPath::map_distal_locations`]), the load points then
+    /// being the moved path's spanning segment again.
+    pub fn map_distal_points(&mut self, mut f: impl FnMut(&mut [f64; 3])) {
+        match &mut self.wrapped_path {
+            Some(w) => {
+                w.map_distal_locations(f);
+                let (p, d) = w.spanning_points();
+                self.proximal_in_b_m = p.into();
+                self.distal_in_a_m = d.into();
+            }
+            None => f(&mut self.distal_in_a_m),
+        }
+    }
 }
 
 /// The resolved model.

@@ -194,6 +194,18 @@ impl WrappedPath {
             f(&mut w.centre_m);
         }
     }
+
+    /// Applies `f` to every location fixed to the distal fragment A (m): the points in frame A
+    /// and the centre of a cylinder in frame A (its axes stay), as a fixation offset moves them.
+    /// Points and a cylinder on B stay.
+    pub fn map_distal_locations(&mut self, mut f: impl FnMut(&mut [f64; 3])) {
+        for p in self.points.iter_mut().filter(|p| p.frame == FrameSpec::A) {
+            f(&mut p.location_m);
+        }
+        if let Some(w) = self.wrap.as_mut().filter(|w| w.frame == FrameSpec::A) {
+            f(&mut w.centre_m);
+        }
+    }
 }
 
 /// Checks a written path and wrap of muscle `muscle` (`prefix` names it in errors:

@@ -78,8 +78,8 @@
 //! tolerances [`CENTRAL_DIFFERENCE_TOLERANCE_FACTOR`] times the experiment's.
 //!
 //! Refused (an [`Error::Usage`], exit 2, naming the parameter): a direction that moves the load
-//! points of a wrapped muscle (its path is the point list and the surface, which the study does
-//! not move), a law without exact constant or law-parameter partials, a law whose differential
+//! points or the fixation of a wrapped muscle (its path is the point list and the surface; an
+//! inverse run differentiates a fixation of it, [`super`]), a law without exact constant or law-parameter partials, a law whose differential
 //! states do not start in equilibrium, IDA (its sensitivity module is not wired up; use a diffsol
 //! method).
 
@@ -329,7 +329,18 @@ fn initial_sensitivity(
         let resolved = &exp.model.muscles[k];
         // `δL_mt`, `δL̇_mt` of the start (the pose and twist are the path's, independent of p).
         let (d_length, d_speed) = if d.moves_points() {
-            refuse_wrapped_points(resolved, label)?;
+            refuse_wrapped_points(resolved, d, label)?;
+            if resolved.wrapped_path.is_some() {
+                return Err(refused(
+                    label,
+                    format!(
+                        "it moves the fixation of '{}', whose path wraps (forward sensitivities \
+                         of a wrapped path's fixation are not implemented; an inverse run has \
+                         them)",
+                        resolved.name
+                    ),
+                ));
+            }
             let (l, v, _) = straight_path_along(
                 resolved,
                 d,

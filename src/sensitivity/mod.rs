@@ -37,10 +37,17 @@
 //! directions in `b_i`, `a_i`, and its law parameters (`law.KEY`) directions in `θ` of each
 //! muscle listed ([`study_parameters`]), for inverse and forward runs alike.
 //!
+//! A fixation offset `δ` (in A) moves everything fixed to the distal fragment: a straight
+//! muscle's `d_k` (`d_k + ε δ` above), and a wrapped muscle's points and cylinder centre in A,
+//! which is the same as evaluating its path (Eqs. 10-14, through the wrap cylinder) at the
+//! shifted pose `c + R δ ε` and taking the unit wrench's moment back to A's origin
+//! (`wrapped_path_along` has the derivation).
+//!
 //! Refused for an inverse run (an [`Error::Usage`], exit 2, naming the parameter): a law without
-//! exact constant or law-parameter partials, or a direction that moves the load points of a wrapped muscle (the
-//! study and report perturb the straight-line load points; a wrapped path's own points are not
-//! differentiated here). [`forward`] lists what a forward run refuses.
+//! exact constant or law-parameter partials, or a direction that moves the load points `p`, `d`
+//! of a wrapped muscle (the study and report perturb the straight-line load points; a wrapped
+//! path's own points are not differentiated here, except all of its A side at once by a
+//! fixation). [`forward`] lists what a forward run refuses.
 
 pub mod forward;
 
@@ -76,10 +83,19 @@ pub struct MuscleDirection {
     pub proximal: Vector3<f64>,
     /// `δd`, the distal load point in A (m).
     pub distal: Vector3<f64>,
+    /// `δ`, a fixation offset in A (m): everything fixed to the distal fragment moves by it (a
+    /// straight muscle's distal load point; a wrapped path's points and cylinder centre in A).
+    pub fixation: Vector3<f64>,
 }
 
 impl MuscleDirection {
+    /// Whether it moves the load points or the fixation.
     fn moves_points(&self) -> bool {
+        self.moves_load_points() || self.fixation != Vector3::zeros()
+    }
+
+    /// Whether it moves the load points `p`, `d` themselves (not through a fixation).
+    fn moves_load_points(&self) -> bool {
         self.proximal != Vector3::zeros() || self.distal != Vector3::zeros()
     }
 
@@ -175,12 +191,12 @@ fn lift_accel(accel: &Acceleration<f64>) -> Acceleration<Dual64> {
 /// that may carry their own variation (the dual parts add):
 ///
 /// ```text
-///   l = c + R (d_A + ε δd) - (p_B + ε δp),   L_mt = |l| + L_fixed + ε δL_fixed,   e = l / |l|
+///   l = c + R (d_A + ε (δd + δ)) - (p_B + ε δp),   L_mt = |l| + L_fixed + ε δL_fixed,   e = l / |l|
 ///   dL_mt/dt = J·u,   J = [eᵀ, ((R d_A) × e)ᵀ],   w = -J
 /// ```
 ///
-/// `None` when the path has zero length. A wrapped muscle's path is not this one (its caller
-/// refuses moving its points).
+/// (`δ` a fixation offset). `None` when the path has zero length. A wrapped muscle's path is not
+/// this one ([`wrapped_path_along`]).
 fn straight_path_along(
     muscle: &crate::config::model::ResolvedMuscle,
     d: &MuscleDirection,
@@ -188,7 +204,7 @@ fn straight_path_along(
     twist: &Twist<Dual64>,
 ) -> Option<(Dual64, Dual64, Vector6<Dual64>)> {
     let p = dual3(&muscle.proximal_in_b_m.into(), &d.proximal);
-    let arm = pose.rotation * dual3(&muscle.distal_in_a_m.into(), &d.distal);
+    let arm = pose.rotation * dual3(&muscle.distal_in_a_m.into(), &(d.distal + d.fixation));
     let span = pose.position + arm - p;
     let n = span.norm();
     if n.re <= 1e-12 {
@@ -198,6 +214,48 @@ fn straight_path_along(
     let j = stack(&e, &arm.cross(&e));
     let length = n + dual(muscle.fixed_path_length_m, d.fixed_length);
     Some((length, j.dot(&twist.as_vector()), -j))
+}
+
+/// Path length, speed and unit wrench (about A's origin, in B) of a wrapped muscle's `path`, in
+/// dual numbers, with everything fixed to A (its points and cylinder centre in A) moved by a
+/// fixation offset `ε δ` (in A), and its fixed length by `ε δL_fixed`. A point `x` of A moved by
+/// `εδ` is at `c + R (x + εδ) = c' + R x` with `c' = c + r`, `r = R δ ε`: the moved path at pose
+/// `(c, R)` is the unmoved one at the shifted pose `(c', R)`, where A's point at `c'` has the
+/// velocity `v' = v + ω × r` and the wrench's moment is about `c'`. So
+///
+/// ```text
+///   (L_mt, dL_mt/dt, [f; m']) = path at (c + r, R) with twist (v + ω × r, ω)     (Eqs. 10-14)
+///   w = [f; m' + r × f]                                  (the moment taken back to A's origin)
+/// ```
+///
+/// and the `ε` parts are the exact `δL_mt`, `δL̇_mt` and `δw` (the path's own generic
+/// evaluation, [`crate::mechanics::muscle_path::MusclePath::evaluate`], in [`Dual64`]). Points
+/// and a cylinder on B do not move: that is what a fixation is. `None` when a spanning piece has
+/// zero length.
+fn wrapped_path_along(
+    path: &crate::mechanics::muscle_path::MusclePath,
+    d: &MuscleDirection,
+    pose: &Pose<Dual64>,
+    twist: &Twist<Dual64>,
+) -> Option<(Dual64, Dual64, Vector6<Dual64>)> {
+    let r = pose.rotation * d.fixation.map(|x| dual(0.0, x));
+    let shifted = Pose {
+        position: pose.position + r,
+        rotation: pose.rotation,
+    };
+    let moved = Twist {
+        linear: twist.linear + twist.angular.cross(&r),
+        angular: twist.angular,
+    };
+    let st = path.evaluate(&shifted, &moved)?;
+    let w = st.unit_wrench();
+    let force: Vector3<Dual64> = w.fixed_rows::<3>(0).into_owned();
+    let moment = w.fixed_rows::<3>(3) + r.cross(&force);
+    Some((
+        st.length + dual(0.0, d.fixed_length),
+        st.speed,
+        stack(&force, &moment),
+    ))
 }
 
 /// `M du/dt + C u - G` (Eqs. 5-8, general centre of mass; the formulas of
@@ -229,12 +287,14 @@ fn body_wrench(
 }
 
 /// Refuse moving the load points of a wrapped muscle (its path is the whole point list and the
-/// surface, not the two points [`straight_path_along`] moves).
+/// surface, not the two points [`straight_path_along`] moves); a fixation offset moves its A
+/// side ([`wrapped_path_along`]).
 fn refuse_wrapped_points(
     muscle: &crate::config::model::ResolvedMuscle,
+    d: &MuscleDirection,
     parameter: &str,
 ) -> Result<(), Error> {
-    if muscle.wrapped_path.is_some() {
+    if muscle.wrapped_path.is_some() && d.moves_load_points() {
         return Err(refused(
             parameter,
             format!(
@@ -351,8 +411,12 @@ pub fn sample_derivative(
         };
         // Path length, speed and unit wrench, with the load points in dual numbers.
         let (length, speed, wrench) = if d.moves_points() {
-            refuse_wrapped_points(resolved, parameter)?;
-            straight_path_along(resolved, d, &pose, &twist).ok_or_else(degenerate)?
+            refuse_wrapped_points(resolved, d, parameter)?;
+            if resolved.wrapped_path.is_some() {
+                wrapped_path_along(&muscle.path, d, &pose, &twist).ok_or_else(degenerate)?
+            } else {
+                straight_path_along(resolved, d, &pose, &twist).ok_or_else(degenerate)?
+            }
         } else {
             let st = muscle.path.evaluate(&pose, &twist).ok_or_else(degenerate)?;
             (
@@ -942,8 +1006,8 @@ pub fn study_parameters(study: &Study) -> Result<Vec<Parameter<'_>>, Error> {
                 Target::BodyMass => dir.body_mass = slope(exp.robot.body.mass),
                 Target::BodyCom(a) => dir.body_com[a] = slope(exp.robot.body.com[a]),
                 Target::Fixation(a) => {
-                    for (m, d) in exp.model.muscles.iter().zip(&mut dir.muscles) {
-                        d.distal[a] = slope(m.distal_in_a_m[a]);
+                    for d in &mut dir.muscles {
+                        d.fixation[a] = scale;
                     }
                 }
                 t if t.is_joint() => {

@@ -40,7 +40,7 @@
 //! | `fixed_path_length` | path length outside the fracture gap | mm | yes |
 //! | `proximal_x`, `_y`, `_z` | proximal load point, in B | mm | no |
 //! | `distal_x`, `_y`, `_z` | distal load point, in A | mm | no |
-//! | `fixation_x`, `_y`, `_z` | where the fragment is fixed on the platform: every distal point moves by it, in A | mm | no |
+//! | `fixation_x`, `_y`, `_z` | where the fragment is fixed on the platform: everything fixed to the distal fragment moves by it, in A | mm | no |
 //! | `body_mass` | moving-body mass | kg | yes |
 //! | `body_com_x`, `_y`, `_z` | moving-body centre of mass, in A | mm | no |
 //! | `base_joint_x`, `_y`, `_z` | base joints `b_i` of the listed legs, in B (Eq. 9) | mm | no |
@@ -48,8 +48,13 @@
 //! | `base_radius`, `platform_radius` | the radial (Y, Z) coordinates of the listed legs' base or platform joints (X is the bone axis; the report's "robot radii") | - | only |
 //! | `law.KEY` | the parameter `KEY` of the listed muscles' law ([`crate::muscle::registry`], e.g. `law.fibre_damping`, `law.tendon_strain_at_f0`, `law.damping_n_s_per_m`) | the key's unit (SI) | yes |
 //!
-//! The load-point and fixation parameters apply to straight-line muscles only: on a wrapped
-//! muscle they are refused at load, since its path is its whole point list and surface.
+//! A fixation offset `δ` (in A) moves everything fixed to the distal fragment relative to the
+//! robot platform: a straight muscle's distal load point `d`, and every path point in frame A
+//! and the centre of every wrap cylinder in frame A of a wrapped muscle (the cylinder's axes do
+//! not rotate); points and cylinders in B stay. It applies to straight and wrapped models alike.
+//! The per-muscle load-point parameters (`proximal_*`, `distal_*`) apply to straight-line
+//! muscles only: on a wrapped muscle they are refused at load, since its path is its whole point
+//! list and surface and which of its points they would move is ambiguous.
 //!
 //! A law parameter must be a parameter of every listed muscle's law (else exit 2, listing the
 //! keys the laws have), and its distribution must keep every draw inside the key's bounds: the
@@ -267,7 +272,7 @@ pub enum Target {
     Proximal(usize),
     /// Distal point coordinate (m), axis 0..3.
     Distal(usize),
-    /// Fixation offset of every distal point (m), axis 0..3.
+    /// Fixation offset of everything fixed to the distal fragment (m), axis 0..3 (module docs).
     Fixation(usize),
     /// Moving-body mass (kg).
     BodyMass,
@@ -718,16 +723,10 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
             }
         }
         // A wrapped muscle's path is its whole point list and surface; its load points only
-        // report that path's spanning segment, so moving them would change nothing.
-        let moves_points = matches!(
-            target,
-            Target::Proximal(_) | Target::Distal(_) | Target::Fixation(_)
-        );
-        let touched: Vec<usize> = match target {
-            Target::Fixation(_) => (0..model.muscles.len()).collect(),
-            _ => muscles.clone(),
-        };
-        if let Some(m) = touched
+        // report that path's spanning segment, so moving them would change nothing. (A fixation
+        // offset moves the whole A side of the path, module docs.)
+        let moves_points = matches!(target, Target::Proximal(_) | Target::Distal(_));
+        if let Some(m) = muscles
             .iter()
             .map(|&k| &model.muscles[k])
             .find(|m| moves_points && m.wrapped_path.is_some())
@@ -737,14 +736,10 @@ fn load(path: &Path, forward_ok: bool) -> Result<Study, InputError> {
                 &p.parameter,
                 format!(
                     "'{}' moves load points, but muscle '{}' wraps: its path is the whole point \
-                     list and its surface, which this parameter does not move{}",
-                    p.parameter.value,
-                    m.name,
-                    if matches!(target, Target::Fixation(_)) {
-                        " (fixation offsets apply to straight-line models only)"
-                    } else {
-                        "; list only straight muscles under `muscles`"
-                    }
+                     list and its surface, which this parameter does not move; list only \
+                     straight muscles under `muscles` (a fixation offset moves a wrapped \
+                     path's A side)",
+                    p.parameter.value, m.name,
                 ),
             ));
         }
@@ -1235,7 +1230,7 @@ impl Study {
                 Target::BodyCom(a) => apply(&mut body.com[a], scale),
                 Target::Fixation(a) => {
                     for m in &mut model.muscles {
-                        apply(&mut m.distal_in_a_m[a], scale);
+                        m.map_distal_points(|x| apply(&mut x[a], scale));
                     }
                 }
                 t if t.is_joint() => {
