@@ -267,6 +267,39 @@ fn forward_derivatives_of_load_points_and_fixation_match_central_differences() {
     );
 }
 
+/// The fixation of a wrapped model (the 13-muscle Rajagopal model, 10 muscles on cylinders on
+/// A): its A side moved by the offset is its path at the shifted pose (dual numbers through the
+/// wrap), in the residual's parameter column, the start and the outputs, with prescribed legs.
+#[test]
+fn forward_derivatives_of_a_wrapped_models_fixation_match_central_differences() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let table = checked_table(
+        dir.path(),
+        "femur-lower-middle-rajagopal.yaml",
+        "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
+        &["x", "y", "z"].map(|a| {
+            format!("{{name: fixation-{a}, parameter: fixation_{a}, offset: {{uniform: {{min: -2, max: 2}}}}}}")
+        }).iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+    let exp = reductio::config::experiment::Experiment::load(&dir.path().join("experiment.yaml"))
+        .expect("loads");
+    for (q, peak) in table.peaks.iter().enumerate() {
+        let carrier = &table.carriers[q].0;
+        if peak.force == Force::Muscle {
+            let m = exp
+                .model
+                .muscles
+                .iter()
+                .find(|m| &m.name == carrier)
+                .unwrap();
+            assert!(m.wrapped_path.is_some(), "{carrier} wraps");
+        }
+        assert!(table.cells[q]
+            .iter()
+            .any(|c| c.derivative.unwrap().abs() > 1e-3 * peak.value));
+    }
+}
+
 /// Robot joints (Eq. 9 with the joints in dual numbers, in Kane's `Jᵀ F_a` and in the drive's
 /// actual and reference leg lengths) with prescribed legs and with a servo. Every joint moves
 /// every rod peak. With prescribed legs the pose is the planned one, whatever the joints (the

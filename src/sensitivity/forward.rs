@@ -77,16 +77,19 @@
 //! it. The central-difference column solves whole forward runs at the parameter `± h` at
 //! tolerances [`CENTRAL_DIFFERENCE_TOLERANCE_FACTOR`] times the experiment's.
 //!
+//! A wrapped muscle's fixation offset is its path at the shifted pose, as in an inverse run
+//! ([`super`]), with the pose `y + ε s` of the fixed state's own variation.
+//!
 //! Refused (an [`Error::Usage`], exit 2, naming the parameter): a direction that moves the load
-//! points or the fixation of a wrapped muscle (its path is the point list and the surface; an
-//! inverse run differentiates a fixation of it, [`super`]), a law without exact constant or law-parameter partials, a law whose differential
+//! points of a wrapped muscle (its path is the point list and the surface, which the study does
+//! not move), a law without exact constant or law-parameter partials, a law whose differential
 //! states do not start in equilibrium, IDA (its sensitivity module is not wired up; use a diffsol
 //! method).
 
 use super::{
-    body_wrench, constant_partials, dual, dual3, lift_accel, lift_pose, lift_twist,
-    refuse_wrapped_points, refused, straight_path_along, Cell, Direction, Force, Parameter, Peak,
-    PeakSample, SampleDerivative, Table, TIE_DERIVATIVE_TOLERANCE, TIE_TOLERANCE,
+    body_wrench, constant_partials, dual, dual3, lift_accel, lift_pose, lift_twist, path_along,
+    refuse_wrapped_points, refused, Cell, Direction, Force, Parameter, Peak, PeakSample,
+    SampleDerivative, Table, TIE_DERIVATIVE_TOLERANCE, TIE_TOLERANCE,
 };
 use crate::config::experiment::{Analysis, Experiment};
 use crate::config::model::ResolvedMuscle;
@@ -224,8 +227,9 @@ fn parameter_column(
             };
             // `δL_mt`, `δL̇_mt` and `δw` at the fixed state (the points' part, Eqs. 10-13).
             let moved = if d.moves_points() {
-                match straight_path_along(
+                match path_along(
                     &muscles[k],
+                    &mu.path,
                     d,
                     &lift_pose(&s.pose),
                     &lift_twist(&s.twist),
@@ -330,19 +334,9 @@ fn initial_sensitivity(
         // `δL_mt`, `δL̇_mt` of the start (the pose and twist are the path's, independent of p).
         let (d_length, d_speed) = if d.moves_points() {
             refuse_wrapped_points(resolved, d, label)?;
-            if resolved.wrapped_path.is_some() {
-                return Err(refused(
-                    label,
-                    format!(
-                        "it moves the fixation of '{}', whose path wraps (forward sensitivities \
-                         of a wrapped path's fixation are not implemented; an inverse run has \
-                         them)",
-                        resolved.name
-                    ),
-                ));
-            }
-            let (l, v, _) = straight_path_along(
+            let (l, v, _) = path_along(
                 resolved,
+                &muscle.path,
                 d,
                 &lift_pose(&start.pose),
                 &lift_twist(&start.twist),
@@ -532,7 +526,7 @@ fn sample_derivative(
         let (path, out) = (&loads.paths[k], &loads.outputs[k]);
         // The whole `δL_mt`, `δL̇_mt`: through the pose `y + ε s`, and the points' own part.
         let (d_length, d_speed) = if d.moves_points() {
-            let (l, v, _) = straight_path_along(&exp.model.muscles[k], d, &st.pose, &st.twist)
+            let (l, v, _) = path_along(&exp.model.muscles[k], &mu.path, d, &st.pose, &st.twist)
                 .ok_or_else(|| {
                     crate::runner::pose_fault(
                         exp,

@@ -258,6 +258,23 @@ fn wrapped_path_along(
     ))
 }
 
+/// The path of `muscle` (`path`, built from it) along `d`: [`wrapped_path_along`] for a wrapped
+/// muscle (which moves only through its fixation and fixed length: its load points are refused,
+/// [`refuse_wrapped_points`]), else [`straight_path_along`].
+fn path_along(
+    muscle: &crate::config::model::ResolvedMuscle,
+    path: &crate::mechanics::muscle_path::MusclePath,
+    d: &MuscleDirection,
+    pose: &Pose<Dual64>,
+    twist: &Twist<Dual64>,
+) -> Option<(Dual64, Dual64, Vector6<Dual64>)> {
+    if muscle.wrapped_path.is_some() {
+        wrapped_path_along(path, d, pose, twist)
+    } else {
+        straight_path_along(muscle, d, pose, twist)
+    }
+}
+
 /// `M du/dt + C u - G` (Eqs. 5-8, general centre of mass; the formulas of
 /// [`crate::mechanics::rigid_body::MassProperties`]) with the mass and the centre of mass `r_c`
 /// (in A) in dual numbers:
@@ -412,11 +429,7 @@ pub fn sample_derivative(
         // Path length, speed and unit wrench, with the load points in dual numbers.
         let (length, speed, wrench) = if d.moves_points() {
             refuse_wrapped_points(resolved, d, parameter)?;
-            if resolved.wrapped_path.is_some() {
-                wrapped_path_along(&muscle.path, d, &pose, &twist).ok_or_else(degenerate)?
-            } else {
-                straight_path_along(resolved, d, &pose, &twist).ok_or_else(degenerate)?
-            }
+            path_along(resolved, &muscle.path, d, &pose, &twist).ok_or_else(degenerate)?
         } else {
             let st = muscle.path.evaluate(&pose, &twist).ok_or_else(degenerate)?;
             (
