@@ -277,11 +277,13 @@ fn forward_derivatives_of_a_wrapped_models_fixation_match_central_differences() 
         dir.path(),
         "femur-lower-middle-rajagopal.yaml",
         "{prescribed-legs: {baumgarte_rate_rad_s: 50}}",
-        &["x", "y", "z"].map(|a| {
-            format!("{{name: fixation-{a}, parameter: fixation_{a}, offset: {{uniform: {{min: -2, max: 2}}}}}}")
-        }).iter().map(String::as_str).collect::<Vec<_>>(),
+        &[
+            "{name: fixation-x, parameter: fixation_x, offset: {uniform: {min: -2, max: 2}}}",
+            "{name: fixation-y, parameter: fixation_y, offset: {uniform: {min: -2, max: 2}}}",
+            "{name: fixation-z, parameter: fixation_z, offset: {uniform: {min: -2, max: 2}}}",
+        ],
     );
-    let exp = reductio::config::experiment::Experiment::load(&dir.path().join("experiment.yaml"))
+    let exp = reductio::config::experiment::Experiment::load(dir.path().join("experiment.yaml"))
         .expect("loads");
     for (q, peak) in table.peaks.iter().enumerate() {
         let carrier = &table.carriers[q].0;
