@@ -70,6 +70,17 @@ fn reductio(command: &str, input: &Path, out: &Path) -> Output {
         .expect("runs")
 }
 
+/// `reductio sensitivity STUDY --out OUT`, which must exit 0; its `sensitivity.md`.
+fn sensitivity_table(study: &Path, out: &Path) -> String {
+    let run = reductio("sensitivity", study, out);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown")
+}
+
 /// A study file in `dir` on `experiment` with `parameters` (YAML list entries).
 fn study(dir: &Path, experiment: &Path, parameters: &[&str]) -> PathBuf {
     let path = dir.join("study.yaml");
@@ -437,13 +448,7 @@ fn forward_sensitivity_command_differentiates_robot_joints() {
     );
     let out = dir.path().join("out");
     let file = study(dir.path(), &exp, &JOINT_PARAMETERS[..1]);
-    let run = reductio("sensitivity", &file, &out);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let md = std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown");
+    let md = sensitivity_table(&file, &out);
     assert!(md.contains("| by |"), "{md}");
     assert!(!md.contains("refused"), "{md}");
     let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
@@ -530,13 +535,7 @@ fn forward_derivatives_of_law_parameters_match_central_differences() {
         &["{name: damping, parameter: law.damping_n_s_per_m, factor: {uniform: {min: 0.5, max: 2}}}"],
     );
     let out = dir.path().join("law-out");
-    let run = reductio("sensitivity", &file, &out);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let md = std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown");
+    let md = sensitivity_table(&file, &out);
     assert!(md.contains("| damping | 1 |"), "{md}");
 }
 
@@ -552,13 +551,7 @@ fn forward_sensitivity_command_writes_the_table_and_refuses_ida() {
     );
     let out = dir.path().join("out");
     let ok = study(dir.path(), &exp, &PARAMETERS[2..3]);
-    let run = reductio("sensitivity", &ok, &out);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let md = std::fs::read_to_string(out.join("sensitivity.md")).expect("markdown");
+    let md = sensitivity_table(&ok, &out);
     assert!(md.contains("forward sensitivity equations"), "{md}");
     assert!(md.contains("| lts-tfl | 1 |"), "{md}");
     let csv = std::fs::read_to_string(out.join("sensitivity.csv")).expect("csv");
